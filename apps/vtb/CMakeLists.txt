@@ -1,0 +1,1 @@
+# the vtb command (filled below)

@@ -1,0 +1,56 @@
+#pragma once
+// Poses and frames. Names carry their frames: T_world_robot maps points from the robot frame into
+// the world frame (p_world = T_world_robot * p_robot). Angles are radians, lengths metres.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+
+namespace vtb {
+
+using Vec2 = Eigen::Vector2d;
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Isometry3 = Eigen::Isometry3d;
+using Quaternion = Eigen::Quaterniond;
+
+/// Wraps an angle to (-pi, pi].
+[[nodiscard]] inline double wrap_angle(double angle_rad) {
+  double a = std::remainder(angle_rad, 2.0 * std::numbers::pi);
+  if (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
+  return a;
+}
+
+/// A planar pose (SE(2)): position and heading (yaw, counter-clockwise from +x).
+struct Pose2 {
+  double x = 0.0;
+  double y = 0.0;
+  double theta = 0.0;
+
+  [[nodiscard]] Vec2 translation() const { return {x, y}; }
+
+  /// this * other: apply `other` in this pose's frame.
+  [[nodiscard]] Pose2 operator*(const Pose2& other) const {
+    const double c = std::cos(theta);
+    const double s = std::sin(theta);
+    return {x + c * other.x - s * other.y, y + s * other.x + c * other.y, wrap_angle(theta + other.theta)};
+  }
+
+  [[nodiscard]] Vec2 operator*(const Vec2& p) const {
+    const double c = std::cos(theta);
+    const double s = std::sin(theta);
+    return {x + c * p.x() - s * p.y(), y + s * p.x() + c * p.y()};
+  }
+
+  [[nodiscard]] Pose2 inverse() const {
+    const double c = std::cos(theta);
+    const double s = std::sin(theta);
+    return {-c * x - s * y, s * x - c * y, wrap_angle(-theta)};
+  }
+
+  friend bool operator==(const Pose2&, const Pose2&) = default;
+};
+
+}  // namespace vtb
