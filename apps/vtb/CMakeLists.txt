@@ -1,1 +1,7 @@
-# the vtb command (filled below)
+add_executable(vtb main.cpp commands.cpp run_scenario.cpp progress.cpp modules.cpp)
+target_link_libraries(vtb PRIVATE vtb::board)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(vtb PRIVATE CLI11::CLI11)
+endif()
+vtb_warnings(vtb)
+set_target_properties(vtb PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,13 @@
+#pragma once
+// The subcommands of `vtb`. Each returns the process exit status: 0 success, 1 runtime failure,
+// 2 bad usage or bad input (the caller maps InputError to 2 and other errors to 1).
+
+#include <CLI/CLI.hpp>
+
+namespace vtb::app {
+
+void add_run_command(CLI::App& app);
+void add_validate_command(CLI::App& app);
+void add_components_command(CLI::App& app);
+
+}  // namespace vtb::app

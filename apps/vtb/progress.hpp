@@ -1,0 +1,27 @@
+#pragma once
+// Progress display for long runs: a one-line bar on a terminal, plain lines otherwise.
+
+#include <cstdio>
+#include <string>
+
+namespace vtb::app {
+
+class Progress {
+ public:
+  /// `total` in the unit of update()'s `done` (seconds of sim time, runs, ...).
+  Progress(std::string label, double total, std::FILE* stream = stderr);
+  /// done: how far; wall_seconds: elapsed; detail: extra text (e.g. "rtf 52x").
+  void update(double done, double wall_seconds, const std::string& detail = {});
+  /// Ends the bar line (terminal) or prints a final line.
+  void finish(double done, double wall_seconds, const std::string& detail = {});
+
+ private:
+  std::string label_;
+  double total_;
+  std::FILE* stream_;
+  bool terminal_;
+  double last_plain_wall_ = -1e9;
+  int last_plain_percent_ = -1;
+};
+
+}  // namespace vtb::app

@@ -1,0 +1,145 @@
+#include "run_scenario.hpp"
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <fstream>
+
+#include "progress.hpp"
+#include "vtb/board/board.hpp"
+#include "vtb/board/scheduler.hpp"
+#include "vtb/core/error.hpp"
+#include "vtb/core/version.hpp"
+
+namespace vtb::app {
+
+using nlohmann::json;
+
+Scenario prepare_scenario(const RunOptions& options) {
+  Scenario scenario = load_scenario(options.scenario_path);
+  if (options.seed) scenario.seed = *options.seed;
+  if (options.duration_s) {
+    if (!(*options.duration_s > 0.0)) throw InputError("--duration must be a positive number of seconds");
+    scenario.duration_s = *options.duration_s;
+  }
+  if (options.realtime_factor) {
+    if (!(*options.realtime_factor >= 0.0)) throw InputError("--realtime must be >= 0 (0 = as fast as possible)");
+    scenario.realtime_factor = *options.realtime_factor;
+  }
+  for (const auto& s : options.sets) add_override(scenario, s);
+  return scenario;
+}
+
+namespace {
+
+double peak_rss_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+json component_summary(const Component& c) {
+  std::uint64_t published = 0;
+  std::uint64_t dropped = 0;
+  json outputs = json::object();
+  for (const auto& out : c.outputs()) {
+    published += out->published();
+    outputs[out->name()] = {{"type", out->type().name}, {"published", out->published()}, {"suppressed", out->suppressed()}};
+  }
+  json inputs = json::object();
+  for (const auto& in : c.inputs()) {
+    dropped += in->dropped();
+    inputs[in->name()] = {{"type", in->type().name},
+                          {"connected", in->connected()},
+                          {"received", in->received()},
+                          {"dropped", in->dropped()}};
+  }
+  json params = json::object();
+  for (const auto& p : c.params()) params[p->name()] = p->value_json();
+  std::string state = "ran";
+  if (!c.enabled()) state = c.has_bypass() ? "disabled (bypassed: input passed through unchanged)" : "disabled (published nothing)";
+  return json{{"type", c.type()},
+              {"state", state},
+              {"published", published},
+              {"dropped", dropped},
+              {"time_s", static_cast<double>(c.stats().time_ns) * 1e-9},
+              {"ticks", c.stats().ticks},
+              {"reactions", c.stats().reactions},
+              {"stream_seed", c.stream_seed()},
+              {"params", params},
+              {"outputs", outputs},
+              {"inputs", inputs},
+              {"report", c.report()}};
+}
+
+void write_json(const std::filesystem::path& path, const json& j) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw RuntimeError(fmt::format("cannot write {}", tmp));
+    out << j.dump(2) << "\n";
+    if (!out) throw RuntimeError(fmt::format("writing {} failed", tmp));
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
+json run_scenario(const RunOptions& options, const Registry& registry) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Scenario scenario = prepare_scenario(options);
+  Board board(scenario, registry);
+
+  std::error_code ec;
+  std::filesystem::create_directories(options.out_dir, ec);
+  if (ec) throw InputError(fmt::format("cannot create the output directory {}: {}", options.out_dir.string(), ec.message()));
+
+  SchedulerOptions sched;
+  sched.duration = seconds_to_ns(scenario.duration_s);
+  sched.realtime_factor = scenario.realtime_factor;
+  Progress progress("run " + std::filesystem::path(scenario.path).stem().string(), scenario.duration_s);
+  if (options.progress) {
+    sched.progress = [&](TimeNs sim, double wall) {
+      const double rtf = wall > 0 ? ns_to_seconds(sim) / wall : 0.0;
+      progress.update(ns_to_seconds(sim), wall, fmt::format("sim s, rtf {:.0f}x", rtf));
+    };
+  }
+  Scheduler scheduler(board, sched);
+  const RunSummary run = scheduler.run();
+  if (options.progress) {
+    progress.finish(ns_to_seconds(run.sim_time), run.wall_seconds,
+                    fmt::format("sim s, rtf {:.0f}x", run.real_time_factor()));
+  }
+
+  json components = json::object();
+  json metrics = json::object();
+  for (const Component* c : board.order()) {
+    components[c->name()] = component_summary(*c);
+    const json report = c->report();
+    if (report.contains("metrics") && report["metrics"].is_object()) metrics.update(report["metrics"]);
+  }
+  const double total_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  json summary{{"scenario", scenario.path},
+               {"description", scenario.description},
+               {"seed", scenario.seed},
+               {"duration_s", scenario.duration_s},
+               {"sim_time_s", ns_to_seconds(run.sim_time)},
+               {"wall_time_s", run.wall_seconds},
+               {"total_wall_time_s", total_wall},
+               {"real_time_factor", run.real_time_factor()},
+               {"realtime_pacing", scenario.realtime_factor},
+               {"stopped_by", run.stopped_by},
+               {"instants", run.instants},
+               {"peak_rss_mib", peak_rss_mib()},
+               {"vtb_version", std::string(version())},
+               {"git_revision", std::string(git_revision())},
+               {"overrides", options.sets},
+               {"components", components},
+               {"metrics", metrics}};
+  write_json(options.out_dir / "summary.json", summary);
+  return summary;
+}
+
+}  // namespace vtb::app

@@ -1,0 +1,264 @@
+#include "vtb/board/board.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <queue>
+
+#include "vtb/core/error.hpp"
+#include "vtb/core/suggest.hpp"
+
+namespace vtb {
+
+using nlohmann::json;
+
+void assign_param(ParamBase& param, const ScenarioValue& value) {
+  try {
+    if (param.type_name() == "string" && value.node.IsScalar()) {
+      param.set_json(json(value.node.Scalar()));
+    } else {
+      param.set_json(yaml_to_json(value.node));
+    }
+  } catch (const InputError& e) {
+    throw e.located(value.where);
+  }
+}
+
+Board::Board(const Scenario& scenario, const Registry& registry, const Resources* resources) : scenario_(scenario) {
+  create_components(registry, resources);
+  for (const auto& c : scenario_.connections) connect(c);
+  compute_order();
+  // Scheduled changes must name runtime parameters with valid values: check now, not mid-run.
+  for (const auto& change : scenario_.schedule) {
+    const auto& a = change.assignment;
+    Component* component = find(a.component);
+    if (component == nullptr) {
+      throw InputError(fmt::format("schedule: no component named '{}'", a.component), a.where,
+                       suggestion_for(a.component, [&] {
+                         std::vector<std::string> names;
+                         for (const auto* c : order_) names.push_back(c->name());
+                         return names;
+                       }()));
+    }
+    ParamBase* param = component->find_param(a.param);
+    if (param == nullptr) {
+      throw InputError(fmt::format("schedule: component '{}' has no parameter '{}'", a.component, a.param), a.where,
+                       suggestion_for(a.param, component->param_names()));
+    }
+    if (!param->runtime_changeable()) {
+      throw InputError(fmt::format("schedule: parameter '{}.{}' cannot be changed while running", a.component, a.param),
+                       a.where, "`vtb components " + component->type() + "` marks the runtime-changeable ones");
+    }
+    const json saved = param->value_json();
+    assign_param(*param, a.value);
+    param->set_json(saved);
+  }
+}
+
+Board::~Board() = default;
+
+void Board::create_components(const Registry& registry, const Resources* resources) {
+  auto events = std::make_unique<BoardEvents>(ComponentContext{"board", "system.board", scenario_.seed, resources});
+  events_ = events.get();
+  owned_.push_back(std::move(events));
+
+  for (const auto& spec : scenario_.components) {
+    std::unique_ptr<Component> component;
+    try {
+      component = registry.create(ComponentContext{spec.name, spec.type, scenario_.seed, resources});
+    } catch (const InputError& e) {
+      throw e.located(spec.type_where);
+    }
+    for (const auto& entry : spec.params) {
+      ParamBase* param = component->find_param(entry.name);
+      if (param == nullptr) {
+        throw InputError(fmt::format("component type '{}' has no parameter '{}'", spec.type, entry.name), entry.key_where,
+                         suggestion_for(entry.name, component->param_names()));
+      }
+      assign_param(*param, entry.value);
+    }
+    for (const auto& o : scenario_.overrides) {
+      if (o.component != spec.name) continue;
+      ParamBase* param = component->find_param(o.param);
+      if (param == nullptr) {
+        throw InputError(fmt::format("component '{}' ({}) has no parameter '{}'", spec.name, spec.type, o.param), o.where,
+                         suggestion_for(o.param, component->param_names()));
+      }
+      assign_param(*param, o.value);
+    }
+    for (const auto& param : component->params()) {
+      if (!param->has_value()) {
+        throw InputError(fmt::format("component '{}' ({}) needs the parameter '{}'", spec.name, spec.type, param->name()),
+                         spec.where, param->doc_text().empty() ? std::string{} : param->name() + ": " + param->doc_text());
+      }
+    }
+    try {
+      component->configure();
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("component '{}' ({}): {}", spec.name, spec.type, e.message()),
+                       e.where() ? e.where() : std::optional<SourceLocation>(spec.where), e.suggestion());
+    }
+    owned_.push_back(std::move(component));
+  }
+  for (const auto& o : scenario_.overrides) {
+    if (find(o.component) == nullptr) {
+      std::vector<std::string> names;
+      for (const auto& c : scenario_.components) names.push_back(c.name);
+      throw InputError(fmt::format("no component named '{}'", o.component), o.where, suggestion_for(o.component, names));
+    }
+  }
+}
+
+Component* Board::find(std::string_view name) const {
+  for (const auto& c : owned_) {
+    if (c->name() == name) return c.get();
+  }
+  return nullptr;
+}
+
+Component& Board::get(std::string_view name) const {
+  Component* c = find(name);
+  if (c == nullptr) throw InputError(fmt::format("no component named '{}'", name));
+  return *c;
+}
+
+void Board::connect(const ConnectionSpec& c) {
+  std::vector<std::string> names;
+  for (const auto& owned : owned_) names.push_back(owned->name());
+  Component* producer = find(c.producer);
+  if (producer == nullptr) {
+    throw InputError(fmt::format("connection '{}': no component named '{}'", c.to_string(), c.producer), c.where,
+                     suggestion_for(c.producer, names));
+  }
+  Component* consumer = find(c.consumer);
+  if (consumer == nullptr) {
+    throw InputError(fmt::format("connection '{}': no component named '{}'", c.to_string(), c.consumer), c.where,
+                     suggestion_for(c.consumer, names));
+  }
+  OutputBase* out = producer->find_output(c.output);
+  if (out == nullptr) {
+    std::string hint = suggestion_for(c.output, producer->output_names());
+    if (producer->find_input(c.output) != nullptr) hint = "'" + c.output + "' is an input; connections go output -> input";
+    throw InputError(fmt::format("connection '{}': '{}' ({}) has no output '{}'", c.to_string(), c.producer,
+                                 producer->type(), c.output),
+                     c.where, hint);
+  }
+  InputBase* in = consumer->find_input(c.input);
+  if (in == nullptr) {
+    std::string hint = suggestion_for(c.input, consumer->input_names());
+    if (consumer->find_output(c.input) != nullptr) hint = "'" + c.input + "' is an output; connections go output -> input";
+    throw InputError(fmt::format("connection '{}': '{}' ({}) has no input '{}'", c.to_string(), c.consumer,
+                                 consumer->type(), c.input),
+                     c.where, hint);
+  }
+  if (&out->type() != &in->type()) {
+    throw InputError(fmt::format("connection '{}': type mismatch, {}.{} publishes {} but {}.{} takes {}", c.to_string(),
+                                 c.producer, c.output, out->type().name, c.consumer, c.input, in->type().name),
+                     c.where, "connect ports of the same type (see `vtb components TYPE`)");
+  }
+  if (in->connected()) {
+    throw InputError(fmt::format("connection '{}': input {}.{} is already connected to {}.{}", c.to_string(), c.consumer,
+                                 c.input, in->source()->owner().name(), in->source()->name()),
+                     c.where, "an input takes one producer");
+  }
+  out->connect(*in);
+}
+
+void Board::compute_order() {
+  // Kahn's algorithm over trigger edges; ties go to scenario order (the board's own component first).
+  const std::size_t n = owned_.size();
+  auto index_of = [&](const Component* c) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (owned_[i].get() == c) return i;
+    }
+    return n;
+  };
+  std::vector<std::vector<std::size_t>> consumers(n);
+  std::vector<std::size_t> pending(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const auto& in : owned_[i]->inputs()) {
+      if (!in->connected() || in->kind() != InputKind::kTrigger) continue;
+      const std::size_t producer = index_of(&in->source()->owner());
+      consumers[producer].push_back(i);
+      ++pending[i];
+    }
+  }
+  std::priority_queue<std::size_t, std::vector<std::size_t>, std::greater<>> ready;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (pending[i] == 0) ready.push(i);
+  }
+  while (!ready.empty()) {
+    const std::size_t i = ready.top();
+    ready.pop();
+    order_.push_back(owned_[i].get());
+    for (std::size_t j : consumers[i]) {
+      if (--pending[j] == 0) ready.push(j);
+    }
+  }
+  if (order_.size() == n) return;
+
+  // A cycle: walk trigger edges among the unsorted components until a component repeats.
+  std::size_t start = 0;
+  while (pending[start] == 0) ++start;
+  std::vector<std::size_t> path{start};
+  std::vector<bool> on_path(n, false);
+  on_path[start] = true;
+  for (;;) {
+    std::size_t next = n;
+    for (std::size_t j : consumers[path.back()]) {
+      if (pending[j] > 0) {
+        next = j;
+        break;
+      }
+    }
+    if (next == n || on_path[next]) {
+      if (next != n) path.erase(path.begin(), std::find(path.begin(), path.end(), next));
+      path.push_back(next == n ? path.front() : next);
+      break;
+    }
+    on_path[next] = true;
+    path.push_back(next);
+  }
+  std::string cycle;
+  for (std::size_t k = 0; k < path.size(); ++k) cycle += (k ? " -> " : "") + owned_[path[k]]->name();
+  // Point at the connection that closes the cycle.
+  SourceLocation where{scenario_.path};
+  const std::string& from = owned_[path[path.size() - 2]]->name();
+  const std::string& to = owned_[path.back()]->name();
+  for (const auto& c : scenario_.connections) {
+    if (c.producer == from && c.consumer == to) where = c.where;
+  }
+  throw InputError("trigger cycle: " + cycle, where,
+                   "make one input of the cycle passive, or break the loop; trigger inputs must form no cycle");
+}
+
+void Board::set_param(std::string_view component_name, std::string_view param_name, const json& value, TimeNs now) {
+  Component& component = get(component_name);
+  ParamBase* param = component.find_param(param_name);
+  if (param == nullptr) {
+    throw InputError(fmt::format("component '{}' has no parameter '{}'", component_name, param_name), std::nullopt,
+                     suggestion_for(param_name, component.param_names()));
+  }
+  if (!param->runtime_changeable()) {
+    throw InputError(fmt::format("parameter '{}.{}' cannot be changed while running", component_name, param_name));
+  }
+  const json before = param->value_json();
+  param->set_json(value);
+  component.on_param_changed(*param);
+  events_->events.publish(now, Event{"param_change",
+                                     fmt::format("{}.{}: {} -> {}", component_name, param_name, before.dump(),
+                                                 param->value_json().dump()),
+                                     json{{"component", component_name},
+                                          {"param", param_name},
+                                          {"old", before},
+                                          {"new", param->value_json()}}});
+}
+
+const Component* Board::stop_requester() const {
+  for (const auto& c : owned_) {
+    if (c->stop_requested()) return c.get();
+  }
+  return nullptr;
+}
+
+}  // namespace vtb

@@ -1,0 +1,63 @@
+#pragma once
+// The board: all components of a scenario and their connections, checked. Building a board
+// creates every component, sets and validates its parameters, configures it, wires and
+// type-checks every connection, rejects trigger cycles, and fixes the execution order.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vtb/board/component.hpp"
+#include "vtb/board/registry.hpp"
+#include "vtb/board/scenario.hpp"
+#include "vtb/board/types.hpp"
+
+namespace vtb {
+
+/// The board's own component (name "board"): publishes an Event for every runtime parameter
+/// change on its output "events", so recordings capture them.
+class BoardEvents final : public Component {
+ public:
+  explicit BoardEvents(const ComponentContext& context) : Component(context) {}
+  Output<Event>& events = output<Event>("events", "runtime parameter changes and other board events");
+};
+
+class Board {
+ public:
+  /// Builds the board for `scenario` (throws InputError with file:line:col on any problem).
+  Board(const Scenario& scenario, const Registry& registry, const Resources* resources = nullptr);
+  ~Board();
+  Board(const Board&) = delete;
+  Board& operator=(const Board&) = delete;
+
+  [[nodiscard]] const Scenario& scenario() const { return scenario_; }
+  /// Components in execution order: every trigger producer before its consumers, otherwise the
+  /// scenario's order. Index 0 is the board's own event component.
+  [[nodiscard]] const std::vector<Component*>& order() const { return order_; }
+  [[nodiscard]] Component* find(std::string_view name) const;
+  [[nodiscard]] Component& get(std::string_view name) const;  // throws InputError
+  [[nodiscard]] BoardEvents& events() const { return *events_; }
+
+  /// Changes a runtime-changeable parameter while running; publishes an Event stamped `now`.
+  /// Throws InputError if the parameter does not exist, is not runtime-changeable, or the value is invalid.
+  void set_param(std::string_view component, std::string_view param, const nlohmann::json& value, TimeNs now);
+
+  /// True once a component asked the run to stop.
+  [[nodiscard]] const Component* stop_requester() const;
+
+ private:
+  void create_components(const Registry& registry, const Resources* resources);
+  void connect(const ConnectionSpec& connection);
+  void compute_order();
+
+  Scenario scenario_;
+  std::vector<std::unique_ptr<Component>> owned_;
+  BoardEvents* events_ = nullptr;
+  std::vector<Component*> order_;
+};
+
+/// Sets a parameter from a scenario value (the type decides how the YAML is read); errors are
+/// placed at the value's location.
+void assign_param(ParamBase& param, const ScenarioValue& value);
+
+}  // namespace vtb

@@ -1,0 +1,58 @@
+#pragma once
+// The registry of component types (by dotted name: "sim.laser_2d", "error.gaussian_noise") and
+// payload types (by stable name: "vtb.LaserScan"). Each module has a register function that adds
+// its types; the `vtb` command builds one registry with all of them.
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vtb/board/component.hpp"
+
+namespace vtb {
+
+struct ComponentTypeInfo {
+  std::string type;
+  std::string doc;  ///< one paragraph: what the component does
+  std::function<std::unique_ptr<Component>(const ComponentContext&)> create;
+};
+
+class Registry {
+ public:
+  template <class C>
+    requires std::derived_from<C, Component> && std::constructible_from<C, const ComponentContext&>
+  void add_component(std::string type, std::string doc) {
+    add_component_type(ComponentTypeInfo{std::move(type), std::move(doc), [](const ComponentContext& ctx) {
+                                           return std::unique_ptr<Component>(std::make_unique<C>(ctx));
+                                         }});
+  }
+  void add_component_type(ComponentTypeInfo info);
+
+  template <Payload T>
+  void add_payload() {
+    add_payload_type(payload_type<T>());
+  }
+  void add_payload_type(const PayloadType& type);
+
+  [[nodiscard]] const ComponentTypeInfo* find_component(std::string_view type) const;
+  [[nodiscard]] const PayloadType* find_payload(std::string_view name) const;
+  [[nodiscard]] std::vector<std::string> component_types() const;
+  [[nodiscard]] std::vector<std::string> payload_names() const;
+
+  /// Creates a component; throws InputError with a suggestion for an unknown type.
+  [[nodiscard]] std::unique_ptr<Component> create(const ComponentContext& context) const;
+
+  /// A description of one component type (ports, parameters, docs) as JSON.
+  [[nodiscard]] nlohmann::json describe(std::string_view type) const;
+
+ private:
+  std::map<std::string, ComponentTypeInfo, std::less<>> components_;
+  std::map<std::string, const PayloadType*, std::less<>> payloads_;
+};
+
+/// Adds the board's built-in payload types and the util.* components.
+void register_board_types(Registry& registry);
+
+}  // namespace vtb

@@ -1,0 +1,105 @@
+#pragma once
+// Scenario files (YAML): what runs, with which parameters, wired how, for how long, from which
+// seed. Parsing keeps the file position of every value so that every error names file:line:col.
+//
+//   seed: 42
+//   duration: 60                 # seconds of sim time
+//   components:
+//     - name: walk
+//       type: util.random_walk
+//       params: {sigma: 0.5, rate_hz: 10}
+//   connections:
+//     - walk.out -> gain.in
+//   schedule:                    # runtime parameter changes
+//     - at: 30
+//       set: {gain.gain: 2.0}
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "vtb/core/error.hpp"
+#include "vtb/core/time.hpp"
+
+namespace vtb {
+
+/// A value from the scenario file (or the command line) with the place it came from.
+struct ScenarioValue {
+  YAML::Node node;
+  SourceLocation where;
+};
+
+struct ComponentSpec {
+  std::string name;
+  std::string type;
+  SourceLocation where;       ///< the component's entry
+  SourceLocation type_where;  ///< its `type:` value
+  /// Parameters in file order: name, key location, value.
+  struct ParamEntry {
+    std::string name;
+    SourceLocation key_where;
+    ScenarioValue value;
+  };
+  std::vector<ParamEntry> params;
+};
+
+struct ConnectionSpec {
+  std::string producer;
+  std::string output;
+  std::string consumer;
+  std::string input;
+  SourceLocation where;
+  [[nodiscard]] std::string to_string() const { return producer + "." + output + " -> " + consumer + "." + input; }
+};
+
+/// A parameter change at a sim time (`schedule:`) or at the start (`--set`).
+struct ParamAssignment {
+  std::string component;
+  std::string param;
+  ScenarioValue value;
+  SourceLocation where;  ///< of the key "component.param"
+};
+
+struct ScheduledChange {
+  TimeNs at = 0;
+  ParamAssignment assignment;
+};
+
+struct Scenario {
+  std::string path;         ///< file the scenario came from ("<string>" for text)
+  std::string text;         ///< the full YAML text (recorded as metadata)
+  std::string description;  ///< optional one-line description
+  std::uint64_t seed = 0;
+  double duration_s = 0.0;
+  double realtime_factor = 0.0;  ///< 0 = as fast as possible; 1 = wall clock
+  std::vector<ComponentSpec> components;
+  std::vector<ConnectionSpec> connections;
+  std::vector<ScheduledChange> schedule;
+  std::vector<ParamAssignment> overrides;  ///< from --set, applied after the file's params
+  /// Sections owned by other modules (world, robot, record); null when absent.
+  ScenarioValue world;
+  ScenarioValue robot;
+  ScenarioValue record;
+
+  [[nodiscard]] const ComponentSpec* find_component(std::string_view name) const;
+};
+
+/// Loads a scenario file. Throws InputError (with file:line:col) on any problem.
+[[nodiscard]] Scenario load_scenario(const std::string& path);
+/// Parses scenario text; `path` is only used in messages.
+[[nodiscard]] Scenario parse_scenario(const std::string& text, const std::string& path = "<string>");
+
+/// Adds a `--set name.param=value` override (validated when the board is built).
+void add_override(Scenario& scenario, const std::string& assignment);
+
+/// The location of a YAML node in `file` (1-based line and column).
+[[nodiscard]] SourceLocation location_of(const YAML::Node& node, const std::string& file);
+
+/// A YAML scalar/sequence/map as JSON. Quoted scalars stay strings; plain scalars become
+/// numbers or booleans where they read as one.
+[[nodiscard]] nlohmann::json yaml_to_json(const YAML::Node& node);
+
+}  // namespace vtb

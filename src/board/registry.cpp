@@ -1,0 +1,92 @@
+#include "vtb/board/registry.hpp"
+
+#include <fmt/format.h>
+
+#include "vtb/core/error.hpp"
+#include "vtb/core/suggest.hpp"
+
+namespace vtb {
+
+using nlohmann::json;
+
+void Registry::add_component_type(ComponentTypeInfo info) {
+  const std::string key = info.type;
+  if (!components_.emplace(key, std::move(info)).second) {
+    throw std::logic_error("component type registered twice: " + key);
+  }
+}
+
+void Registry::add_payload_type(const PayloadType& type) {
+  auto [it, inserted] = payloads_.emplace(type.name, &type);
+  if (!inserted && it->second != &type) throw std::logic_error("two payload types named " + type.name);
+}
+
+const ComponentTypeInfo* Registry::find_component(std::string_view type) const {
+  auto it = components_.find(type);
+  return it == components_.end() ? nullptr : &it->second;
+}
+
+const PayloadType* Registry::find_payload(std::string_view name) const {
+  auto it = payloads_.find(name);
+  return it == payloads_.end() ? nullptr : it->second;
+}
+
+std::vector<std::string> Registry::component_types() const {
+  std::vector<std::string> types;
+  for (const auto& [name, info] : components_) types.push_back(name);
+  return types;
+}
+
+std::vector<std::string> Registry::payload_names() const {
+  std::vector<std::string> names;
+  for (const auto& [name, type] : payloads_) names.push_back(name);
+  return names;
+}
+
+std::unique_ptr<Component> Registry::create(const ComponentContext& context) const {
+  const ComponentTypeInfo* info = find_component(context.type);
+  if (info == nullptr) {
+    throw InputError(fmt::format("unknown component type '{}'", context.type), std::nullopt,
+                     suggestion_for(context.type, component_types()) + "; `vtb components` lists all types");
+  }
+  return info->create(context);
+}
+
+json Registry::describe(std::string_view type) const {
+  const ComponentTypeInfo* info = find_component(type);
+  if (info == nullptr) {
+    throw InputError(fmt::format("unknown component type '{}'", type), std::nullopt,
+                     suggestion_for(type, component_types()));
+  }
+  const auto prototype = info->create(ComponentContext{"prototype", info->type, 0, nullptr});
+  json inputs = json::array();
+  for (const auto& in : prototype->inputs()) {
+    inputs.push_back({{"name", in->name()},
+                      {"type", in->type().name},
+                      {"kind", in->kind() == InputKind::kTrigger ? "trigger" : "passive"},
+                      {"doc", in->doc()}});
+  }
+  json outputs = json::array();
+  for (const auto& out : prototype->outputs()) {
+    outputs.push_back({{"name", out->name()}, {"type", out->type().name}, {"doc", out->doc()}});
+  }
+  json params = json::array();
+  for (const auto& p : prototype->params()) {
+    params.push_back({{"name", p->name()},
+                      {"type", p->type_name()},
+                      {"default", p->default_json()},
+                      {"required", p->required()},
+                      {"unit", p->unit_text()},
+                      {"range", p->range_text()},
+                      {"runtime", p->runtime_changeable()},
+                      {"doc", p->doc_text()}});
+  }
+  return json{{"type", info->type},
+              {"doc", info->doc},
+              {"periodic", prototype->periodic()},
+              {"inputs", inputs},
+              {"outputs", outputs},
+              {"params", params}};
+}
+
+}  // namespace vtb

@@ -1,0 +1,316 @@
+#include "vtb/board/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "vtb/core/suggest.hpp"
+
+namespace vtb {
+namespace {
+
+const std::vector<std::string> kTopLevelKeys{"seed",      "duration",   "description", "realtime_factor", "components",
+                                             "connections", "schedule", "world",       "robot",           "record"};
+const std::vector<std::string> kComponentKeys{"name", "type", "params"};
+
+struct Parser {
+  const std::string& file;
+
+  SourceLocation at(const YAML::Node& node) const { return location_of(node, file); }
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message, std::string suggestion = {}) const {
+    throw InputError(message, at(node), std::move(suggestion));
+  }
+
+  void check_keys(const YAML::Node& map, const std::vector<std::string>& allowed, std::string_view what) const {
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const std::string key = it->first.as<std::string>();
+      bool known = false;
+      for (const auto& k : allowed) known = known || k == key;
+      if (!known) fail(it->first, fmt::format("unknown key '{}' in {}", key, what), suggestion_for(key, allowed));
+    }
+  }
+
+  double number(const YAML::Node& node, std::string_view what) const {
+    if (!node.IsScalar()) fail(node, fmt::format("'{}' must be a number", what));
+    const nlohmann::json j = yaml_to_json(node);
+    if (!j.is_number()) fail(node, fmt::format("'{}' must be a number, got '{}'", what, node.Scalar()));
+    return j.get<double>();
+  }
+
+  std::string string(const YAML::Node& node, std::string_view what) const {
+    if (!node.IsScalar()) fail(node, fmt::format("'{}' must be a string", what));
+    return node.Scalar();
+  }
+
+  void require_map(const YAML::Node& node, std::string_view what) const {
+    if (!node.IsMap()) fail(node, fmt::format("{} must be a mapping (key: value)", what));
+  }
+  void require_sequence(const YAML::Node& node, std::string_view what) const {
+    if (!node.IsSequence()) fail(node, fmt::format("{} must be a list (entries starting with '-')", what));
+  }
+};
+
+bool valid_name(const std::string& name) {
+  if (name.empty()) return false;
+  for (char c : name) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  }
+  return true;
+}
+
+std::string trim(std::string_view s) {
+  std::size_t b = 0;
+  std::size_t e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+/// Splits "component.port" at the first dot.
+bool split_endpoint(const std::string& text, std::string& component, std::string& port) {
+  const auto dot = text.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == text.size()) return false;
+  component = text.substr(0, dot);
+  port = text.substr(dot + 1);
+  return valid_name(component) && !port.empty();
+}
+
+ParamAssignment parse_assignment_key(const Parser& p, const YAML::Node& key, const YAML::Node& value) {
+  const std::string text = p.string(key, "parameter");
+  ParamAssignment a;
+  if (!split_endpoint(text, a.component, a.param)) {
+    p.fail(key, fmt::format("'{}' must name a parameter as component.parameter", text));
+  }
+  a.value = ScenarioValue{value, p.at(value)};
+  a.where = p.at(key);
+  return a;
+}
+
+}  // namespace
+
+SourceLocation location_of(const YAML::Node& node, const std::string& file) {
+  const YAML::Mark mark = node.Mark();
+  if (mark.is_null()) return SourceLocation{file, 0, 0};
+  return SourceLocation{file, mark.line + 1, mark.column + 1};
+}
+
+nlohmann::json yaml_to_json(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+    case YAML::NodeType::Undefined:
+      return nullptr;
+    case YAML::NodeType::Sequence: {
+      nlohmann::json array = nlohmann::json::array();
+      for (const auto& item : node) array.push_back(yaml_to_json(item));
+      return array;
+    }
+    case YAML::NodeType::Map: {
+      nlohmann::json object = nlohmann::json::object();
+      for (auto it = node.begin(); it != node.end(); ++it) object[it->first.as<std::string>()] = yaml_to_json(it->second);
+      return object;
+    }
+    case YAML::NodeType::Scalar:
+      break;
+  }
+  const std::string& s = node.Scalar();
+  if (node.Tag() == "!") return s;  // quoted: always a string
+  if (s == "true" || s == "True" || s == "TRUE") return true;
+  if (s == "false" || s == "False" || s == "FALSE") return false;
+  if (s == "null" || s == "~") return nullptr;
+  // Integer?
+  {
+    std::size_t used = 0;
+    try {
+      const long long v = std::stoll(s, &used, 10);
+      if (used == s.size()) return static_cast<std::int64_t>(v);
+    } catch (const std::exception&) {
+    }
+  }
+  // Floating point (also .inf / .nan as YAML spells them)?
+  if (s == ".inf" || s == "+.inf") return std::numeric_limits<double>::infinity();
+  if (s == "-.inf") return -std::numeric_limits<double>::infinity();
+  if (s == ".nan") return std::numeric_limits<double>::quiet_NaN();
+  {
+    std::size_t used = 0;
+    try {
+      const double v = std::stod(s, &used);
+      if (used == s.size() && !s.empty() && (std::isdigit(static_cast<unsigned char>(s.back())) || s.back() == '.')) {
+        return v;
+      }
+    } catch (const std::exception&) {
+    }
+  }
+  return s;
+}
+
+const ComponentSpec* Scenario::find_component(std::string_view name) const {
+  for (const auto& c : components) {
+    if (c.name == name) return &c;
+  }
+  return nullptr;
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& path) {
+  Scenario scenario;
+  scenario.path = path;
+  scenario.text = text;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError("YAML syntax error: " + e.msg, SourceLocation{path, e.mark.line + 1, e.mark.column + 1},
+                     "check indentation, colons and quotes on this line and the one before");
+  }
+  const Parser p{path};
+  if (!root.IsDefined() || root.IsNull()) throw InputError("the scenario file is empty", SourceLocation{path, 1, 1});
+  p.require_map(root, "the scenario");
+  p.check_keys(root, kTopLevelKeys, "the scenario");
+
+  if (const auto seed = root["seed"]) {
+    const nlohmann::json j = yaml_to_json(seed);
+    if (!j.is_number_integer() || j.get<std::int64_t>() < 0) {
+      p.fail(seed, "'seed' must be a non-negative integer, got '" + (seed.IsScalar() ? seed.Scalar() : "?") + "'");
+    }
+    scenario.seed = j.get<std::uint64_t>();
+  }
+  if (const auto duration = root["duration"]) {
+    scenario.duration_s = p.number(duration, "duration");
+    if (!(scenario.duration_s > 0.0) || !std::isfinite(scenario.duration_s)) {
+      p.fail(duration, fmt::format("'duration' must be a positive number of seconds, got {}", duration.Scalar()));
+    }
+  } else {
+    throw InputError("the scenario has no 'duration' (seconds of sim time to run)", SourceLocation{path, 1, 1},
+                     "add e.g. 'duration: 60'");
+  }
+  if (const auto d = root["description"]) scenario.description = p.string(d, "description");
+  if (const auto rt = root["realtime_factor"]) {
+    scenario.realtime_factor = p.number(rt, "realtime_factor");
+    if (scenario.realtime_factor < 0.0 || !std::isfinite(scenario.realtime_factor)) {
+      p.fail(rt, "'realtime_factor' must be >= 0 (0 = as fast as possible, 1 = wall clock)");
+    }
+  }
+
+  const auto components = root["components"];
+  if (!components) throw InputError("the scenario has no 'components' list", SourceLocation{path, 1, 1});
+  p.require_sequence(components, "'components'");
+  for (const auto& entry : components) {
+    p.require_map(entry, "a component entry");
+    p.check_keys(entry, kComponentKeys, "a component entry");
+    ComponentSpec spec;
+    spec.where = p.at(entry);
+    if (!entry["name"]) p.fail(entry, "component entry without 'name'");
+    if (!entry["type"]) p.fail(entry, "component entry without 'type'");
+    spec.name = p.string(entry["name"], "name");
+    if (!valid_name(spec.name)) {
+      p.fail(entry["name"], fmt::format("component name '{}' may only contain letters, digits, '_' and '-'", spec.name));
+    }
+    if (spec.name == "board") p.fail(entry["name"], "the component name 'board' is reserved for the board's own events");
+    if (scenario.find_component(spec.name) != nullptr) {
+      p.fail(entry["name"], fmt::format("a component named '{}' exists already", spec.name),
+             "component names must be unique");
+    }
+    spec.type = p.string(entry["type"], "type");
+    spec.type_where = p.at(entry["type"]);
+    if (const auto params = entry["params"]) {
+      if (!params.IsNull()) {
+        p.require_map(params, "'params'");
+        for (auto it = params.begin(); it != params.end(); ++it) {
+          spec.params.push_back(ComponentSpec::ParamEntry{it->first.as<std::string>(), p.at(it->first),
+                                                          ScenarioValue{it->second, p.at(it->second)}});
+        }
+      }
+    }
+    scenario.components.push_back(std::move(spec));
+  }
+
+  if (const auto connections = root["connections"]) {
+    if (!connections.IsNull()) {
+      p.require_sequence(connections, "'connections'");
+      for (const auto& entry : connections) {
+        const std::string line = p.string(entry, "connection");
+        const auto arrow = line.find("->");
+        ConnectionSpec c;
+        c.where = p.at(entry);
+        if (arrow == std::string::npos) {
+          p.fail(entry, fmt::format("connection '{}' must read 'producer.port -> consumer.port'", line));
+        }
+        const std::string from = trim(std::string_view(line).substr(0, arrow));
+        const std::string to = trim(std::string_view(line).substr(arrow + 2));
+        if (!split_endpoint(from, c.producer, c.output)) {
+          p.fail(entry, fmt::format("'{}' is not a port name of the form component.port", from));
+        }
+        if (!split_endpoint(to, c.consumer, c.input)) {
+          p.fail(entry, fmt::format("'{}' is not a port name of the form component.port", to));
+        }
+        scenario.connections.push_back(std::move(c));
+      }
+    }
+  }
+
+  if (const auto schedule = root["schedule"]) {
+    if (!schedule.IsNull()) {
+      p.require_sequence(schedule, "'schedule'");
+      for (const auto& entry : schedule) {
+        p.require_map(entry, "a schedule entry");
+        p.check_keys(entry, {"at", "set"}, "a schedule entry");
+        if (!entry["at"] || !entry["set"]) p.fail(entry, "a schedule entry needs 'at' (seconds) and 'set'");
+        const double at = p.number(entry["at"], "at");
+        if (at < 0.0 || !std::isfinite(at)) p.fail(entry["at"], "'at' must be a time >= 0 in seconds");
+        p.require_map(entry["set"], "'set'");
+        for (auto it = entry["set"].begin(); it != entry["set"].end(); ++it) {
+          scenario.schedule.push_back(ScheduledChange{seconds_to_ns(at), parse_assignment_key(p, it->first, it->second)});
+        }
+      }
+    }
+  }
+
+  for (const char* section : {"world", "robot", "record"}) {
+    if (const auto node = root[section]) {
+      ScenarioValue v{node, p.at(node)};
+      if (std::string_view(section) == "world") scenario.world = v;
+      if (std::string_view(section) == "robot") scenario.robot = v;
+      if (std::string_view(section) == "record") scenario.record = v;
+    }
+  }
+  return scenario;
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot open scenario file: " + std::string(std::strerror(errno)), SourceLocation{path});
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), path);
+}
+
+void add_override(Scenario& scenario, const std::string& assignment) {
+  const SourceLocation where{"--set " + assignment};
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) {
+    throw InputError("an override must read component.param=value", where, "e.g. --set laser.max_range_m=20");
+  }
+  ParamAssignment a;
+  if (!split_endpoint(trim(std::string_view(assignment).substr(0, eq)), a.component, a.param)) {
+    throw InputError("an override must name component.param before '='", where, "e.g. --set laser.max_range_m=20");
+  }
+  const std::string value_text = trim(std::string_view(assignment).substr(eq + 1));
+  YAML::Node value;
+  try {
+    value = YAML::Load(value_text.empty() ? std::string("''") : value_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError("the value is not valid YAML: " + e.msg, where);
+  }
+  a.value = ScenarioValue{value, where};
+  a.where = where;
+  scenario.overrides.push_back(std::move(a));
+}
+
+}  // namespace vtb

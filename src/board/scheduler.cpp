@@ -1,0 +1,163 @@
+#include "vtb/board/scheduler.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <thread>
+
+#include "vtb/core/error.hpp"
+
+namespace vtb {
+
+void SchedulerOptions::validate() const {
+  if (duration < 0) throw InputError("the run duration must not be negative");
+  if (!(realtime_factor >= 0.0) || !std::isfinite(realtime_factor)) {
+    throw InputError("the real-time factor must be >= 0 (0 = as fast as possible)");
+  }
+}
+
+double RunSummary::real_time_factor() const {
+  return wall_seconds > 0.0 ? ns_to_seconds(sim_time) / wall_seconds : 0.0;
+}
+
+Scheduler::Scheduler(Board& board, SchedulerOptions options) : board_(board), options_(std::move(options)) {
+  options_.validate();
+}
+
+namespace {
+
+struct Periodic {
+  std::size_t order_index;  // position in board.order()
+  double rate_hz;
+  TimeNs phase;
+  std::uint64_t k = 0;  // runs so far
+  [[nodiscard]] TimeNs next(TimeNs start) const {
+    return start + phase + static_cast<TimeNs>(std::llround(static_cast<double>(k) * 1e9 / rate_hz));
+  }
+};
+
+using Clock = std::chrono::steady_clock;
+
+}  // namespace
+
+RunSummary Scheduler::run() {
+  const auto& order = board_.order();
+  const TimeNs start = options_.start_time;
+  const TimeNs end = start + options_.duration;
+
+  std::vector<Periodic> periodic;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    if (order[i]->periodic() && order[i]->enabled()) {
+      periodic.push_back(Periodic{i, order[i]->rate_hz(), order[i]->phase_ns()});
+    }
+  }
+  // Min-heap of (next time, index into `periodic`): ties resolve by board order.
+  using Entry = std::pair<TimeNs, std::size_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> due_queue;
+  for (std::size_t p = 0; p < periodic.size(); ++p) due_queue.emplace(periodic[p].next(start), p);
+
+  std::vector<ScheduledChange> changes = board_.scenario().schedule;
+  std::stable_sort(changes.begin(), changes.end(), [](const auto& a, const auto& b) { return a.at < b.at; });
+  std::size_t next_change = 0;
+
+  std::vector<char> due(order.size(), 0);
+  RunSummary summary;
+  const auto wall_start = Clock::now();
+  auto last_progress = wall_start;
+  auto wall_seconds = [&] { return std::chrono::duration<double>(Clock::now() - wall_start).count(); };
+
+  std::size_t started = 0;
+  auto stop_all = [&] {
+    for (std::size_t i = 0; i < started; ++i) order[i]->stop();
+  };
+
+  TimeNs now = start;
+  try {
+    for (; started < order.size(); ++started) order[started]->start(start);
+
+    for (;;) {
+      // The next instant: the earliest periodic run or scheduled change (or a trigger cascade
+      // that a start() published into, handled in the first instant).
+      TimeNs t = kTimeMax;
+      if (!due_queue.empty()) t = due_queue.top().first;
+      if (next_change < changes.size()) t = std::min(t, start + changes[next_change].at);
+      if (summary.instants == 0) t = std::min(t, start);
+      if (t > end || t == kTimeMax) break;
+      now = t;
+
+      if (options_.realtime_factor > 0.0) {
+        const auto target = wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                             ns_to_seconds(t - start) / options_.realtime_factor));
+        std::this_thread::sleep_until(target);
+      }
+
+      for (; next_change < changes.size() && start + changes[next_change].at == t; ++next_change) {
+        const auto& a = changes[next_change].assignment;
+        try {
+          board_.set_param(a.component, a.param, yaml_to_json(a.value.node), t);
+        } catch (const InputError& e) {
+          throw e.located(a.where);
+        }
+      }
+      while (!due_queue.empty() && due_queue.top().first == t) {
+        const std::size_t p = due_queue.top().second;
+        due_queue.pop();
+        due[periodic[p].order_index] = 1;
+        ++periodic[p].k;
+        due_queue.emplace(periodic[p].next(start), p);
+      }
+
+      for (std::size_t i = 0; i < order.size(); ++i) {
+        Component& c = *order[i];
+        const bool is_due = due[i] != 0;
+        const bool is_triggered = c.triggered();
+        if (!is_due && !is_triggered) continue;
+        due[i] = 0;
+        c.clear_triggered();
+        if (!c.enabled()) {
+          if (c.has_bypass()) c.run_bypass();
+          continue;
+        }
+        const auto t0 = Clock::now();
+        try {
+          if (is_due) {
+            c.tick(t);
+            ++c.stats().ticks;
+          } else {
+            c.react(t);
+            ++c.stats().reactions;
+          }
+        } catch (const std::exception& e) {
+          throw RuntimeError(fmt::format("component '{}' ({}) failed at t = {:.6f} s: {}", c.name(), c.type(),
+                                         ns_to_seconds(t - start), e.what()));
+        }
+        c.stats().time_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count();
+        ++summary.runs;
+      }
+      ++summary.instants;
+
+      if (const Component* requester = board_.stop_requester()) {
+        summary.stopped_by = requester->name() + ": " + requester->stop_reason();
+        break;
+      }
+      if (options_.progress && (summary.instants & 63U) == 0) {
+        const auto wall_now = Clock::now();
+        if (wall_now - last_progress >= options_.progress_interval) {
+          last_progress = wall_now;
+          options_.progress(now - start, wall_seconds());
+        }
+      }
+    }
+  } catch (...) {
+    stop_all();
+    throw;
+  }
+  stop_all();
+  summary.sim_time = summary.stopped_by.empty() ? options_.duration : now - start;
+  summary.wall_seconds = wall_seconds();
+  return summary;
+}
+
+}  // namespace vtb
