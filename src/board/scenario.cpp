@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
@@ -166,7 +167,16 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   try {
     root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw InputError("YAML syntax error: " + e.msg, SourceLocation{path, e.mark.line + 1, e.mark.column + 1},
+    // An error found at the end of the file (an unclosed bracket or quote) belongs to the last
+    // line with text on it, not to the empty line after it.
+    int line = e.mark.line + 1;
+    int column = e.mark.column + 1;
+    const int lines = static_cast<int>(std::count(text.begin(), text.end(), '\n')) + (text.ends_with('\n') ? 0 : 1);
+    if (line > lines) {
+      line = lines;
+      column = 0;
+    }
+    throw InputError("YAML syntax error: " + e.msg, SourceLocation{path, line, column},
                      "check indentation, colons and quotes on this line and the one before");
   }
   const Parser p{path};

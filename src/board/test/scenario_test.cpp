@@ -25,7 +25,7 @@ void expect_error(const std::string& yaml, int line, const std::string& needle, 
 const std::string kHeader = "seed: 1\nduration: 10\n";  // lines 1-2
 
 TEST(ScenarioErrors, YamlSyntaxError) {
-  expect_error(kHeader + "components:\n  - name: a\n    type: [util.constant\n", 6, "YAML syntax error");
+  expect_error(kHeader + "components:\n  - name: a\n    type: [util.constant\n", 5, "YAML syntax error");
 }
 
 TEST(ScenarioErrors, EmptyFile) { expect_error("", 1, "empty"); }
