@@ -35,5 +35,8 @@ function(vtb_unit_test name)
   if(NOT ARG_LABEL)
     set(ARG_LABEL unit)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+  # A test that calls GTEST_SKIP() (e.g. because optional real data is missing) reports "skipped"
+  # to CTest instead of "passed".
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
+                       DISCOVERY_TIMEOUT 60)
 endfunction()
