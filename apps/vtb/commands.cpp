@@ -58,9 +58,11 @@ void add_validate_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("validate", "check a scenario (types, parameters, connections, cycles) without running it");
   add_scenario_options(*cmd, *options);
   cmd->callback([options] {
-    const Scenario scenario = prepare_scenario(*options);
+    Scenario scenario = prepare_scenario(*options);
     const Registry registry = full_registry();
-    const Board board(scenario, registry);
+    Resources resources;
+    apply_sections(registry, scenario, resources);
+    const Board board(scenario, registry, &resources);
     fmt::print("{}: ok ({} components, {} connections, {} scheduled changes, {:.1f} s)\n", scenario.path,
                scenario.components.size(), scenario.connections.size(), scenario.schedule.size(), scenario.duration_s);
   });

@@ -89,7 +89,9 @@ void write_json(const std::filesystem::path& path, const json& j) {
 json run_scenario(const RunOptions& options, const Registry& registry) {
   const auto wall_start = std::chrono::steady_clock::now();
   Scenario scenario = prepare_scenario(options);
-  Board board(scenario, registry);
+  Resources resources;
+  apply_sections(registry, scenario, resources);
+  Board board(scenario, registry, &resources);
 
   std::error_code ec;
   std::filesystem::create_directories(options.out_dir, ec);

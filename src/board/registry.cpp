@@ -21,6 +21,31 @@ void Registry::add_payload_type(const PayloadType& type) {
   if (!inserted && it->second != &type) throw std::logic_error("two payload types named " + type.name);
 }
 
+void Registry::add_section(std::string section, SectionHandler handler) {
+  if (!sections_.emplace(section, std::move(handler)).second) {
+    throw std::logic_error("scenario section handled twice: " + section);
+  }
+}
+
+const SectionHandler* Registry::find_section(std::string_view section) const {
+  auto it = sections_.find(section);
+  return it == sections_.end() ? nullptr : &it->second;
+}
+
+void apply_sections(const Registry& registry, Scenario& scenario, Resources& resources) {
+  const std::pair<const char*, ScenarioValue*> sections[] = {
+      {"world", &scenario.world}, {"robot", &scenario.robot}, {"record", &scenario.record}};
+  for (const auto& [name, value] : sections) {
+    if (!value->node.IsDefined() || value->node.IsNull()) continue;
+    const SectionHandler* handler = registry.find_section(name);
+    if (handler == nullptr) {
+      throw InputError(fmt::format("this build of vtb has no module for the '{}' section", name), value->where);
+    }
+    const ScenarioValue copy = *value;  // the handler may change the scenario it is part of
+    (*handler)(copy, scenario, resources);
+  }
+}
+
 const ComponentTypeInfo* Registry::find_component(std::string_view type) const {
   auto it = components_.find(type);
   return it == components_.end() ? nullptr : &it->second;

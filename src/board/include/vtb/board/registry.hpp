@@ -10,8 +10,14 @@
 #include <vector>
 
 #include "vtb/board/component.hpp"
+#include "vtb/board/scenario.hpp"
 
 namespace vtb {
+
+/// Handles a top-level scenario section owned by a module (`world`, `robot`, `record`): called
+/// before the board is built, it may add shared resources (the world) and components/connections
+/// to the scenario (the rover). It throws InputError, located in the section, on bad input.
+using SectionHandler = std::function<void(const ScenarioValue& section, Scenario& scenario, Resources& resources)>;
 
 struct ComponentTypeInfo {
   std::string type;
@@ -36,6 +42,10 @@ class Registry {
   }
   void add_payload_type(const PayloadType& type);
 
+  /// Registers the handler of a top-level scenario section ("world", "robot", "record").
+  void add_section(std::string section, SectionHandler handler);
+  [[nodiscard]] const SectionHandler* find_section(std::string_view section) const;
+
   [[nodiscard]] const ComponentTypeInfo* find_component(std::string_view type) const;
   [[nodiscard]] const PayloadType* find_payload(std::string_view name) const;
   [[nodiscard]] std::vector<std::string> component_types() const;
@@ -50,9 +60,14 @@ class Registry {
  private:
   std::map<std::string, ComponentTypeInfo, std::less<>> components_;
   std::map<std::string, const PayloadType*, std::less<>> payloads_;
+  std::map<std::string, SectionHandler, std::less<>> sections_;
 };
 
 /// Adds the board's built-in payload types and the util.* components.
 void register_board_types(Registry& registry);
+
+/// Runs the section handlers for the scenario's `world`, `robot` and `record` sections (in that
+/// order); a present section without a registered handler is an error.
+void apply_sections(const Registry& registry, Scenario& scenario, Resources& resources);
 
 }  // namespace vtb
