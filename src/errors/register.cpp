@@ -1,0 +1,82 @@
+#include "vtb/errors/register.hpp"
+
+#include "vtb/board/registry.hpp"
+#include "vtb/board/scenario.hpp"
+#include "vtb/errors/scan_models.hpp"
+#include "vtb/errors/sensor_models.hpp"
+#include "vtb/errors/timing.hpp"
+
+namespace vtb::errors {
+
+namespace {
+template <Payload T>
+void add_timing(Registry& r, const std::string& suffix) {
+  r.add_component<Timing<T>>(
+      "error.timing." + suffix,
+      "Latency (delivery and, by default, stamps delayed by latency_s; delivered on a periodic grid of rate_hz), "
+      "Gaussian stamp jitter and random sample drops for " + std::string(PayloadTraits<T>::name) + " samples.");
+}
+}  // namespace
+
+void register_error_models(Registry& r) {
+  r.add_component<RangeNoise>(
+      "error.range_noise",
+      "Laser range noise: white noise per beam with σ = sigma_m + sigma_per_m·range, bias, Gauss–Markov drift and "
+      "random walk shared by the scan, quantization.");
+  r.add_component<RangeLimits>("error.range_limits",
+                               "Laser minimum/maximum range (invalidate or clamp) and maximum incidence angle.");
+  r.add_component<BeamDropout>("error.beam_dropout",
+                               "Random loss of single beams, and bursts of whole-scan loss (rate, mean duration).");
+  r.add_component<WindowDirt>(
+      "error.window_dirt",
+      "Dirt on the sensor window: a persistent azimuth-elevation occlusion mask (blotches drawn at start, growing "
+      "over time, plus fixed sectors); blocked beams return nothing or a return from the window.");
+  r.add_component<ReflectivityErrors>(
+      "error.reflectivity",
+      "Return probability and range noise from each beam's reflectivity and incidence angle: dark and grazing "
+      "surfaces return less often and noisier.");
+  r.add_component<ClassNoise>("error.class_noise",
+                              "Range noise σ and dropout probability per hit class (ground, rock, tree, clutter, other).");
+  r.add_component<MedianFilter>("error.median_filter", "Median of the ranges over neighbouring beams of a row.");
+  r.add_component<MovingAverage>("error.moving_average", "Mean of the ranges over neighbouring beams of a row.");
+  r.add_component<MixedPixels>(
+      "error.mixed_pixels",
+      "Mixed-pixel artefacts: at a depth discontinuity a beam returns a range between foreground and background.");
+  r.add_component<ScalarNoise>("error.scalar_noise",
+                               "The full noise model (white, density, bias, Gauss–Markov drift, random walk, "
+                               "quantization) on a scalar.");
+  r.add_component<GpsErrors>("error.gps",
+                             "GPS white noise and drift, outages (rate, mean duration) and multipath jumps.");
+  r.add_component<CompassErrors>("error.compass",
+                                 "Compass noise, bias, drift, bias steps and a sinusoidal disturbance.");
+  r.add_component<OdometryErrors>(
+      "error.odometry",
+      "Odometry scale error and heading-rate bias (plus noise) on v and ω, with the pose re-integrated from them.");
+  r.add_component<ImuErrors>("error.imu",
+                             "IMU noise per axis: white noise density, bias, bias instability (Gauss–Markov), "
+                             "random walk, quantization for gyro and accelerometer.");
+  add_timing<LaserScan>(r, "laser_scan");
+  add_timing<Odometry>(r, "odometry");
+  add_timing<ImuSample>(r, "imu");
+  add_timing<GpsFix>(r, "gps");
+  add_timing<CompassHeading>(r, "compass");
+  add_timing<SunDirection>(r, "sun_direction");
+  add_timing<Inclination>(r, "inclination");
+  add_timing<Scalar>(r, "scalar");
+  add_timing<Vector3>(r, "vector3");
+  add_timing<Pose2DWithCovariance>(r, "pose2d");
+  add_timing<Pose3DWithCovariance>(r, "pose3d");
+}
+
+std::size_t disable_error_models(Scenario& scenario) {
+  std::size_t n = 0;
+  for (const auto& c : scenario.components) {
+    if (c.type.starts_with("error.")) {
+      add_override(scenario, c.name + ".enabled=false");
+      ++n;
+    }
+  }
+  return n;
+}
+
+}  // namespace vtb::errors
