@@ -1,5 +1,5 @@
 add_executable(vtb main.cpp commands.cpp run_scenario.cpp progress.cpp modules.cpp)
-target_link_libraries(vtb PRIVATE vtb::board vtb::sensors)
+target_link_libraries(vtb PRIVATE vtb::board vtb::sensors vtb::errors vtb::perception vtb::record)
 if(TARGET CLI11::CLI11)
   target_link_libraries(vtb PRIVATE CLI11::CLI11)
 endif()

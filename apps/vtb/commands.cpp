@@ -24,6 +24,7 @@ void add_scenario_options(CLI::App& cmd, RunOptions& o) {
   cmd.add_option("--set", o.sets, "override a parameter: component.param=value (repeatable)")
       ->allow_extra_args(false)
       ->take_all();
+  cmd.add_flag("--ideal", o.ideal, "switch every error model (error.*) off: ideal sensor data");
 }
 
 std::string default_out_dir(const std::string& scenario_path) {

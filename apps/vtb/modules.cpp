@@ -1,5 +1,7 @@
 #include "modules.hpp"
 
+#include "vtb/errors/register.hpp"
+#include "vtb/perception/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::app {
@@ -8,6 +10,8 @@ Registry full_registry() {
   Registry registry;
   register_board_types(registry);
   register_sensor_types(registry);
+  register_error_models(registry);
+  registry.add_payload<LandmarkObservations>();
   return registry;
 }
 

@@ -11,6 +11,7 @@
 #include "vtb/board/scheduler.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"
+#include "vtb/errors/register.hpp"
 
 namespace vtb::app {
 
@@ -28,6 +29,7 @@ Scenario prepare_scenario(const RunOptions& options) {
     scenario.realtime_factor = *options.realtime_factor;
   }
   for (const auto& s : options.sets) add_override(scenario, s);
+  if (options.ideal) disable_error_models(scenario);
   return scenario;
 }
 
@@ -138,6 +140,7 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
                {"vtb_version", std::string(version())},
                {"git_revision", std::string(git_revision())},
                {"overrides", options.sets},
+               {"ideal", options.ideal},
                {"components", components},
                {"metrics", metrics}};
   write_json(options.out_dir / "summary.json", summary);

@@ -20,6 +20,7 @@ struct RunOptions {
   std::optional<double> duration_s;     ///< overrides the scenario's duration
   std::optional<double> realtime_factor;///< overrides the scenario's real-time factor
   std::vector<std::string> sets;        ///< --set component.param=value
+  bool ideal = false;                   ///< switch every error model off (error.* components)
   bool progress = true;                 ///< show progress on stderr
 };
 

@@ -59,7 +59,8 @@ class Component {
   virtual void start(TimeNs /*start_time*/) {}
   /// A periodic component's scheduled instant.
   virtual void tick(TimeNs /*now*/) {}
-  /// A trigger input received fresh data in this instant.
+  /// A trigger input received fresh data in this instant. (A periodic component that is due and
+  /// triggered in the same instant gets only tick(), which should then read its inputs too.)
   virtual void react(TimeNs /*now*/) {}
   /// The run is over (also after a failure of another component).
   virtual void stop() {}
