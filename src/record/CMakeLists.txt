@@ -8,7 +8,8 @@ pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 
 vtb_module(record
   SOURCES mcap_io.cpp mcap_compression.cpp mcap_writer.cpp mcap_reader.cpp mcap_recover.cpp
-  DEPS vtb::core
+          recording.cpp
+  DEPS vtb::core vtb::board
   PRIVATE_DEPS fmt::fmt PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::ZLIB)
 
 vtb_unit_test(mcap_test

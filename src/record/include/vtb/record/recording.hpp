@@ -1,0 +1,128 @@
+#pragma once
+// vtb recordings: MCAP files in which every channel carries one board output.
+//
+// Conventions (profile "vtb"):
+//  - topic = "component.port" of the output (the name a connection uses);
+//  - message encoding "json", schema encoding "jsonschema", schema name = the payload type's
+//    stable name ("vtb.LaserScan"); channel metadata "vtb.payload" = that name;
+//  - a message is {"frame": <frame name>, "data": <the payload as PayloadTraits::to_json>} with
+//    log time = publish time = the sample's stamp (ns, must not be negative);
+//  - Foxglove view channels (topic + "/foxglove", a foxglove.* schema) are for viewers only and
+//    are never read back;
+//  - metadata "vtb.run" (seed, versions, resolved parameters, stream seeds, start wall time) and
+//    "vtb.scenario" (path and text); importers add "vtb.import" (format, source files).
+//
+// Importers write through RecordingWriter too, so an imported data set and a simulated run read
+// back the same way.
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vtb/board/registry.hpp"
+#include "vtb/board/sample.hpp"
+#include "vtb/record/mcap_reader.hpp"
+#include "vtb/record/mcap_writer.hpp"
+
+namespace vtb::record {
+
+inline constexpr std::string_view kProfile = "vtb";
+inline constexpr std::string_view kFoxgloveSuffix = "/foxglove";
+
+class RecordingWriter {
+ public:
+  RecordingWriter(const std::filesystem::path& path, mcap::WriterOptions options = {});
+  ~RecordingWriter();
+  RecordingWriter(const RecordingWriter&) = delete;
+  RecordingWriter& operator=(const RecordingWriter&) = delete;
+
+  /// Adds a topic of the given payload type; returns its handle. Topics are unique.
+  std::size_t add_topic(const std::string& topic, const PayloadType& type);
+  /// Adds a view-only channel with a foreign (e.g. foxglove.*) JSON schema.
+  std::size_t add_view_topic(const std::string& topic, const std::string& schema_name, const nlohmann::json& schema);
+
+  /// Writes one sample on a topic (encoded as described above).
+  void write(std::size_t topic, const AnySample& sample);
+  /// Writes a ready JSON message on a view topic.
+  void write_view(std::size_t topic, TimeNs stamp, const nlohmann::json& message);
+  template <Payload T>
+  void write(std::size_t topic, const Sample<T>& sample) {
+    write(topic, AnySample::from(sample));
+  }
+
+  void write_metadata(const std::string& name, const std::map<std::string, std::string>& values);
+  void write_attachment(const std::string& name, const std::string& media_type, std::string_view data);
+
+  /// Bytes of JSON payload written so far (for throughput figures).
+  [[nodiscard]] std::uint64_t payload_bytes() const { return payload_bytes_; }
+
+  mcap::WriterSummary close();
+
+ private:
+  struct Topic {
+    mcap::ChannelId channel;
+    std::uint32_t sequence = 0;
+  };
+  mcap::Writer writer_;
+  std::vector<Topic> topics_;
+  std::map<std::string, mcap::SchemaId> schemas_;
+  std::uint64_t payload_bytes_ = 0;
+  std::string buffer_;
+};
+
+/// One recorded topic as the reader sees it.
+struct RecordedTopic {
+  std::string topic;
+  const PayloadType* type = nullptr;  ///< null for view channels and unknown payload types
+  std::string schema_name;
+  std::uint64_t message_count = 0;
+};
+
+/// A decoded recorded sample.
+struct RecordedSample {
+  std::size_t topic = 0;  ///< index into RecordingReader::topics()
+  AnySample sample;
+};
+
+class RecordingReader {
+ public:
+  /// Opens a finished recording; payload types are looked up by schema name in `registry`.
+  /// Throws InputError for files that are not readable MCAP (use `vtb log recover`).
+  RecordingReader(const std::filesystem::path& path, const Registry& registry);
+
+  [[nodiscard]] const std::vector<RecordedTopic>& topics() const { return topics_; }
+  [[nodiscard]] std::optional<std::size_t> find_topic(std::string_view topic) const;
+  [[nodiscard]] TimeNs start_time() const;
+  [[nodiscard]] TimeNs end_time() const;
+  /// A metadata record by name, or empty.
+  [[nodiscard]] std::map<std::string, std::string> metadata(const std::string& name);
+  [[nodiscard]] const mcap::FileSummary& summary() const { return reader_.summary(); }
+
+  /// Decoded samples of the given topics (all decodable topics when empty) in log-time order,
+  /// within [start, end]. Messages that do not decode throw InputError naming topic and time.
+  class Cursor {
+   public:
+    std::optional<RecordedSample> next();
+
+   private:
+    friend class RecordingReader;
+    Cursor(RecordingReader& reader, mcap::MessageCursor cursor) : reader_(&reader), cursor_(std::move(cursor)) {}
+    RecordingReader* reader_;
+    mcap::MessageCursor cursor_;
+  };
+  [[nodiscard]] Cursor samples(const std::vector<std::string>& topics = {}, TimeNs start = 0, TimeNs end = kTimeMax);
+
+ private:
+  std::filesystem::path path_;
+  mcap::IndexedReader reader_;
+  std::vector<RecordedTopic> topics_;
+  std::map<mcap::ChannelId, std::size_t> channel_to_topic_;
+};
+
+/// Decodes one vtb message ({"frame", "data"}) of the given type; throws InputError.
+[[nodiscard]] AnySample decode_message(const PayloadType& type, std::string_view json_text, TimeNs stamp);
+
+}  // namespace vtb::record
