@@ -1,0 +1,250 @@
+#pragma once
+// The Visual GPS particle filter: matches local landmark maps (what the rover's detectors see)
+// against a global landmark map (from remote sensing) to estimate the rover's planar pose
+// (x, y, heading) in the map frame, from no prior at all or from a GPS / compass prior.
+//
+// One update reads like the method:
+//
+//   predict   odometry (v, omega over dt, or a relative pose increment) moves every particle,
+//             with noise proportional to the motion; a per-particle angular-rate scale absorbs
+//             the odometry's heading-rate scale error;
+//   weight    each particle scores the local map against the global map (LandmarkLikelihood);
+//   monitor   short- vs long-term average likelihood detects a kidnapped robot -> re-initialize;
+//   global search (until the particles gather):
+//             eliminate the particles below an evaluation threshold that rises with every
+//             iteration, regenerate new ones around the survivors, and switch to tracking once
+//             the spread is below the convergence threshold;
+//   tracking  resample (scheme by name) when the effective sample size is low;
+//   estimate  weighted mean, circular mean heading, 3x3 covariance.
+//
+// Ownership: the filter owns its particles, its likelihood model (with its own copy of the map's
+// geometry in a spatial index) and its random stream; it keeps no reference to the map.
+// Determinism: the random stream is used only in sequential code or in per-block streams derived
+// from (seed, step, block); weighting is per particle. Same seed => same results with any number
+// of TBB threads.
+
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "vtb/core/geometry.hpp"
+#include "vtb/core/random.hpp"
+#include "vtb/localization/landmark_map.hpp"
+#include "vtb/localization/likelihood.hpp"
+#include "vtb/localization/observation.hpp"
+#include "vtb/localization/resampling.hpp"
+
+namespace vtb::localization {
+
+enum class FilterMode { uninitialized, global_search, tracking };
+[[nodiscard]] std::string_view to_string(FilterMode mode);
+
+/// Rectangle (map frame) and heading interval for a global initialization.
+struct AreaOfInterest {
+  double x_min = 0.0, x_max = 0.0;  ///< [m]
+  double y_min = 0.0, y_max = 0.0;  ///< [m]
+  double heading_min_rad = -std::numbers::pi;
+  double heading_max_rad = std::numbers::pi;
+};
+
+/// A prior pose, e.g. a GPS fix and a compass heading.
+struct PosePrior {
+  Pose2 pose;
+  double sigma_xy_m = 1.0;  ///< > 0
+  /// > 0; infinity = heading unknown (uniform).
+  double sigma_heading_rad = 0.1;
+};
+
+/// Odometry noise: variances grow with the motion (so they do not depend on how finely the
+/// motion is cut into steps), plus a small time-proportional floor.
+struct MotionNoise {
+  double forward_var_per_m = 0.002;        ///< forward variance per metre travelled [m^2/m]
+  double forward_var_per_rad = 0.0002;     ///< forward variance per radian turned [m^2/rad]
+  double lateral_var_per_m = 0.0005;       ///< lateral variance per metre travelled [m^2/m]
+  double heading_var_per_rad = 0.002;      ///< heading variance per radian turned [rad^2/rad]
+  double heading_var_per_m = 0.002;        ///< heading variance per metre travelled [rad^2/m]
+  double xy_var_per_s = 1e-5;              ///< position diffusion even when still [m^2/s]
+  double heading_var_per_s = 1e-6;         ///< heading diffusion even when still [rad^2/s]
+};
+
+struct ParticleFilterOptions {
+  // --- Particles
+  std::size_t global_particle_count = 20000;  ///< particles during global search, > 0
+  std::size_t tracking_particle_count = 3000;  ///< particles during tracking, > 0
+  std::uint64_t seed = 0;                      ///< random stream seed (configuration)
+
+  // --- Observation model
+  LikelihoodOptions likelihood;  ///< see LikelihoodOptions
+  double index_cell_size_m = 0.0;  ///< spatial index cell, 0 = automatic
+
+  // --- Motion model
+  MotionNoise motion;
+  bool estimate_omega_scale = true;          ///< angular-rate scale as part of each particle
+  double omega_scale_mean = 1.0;             ///< initial mean of the scale, > 0
+  double omega_scale_sigma = 0.03;           ///< initial spread of the scale, >= 0
+  double omega_scale_walk_per_sqrt_s = 0.001;  ///< random walk of the scale [1/sqrt(s)], >= 0
+
+  // --- Global search
+  /// Evaluation threshold as a log-weight margin below the best particle: particles further
+  /// below are eliminated. It starts at `threshold_start` and shrinks by `threshold_decay` per
+  /// iteration down to `threshold_end` (the threshold *rises*).
+  double threshold_start = 20.0;   ///< > 0
+  double threshold_end = 6.0;      ///< in (0, threshold_start]
+  double threshold_decay = 0.8;    ///< in (0, 1]
+  /// Regenerated particles scatter around their parent with sigma = fraction * survivor spread,
+  /// clamped to [min, max].
+  double regenerate_spread_fraction = 0.25;    ///< > 0
+  double regenerate_sigma_xy_min_m = 0.02;     ///< > 0
+  double regenerate_sigma_xy_max_m = 1.0;      ///< >= min
+  double regenerate_sigma_heading_min_rad = 0.01;  ///< > 0
+  double regenerate_sigma_heading_max_rad = 0.5;   ///< >= min
+  /// Gathered (-> tracking) when the position spread and the heading spread fall below these.
+  double convergence_spread_xy_m = 0.3;          ///< > 0
+  double convergence_spread_heading_rad = 0.15;  ///< > 0
+  std::size_t min_global_iterations = 3;         ///< iterations before convergence is accepted
+
+  // --- Tracking
+  ResamplingScheme resampling = ResamplingScheme::systematic;  ///< parse_resampling_scheme()
+  double resample_ess_fraction = 0.5;  ///< resample when ESS < fraction * N, in (0, 1]
+  double roughening_sigma_xy_m = 0.005;        ///< jitter after resampling, >= 0
+  double roughening_sigma_heading_rad = 0.002;  ///< jitter after resampling, >= 0
+
+  // --- Kidnapped robot (augmented-MCL style averages of the per-observation log-likelihood
+  // ratio against clutter)
+  bool kidnap_detection = true;
+  double quality_fast_rate = 0.2;    ///< EMA rate of the short-term average, in (0, 1]
+  double quality_slow_rate = 0.02;   ///< EMA rate of the long-term average, in (0, fast]
+  /// Kidnapped when, for `kidnap_patience` updates in a row, the short-term average is below
+  /// `kidnap_min_quality` or more than `kidnap_drop` below the long-term average.
+  double kidnap_min_quality = 0.3;
+  double kidnap_drop = 3.0;
+  std::size_t kidnap_patience = 15;
+  /// Re-initialization when no area of interest is known: around the last estimate.
+  double reinit_sigma_xy_m = 5.0;
+
+  /// Throws InputError naming the first bad field (zero particles included).
+  void validate() const;
+};
+
+/// Pose estimate with covariance (x, y, heading), heading a circular mean.
+struct PoseEstimate {
+  Pose2 pose;
+  Mat3 covariance = Mat3::Identity();
+  double omega_scale = 1.0;  ///< weighted mean angular-rate scale
+  FilterMode mode = FilterMode::uninitialized;
+};
+
+/// What one update did.
+struct UpdateReport {
+  std::size_t observations = 0;            ///< given
+  std::size_t used = 0;                    ///< weighted
+  std::size_t skipped_nonfinite = 0;       ///< NaN / inf / non-positive covariance
+  std::size_t skipped_unknown_class = 0;   ///< class not in the map
+  std::size_t matched = 0;                 ///< explained better than clutter at the estimate
+  double quality = 0.0;  ///< per-observation log-likelihood ratio vs clutter (predictive)
+  double ess = 0.0;      ///< effective sample size after weighting
+  bool resampled = false;
+  bool eliminated = false;    ///< global search elimination happened
+  bool converged = false;     ///< switched global search -> tracking in this update
+  bool kidnapped = false;     ///< re-initialized in this update
+  FilterMode mode = FilterMode::uninitialized;  ///< after the update
+};
+
+/// Running statistics (Ceres-style summary).
+struct FilterStatistics {
+  FilterMode mode = FilterMode::uninitialized;
+  std::size_t particle_count = 0;
+  double ess = 0.0;
+  double ess_fraction = 0.0;
+  double spread_xy_m = 0.0;
+  double spread_heading_rad = 0.0;
+  std::size_t predictions = 0;
+  std::size_t skipped_predictions = 0;  ///< non-finite motion inputs
+  std::size_t updates = 0;
+  std::size_t global_search_iterations = 0;
+  std::size_t resamplings = 0;
+  std::size_t convergences = 0;
+  std::size_t kidnaps = 0;
+  std::size_t observations_used = 0;
+  std::size_t observations_nonfinite = 0;
+  std::size_t observations_unknown_class = 0;
+  std::size_t last_matched = 0;
+  double quality_fast = 0.0;
+  double quality_slow = 0.0;
+  double last_update_time_s = 0.0;
+  double total_update_time_s = 0.0;
+
+  [[nodiscard]] double mean_update_time_s() const {
+    return updates ? total_update_time_s / static_cast<double>(updates) : 0.0;
+  }
+  /// One line.
+  [[nodiscard]] std::string brief() const;
+};
+
+class ParticleFilter {
+ public:
+  /// Throws InputError for invalid options or an empty map.
+  ParticleFilter(const LandmarkMap& map, ParticleFilterOptions options);
+
+  // --- Initialization
+  /// Global search: particles uniform over the area (x, y, heading).
+  void initialize_uniform(const AreaOfInterest& area);
+  /// Around a prior (GPS + compass); still a global search until the particles gather, which
+  /// is immediate when the prior is tighter than the convergence thresholds.
+  void initialize_around(const PosePrior& prior);
+
+  // --- Stages
+  /// Odometry: forward speed [m/s] and turn rate [rad/s] held for dt [s]. Non-finite inputs are
+  /// counted and skipped; dt < 0 is an InputError.
+  void predict(double v_mps, double omega_radps, double dt_s);
+  /// Odometry as a relative pose increment in the robot frame over dt [s].
+  void predict(const Pose2& delta_robot, double dt_s);
+  /// Weights the particles on one local landmark map, then global search or resampling.
+  UpdateReport update(std::span<const LandmarkObservation> local_map);
+
+  // --- Results
+  [[nodiscard]] PoseEstimate estimate() const;
+  [[nodiscard]] const FilterStatistics& statistics() const { return stats_; }
+  [[nodiscard]] FilterMode mode() const { return mode_; }
+  [[nodiscard]] const ParticleFilterOptions& options() const { return options_; }
+  [[nodiscard]] const LandmarkLikelihood& likelihood() const { return likelihood_; }
+
+  /// Read-only particle view (structure of arrays) for tests and viewers.
+  struct ParticlesView {
+    std::span<const double> x, y, theta, omega_scale, log_weight;
+  };
+  [[nodiscard]] ParticlesView particles() const { return {x_, y_, theta_, omega_scale_, log_weight_}; }
+
+ private:
+  void resize(std::size_t n);
+  void weigh(const PreparedObservations& z, UpdateReport& report);
+  bool monitor_kidnapping(double quality);
+  void reinitialize();
+  void eliminate_and_regenerate(UpdateReport& report);
+  bool particles_gathered() const;
+  void enter_tracking();
+  void resample_to(std::size_t count, ResamplingScheme scheme, bool roughen);
+  void refresh_statistics();
+  std::vector<double> normalized_weights() const;
+
+  ParticleFilterOptions options_;
+  LandmarkLikelihood likelihood_;
+  RandomStream rng_;
+  std::uint64_t motion_seed_ = 0;
+  std::uint64_t step_ = 0;
+
+  FilterMode mode_ = FilterMode::uninitialized;
+  std::optional<AreaOfInterest> area_;
+  std::vector<double> x_, y_, theta_, omega_scale_, log_weight_, log_likelihood_;
+  std::size_t global_iteration_ = 0;  // iterations since the last (re)initialization
+  std::size_t low_quality_run_ = 0;
+  bool quality_initialized_ = false;
+  PoseEstimate estimate_;
+  FilterStatistics stats_;
+};
+
+}  // namespace vtb::localization

@@ -1,0 +1,490 @@
+#include "vtb/localization/particle_filter.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+
+#include "vtb/core/error.hpp"
+
+namespace vtb::localization {
+namespace {
+
+constexpr std::size_t kMotionBlock = 1024;  // particles per motion task, each with its own stream
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Seed of the motion stream of (step, block): splitmix64 finalizer over a mix of the three.
+std::uint64_t block_seed(std::uint64_t base, std::uint64_t step, std::uint64_t block) {
+  std::uint64_t z = base ^ (step * 0x9E3779B97F4A7C15ULL) ^ (block * 0xD1B54A32D192ED03ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+InputError bad_option(const char* field, double value, const char* rule) {
+  return InputError(fmt::format("particle filter option {} = {} (must be {})", field, value, rule));
+}
+
+const ParticleFilterOptions& validated(const ParticleFilterOptions& options, const LandmarkMap& map) {
+  options.validate();
+  if (map.empty()) throw InputError("the particle filter needs a non-empty global landmark map");
+  return options;
+}
+
+}  // namespace
+
+std::string_view to_string(FilterMode mode) {
+  switch (mode) {
+    case FilterMode::uninitialized: return "uninitialized";
+    case FilterMode::global_search: return "global search";
+    case FilterMode::tracking: return "tracking";
+  }
+  return "?";
+}
+
+void ParticleFilterOptions::validate() const {
+  if (global_particle_count == 0) throw InputError("particle filter option global_particle_count = 0 (must be > 0)");
+  if (tracking_particle_count == 0) throw InputError("particle filter option tracking_particle_count = 0 (must be > 0)");
+  likelihood.validate();
+  auto nonneg = [](const char* f, double v) {
+    if (!(v >= 0.0) || !std::isfinite(v)) throw bad_option(f, v, ">= 0 and finite");
+  };
+  auto positive = [](const char* f, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) throw bad_option(f, v, "> 0 and finite");
+  };
+  nonneg("index_cell_size_m", index_cell_size_m);
+  nonneg("motion.forward_var_per_m", motion.forward_var_per_m);
+  nonneg("motion.forward_var_per_rad", motion.forward_var_per_rad);
+  nonneg("motion.lateral_var_per_m", motion.lateral_var_per_m);
+  nonneg("motion.heading_var_per_rad", motion.heading_var_per_rad);
+  nonneg("motion.heading_var_per_m", motion.heading_var_per_m);
+  nonneg("motion.xy_var_per_s", motion.xy_var_per_s);
+  nonneg("motion.heading_var_per_s", motion.heading_var_per_s);
+  positive("omega_scale_mean", omega_scale_mean);
+  nonneg("omega_scale_sigma", omega_scale_sigma);
+  nonneg("omega_scale_walk_per_sqrt_s", omega_scale_walk_per_sqrt_s);
+  positive("threshold_start", threshold_start);
+  positive("threshold_end", threshold_end);
+  if (threshold_end > threshold_start) throw bad_option("threshold_end", threshold_end, "<= threshold_start");
+  if (!(threshold_decay > 0.0 && threshold_decay <= 1.0)) throw bad_option("threshold_decay", threshold_decay, "in (0, 1]");
+  positive("regenerate_spread_fraction", regenerate_spread_fraction);
+  positive("regenerate_sigma_xy_min_m", regenerate_sigma_xy_min_m);
+  positive("regenerate_sigma_heading_min_rad", regenerate_sigma_heading_min_rad);
+  if (!(regenerate_sigma_xy_max_m >= regenerate_sigma_xy_min_m) || !std::isfinite(regenerate_sigma_xy_max_m))
+    throw bad_option("regenerate_sigma_xy_max_m", regenerate_sigma_xy_max_m, ">= regenerate_sigma_xy_min_m");
+  if (!(regenerate_sigma_heading_max_rad >= regenerate_sigma_heading_min_rad) ||
+      !std::isfinite(regenerate_sigma_heading_max_rad))
+    throw bad_option("regenerate_sigma_heading_max_rad", regenerate_sigma_heading_max_rad,
+                     ">= regenerate_sigma_heading_min_rad");
+  positive("convergence_spread_xy_m", convergence_spread_xy_m);
+  positive("convergence_spread_heading_rad", convergence_spread_heading_rad);
+  if (!(resample_ess_fraction > 0.0 && resample_ess_fraction <= 1.0))
+    throw bad_option("resample_ess_fraction", resample_ess_fraction, "in (0, 1]");
+  nonneg("roughening_sigma_xy_m", roughening_sigma_xy_m);
+  nonneg("roughening_sigma_heading_rad", roughening_sigma_heading_rad);
+  if (!(quality_fast_rate > 0.0 && quality_fast_rate <= 1.0))
+    throw bad_option("quality_fast_rate", quality_fast_rate, "in (0, 1]");
+  if (!(quality_slow_rate > 0.0 && quality_slow_rate <= quality_fast_rate))
+    throw bad_option("quality_slow_rate", quality_slow_rate, "in (0, quality_fast_rate]");
+  if (!std::isfinite(kidnap_min_quality)) throw bad_option("kidnap_min_quality", kidnap_min_quality, "finite");
+  nonneg("kidnap_drop", kidnap_drop);
+  if (kidnap_patience == 0) throw InputError("particle filter option kidnap_patience = 0 (must be > 0)");
+  positive("reinit_sigma_xy_m", reinit_sigma_xy_m);
+}
+
+std::string FilterStatistics::brief() const {
+  return fmt::format(
+      "mode {}, N {}, ESS {:.0f} ({:.0f}%), spread {:.3f} m / {:.3f} rad, updates {}, global iterations {}, "
+      "resamplings {}, kidnaps {}, matched {}, quality {:.2f}/{:.2f}, {:.2f} ms/update",
+      to_string(mode), particle_count, ess, 100.0 * ess_fraction, spread_xy_m, spread_heading_rad, updates,
+      global_search_iterations, resamplings, kidnaps, last_matched, quality_fast, quality_slow,
+      1e3 * mean_update_time_s());
+}
+
+ParticleFilter::ParticleFilter(const LandmarkMap& map, ParticleFilterOptions options)
+    : options_(validated(options, map)),
+      likelihood_(map, options_.likelihood, options_.index_cell_size_m),
+      rng_(derive_seed(options_.seed, "particle_filter")),
+      motion_seed_(derive_seed(options_.seed, "motion")) {}
+
+void ParticleFilter::resize(std::size_t n) {
+  x_.assign(n, 0.0);
+  y_.assign(n, 0.0);
+  theta_.assign(n, 0.0);
+  omega_scale_.assign(n, options_.omega_scale_mean);
+  log_weight_.assign(n, 0.0);
+  log_likelihood_.assign(n, 0.0);
+}
+
+// --- Initialization -------------------------------------------------------------------------------
+
+void ParticleFilter::initialize_uniform(const AreaOfInterest& a) {
+  for (double v : {a.x_min, a.x_max, a.y_min, a.y_max, a.heading_min_rad, a.heading_max_rad}) {
+    if (!std::isfinite(v)) throw InputError("area of interest: non-finite bound");
+  }
+  if (!(a.x_min < a.x_max) || !(a.y_min < a.y_max) || !(a.heading_min_rad <= a.heading_max_rad))
+    throw InputError(fmt::format("area of interest is empty: x [{}, {}], y [{}, {}], heading [{}, {}]", a.x_min,
+                                 a.x_max, a.y_min, a.y_max, a.heading_min_rad, a.heading_max_rad));
+  const std::size_t n = options_.global_particle_count;
+  resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x_[i] = rng_.uniform(a.x_min, a.x_max);
+    y_[i] = rng_.uniform(a.y_min, a.y_max);
+    theta_[i] = wrap_angle(rng_.uniform(a.heading_min_rad, a.heading_max_rad));
+    if (options_.estimate_omega_scale) omega_scale_[i] = options_.omega_scale_mean + options_.omega_scale_sigma * rng_.normal();
+  }
+  area_ = a;
+  mode_ = FilterMode::global_search;
+  global_iteration_ = 0;
+  quality_initialized_ = false;
+  low_quality_run_ = 0;
+  refresh_statistics();
+}
+
+void ParticleFilter::initialize_around(const PosePrior& prior) {
+  if (!std::isfinite(prior.pose.x) || !std::isfinite(prior.pose.y) || !std::isfinite(prior.pose.theta))
+    throw InputError("pose prior: non-finite pose");
+  if (!(prior.sigma_xy_m > 0.0) || !std::isfinite(prior.sigma_xy_m))
+    throw InputError(fmt::format("pose prior: sigma_xy_m = {} (must be > 0 and finite)", prior.sigma_xy_m));
+  if (!(prior.sigma_heading_rad > 0.0))
+    throw InputError(fmt::format("pose prior: sigma_heading_rad = {} (must be > 0)", prior.sigma_heading_rad));
+  const std::size_t n = options_.global_particle_count;
+  resize(n);
+  const bool heading_known = std::isfinite(prior.sigma_heading_rad);
+  for (std::size_t i = 0; i < n; ++i) {
+    x_[i] = prior.pose.x + prior.sigma_xy_m * rng_.normal();
+    y_[i] = prior.pose.y + prior.sigma_xy_m * rng_.normal();
+    theta_[i] = heading_known ? wrap_angle(prior.pose.theta + prior.sigma_heading_rad * rng_.normal())
+                              : rng_.uniform(-std::numbers::pi, std::numbers::pi);
+    if (options_.estimate_omega_scale) omega_scale_[i] = options_.omega_scale_mean + options_.omega_scale_sigma * rng_.normal();
+  }
+  area_.reset();
+  mode_ = FilterMode::global_search;
+  global_iteration_ = 0;
+  quality_initialized_ = false;
+  low_quality_run_ = 0;
+  refresh_statistics();
+}
+
+// --- Predict ----------------------------------------------------------------------------------------
+
+void ParticleFilter::predict(double v_mps, double omega_radps, double dt_s) {
+  if (!std::isfinite(v_mps) || !std::isfinite(omega_radps) || !std::isfinite(dt_s)) {
+    ++stats_.skipped_predictions;
+    return;
+  }
+  if (dt_s < 0.0) throw InputError(fmt::format("predict: dt = {} s is negative", dt_s));
+  // The chord of the arc driven at constant (v, omega).
+  const double dtheta = omega_radps * dt_s;
+  const double half = 0.5 * dtheta;
+  const double chord = std::abs(half) > 1e-9 ? v_mps * dt_s * std::sin(half) / half : v_mps * dt_s;
+  predict(Pose2{chord * std::cos(half), chord * std::sin(half), dtheta}, dt_s);
+}
+
+void ParticleFilter::predict(const Pose2& delta, double dt_s) {
+  if (!std::isfinite(delta.x) || !std::isfinite(delta.y) || !std::isfinite(delta.theta) || !std::isfinite(dt_s)) {
+    ++stats_.skipped_predictions;
+    return;
+  }
+  if (dt_s < 0.0) throw InputError(fmt::format("predict: dt = {} s is negative", dt_s));
+  ++stats_.predictions;
+  if (mode_ == FilterMode::uninitialized || x_.empty()) return;
+  const std::uint64_t step = step_++;
+  const std::size_t n = x_.size();
+  const std::size_t blocks = (n + kMotionBlock - 1) / kMotionBlock;
+  const MotionNoise& q = options_.motion;
+  const bool scale = options_.estimate_omega_scale;
+  const double walk = options_.omega_scale_walk_per_sqrt_s * std::sqrt(dt_s);
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, blocks, 1),
+      [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t b = r.begin(); b < r.end(); ++b) {
+          RandomStream rng(block_seed(motion_seed_, step, b));
+          const std::size_t end = std::min(n, (b + 1) * kMotionBlock);
+          for (std::size_t i = b * kMotionBlock; i < end; ++i) {
+            const double s = omega_scale_[i];
+            const double dtheta = delta.theta * s;
+            // A scaled turn also turns the chord by half the extra rotation.
+            const double extra = 0.5 * (s - 1.0) * delta.theta;
+            const double ce = std::cos(extra), se = std::sin(extra);
+            const double tx = ce * delta.x - se * delta.y;
+            const double ty = se * delta.x + ce * delta.y;
+            const double dist = std::hypot(tx, ty);
+            const double turn = std::abs(dtheta);
+            const double var_f = q.forward_var_per_m * dist + q.forward_var_per_rad * turn + q.xy_var_per_s * dt_s;
+            const double var_l = q.lateral_var_per_m * dist + q.xy_var_per_s * dt_s;
+            const double var_h = q.heading_var_per_rad * turn + q.heading_var_per_m * dist + q.heading_var_per_s * dt_s;
+            const double ux = dist > 1e-12 ? tx / dist : 1.0;
+            const double uy = dist > 1e-12 ? ty / dist : 0.0;
+            const double nf = std::sqrt(var_f) * rng.normal();
+            const double nl = std::sqrt(var_l) * rng.normal();
+            const double nh = std::sqrt(var_h) * rng.normal();
+            const double mx = tx + nf * ux - nl * uy;
+            const double my = ty + nf * uy + nl * ux;
+            const double c = std::cos(theta_[i]), sn = std::sin(theta_[i]);
+            x_[i] += c * mx - sn * my;
+            y_[i] += sn * mx + c * my;
+            theta_[i] = wrap_angle(theta_[i] + dtheta + nh);
+            if (scale && walk > 0.0) omega_scale_[i] = std::clamp(s + walk * rng.normal(), 0.5, 1.5);
+          }
+        }
+      },
+      tbb::simple_partitioner());
+}
+
+// --- Update -----------------------------------------------------------------------------------------
+
+UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_map) {
+  if (mode_ == FilterMode::uninitialized)
+    throw InputError("particle filter update before initialization",
+                     std::nullopt, "call initialize_uniform() or initialize_around() first");
+  const auto t0 = std::chrono::steady_clock::now();
+  UpdateReport report;
+  report.observations = local_map.size();
+
+  const PreparedObservations z = likelihood_.prepare(local_map);
+  report.used = z.size();
+  report.skipped_nonfinite = z.skipped_nonfinite;
+  report.skipped_unknown_class = z.skipped_unknown_class;
+  stats_.observations_nonfinite += z.skipped_nonfinite;
+  stats_.observations_unknown_class += z.skipped_unknown_class;
+
+  if (!z.empty()) {
+    stats_.observations_used += z.size();
+    // Weight every particle on the local map.
+    weigh(z, report);
+    // A kidnapped robot: start a new global search and weigh its particles on this local map.
+    if (monitor_kidnapping(report.quality)) {
+      reinitialize();
+      report.kidnapped = true;
+      weigh(z, report);
+    }
+    if (mode_ == FilterMode::global_search) {
+      // Global search: eliminate below the rising threshold, regenerate around the survivors,
+      // until the particles gather in one place.
+      eliminate_and_regenerate(report);
+      ++global_iteration_;
+      ++stats_.global_search_iterations;
+      if (global_iteration_ >= options_.min_global_iterations && particles_gathered()) {
+        enter_tracking();
+        report.converged = true;
+      }
+    } else if (effective_sample_size_from_log(log_weight_) <
+               options_.resample_ess_fraction * static_cast<double>(x_.size())) {
+      // Tracking: resample on a low effective sample size.
+      resample_to(x_.size(), options_.resampling, true);
+      report.resampled = true;
+    }
+  }
+
+  refresh_statistics();
+  if (!z.empty()) report.matched = likelihood_.matched(z, estimate_.pose.x, estimate_.pose.y, estimate_.pose.theta);
+  report.ess = stats_.ess;
+  report.mode = mode_;
+  stats_.last_matched = report.matched;
+  ++stats_.updates;
+  stats_.last_update_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats_.total_update_time_s += stats_.last_update_time_s;
+  return report;
+}
+
+void ParticleFilter::weigh(const PreparedObservations& z, UpdateReport& report) {
+  const std::size_t n = x_.size();
+  log_likelihood_.resize(n);
+  likelihood_.log_likelihoods(z, x_, y_, theta_, log_likelihood_);
+  // Predictive likelihood of the local map under the current belief, per observation, relative
+  // to "everything is clutter".
+  const double prior_norm = log_sum_exp(log_weight_);
+  std::vector<double> joint(n);
+  for (std::size_t i = 0; i < n; ++i) joint[i] = log_weight_[i] + log_likelihood_[i];
+  const double predictive = log_sum_exp(joint) - prior_norm;
+  const double count = static_cast<double>(z.size());
+  report.quality = (predictive - count * likelihood_.log_floor()) / count;
+  // Posterior log-weights, shifted so the best is 0 (bounded; never NaN as every term >= floor).
+  double best = -kInf;
+  for (std::size_t i = 0; i < n; ++i) best = std::max(best, joint[i]);
+  for (std::size_t i = 0; i < n; ++i) log_weight_[i] = joint[i] - best;
+  report.ess = effective_sample_size_from_log(log_weight_);
+}
+
+bool ParticleFilter::monitor_kidnapping(double quality) {
+  if (!std::isfinite(quality)) return false;
+  if (!quality_initialized_) {
+    stats_.quality_fast = stats_.quality_slow = quality;
+    quality_initialized_ = true;
+  } else {
+    stats_.quality_fast += options_.quality_fast_rate * (quality - stats_.quality_fast);
+    stats_.quality_slow += options_.quality_slow_rate * (quality - stats_.quality_slow);
+  }
+  if (!options_.kidnap_detection || mode_ != FilterMode::tracking) return false;
+  const bool low = stats_.quality_fast < options_.kidnap_min_quality ||
+                   stats_.quality_fast < stats_.quality_slow - options_.kidnap_drop;
+  low_quality_run_ = low ? low_quality_run_ + 1 : 0;
+  return low_quality_run_ >= options_.kidnap_patience;
+}
+
+void ParticleFilter::reinitialize() {
+  ++stats_.kidnaps;
+  if (area_) {
+    initialize_uniform(*area_);
+  } else {
+    initialize_around(PosePrior{estimate_.pose, options_.reinit_sigma_xy_m, kInf});
+  }
+}
+
+void ParticleFilter::eliminate_and_regenerate(UpdateReport& report) {
+  const std::size_t n = x_.size();
+  // The evaluation threshold rises with every iteration: the margin below the best shrinks.
+  const double margin = std::max(options_.threshold_end,
+                                 options_.threshold_start *
+                                     std::pow(options_.threshold_decay, static_cast<double>(global_iteration_)));
+  // log_weight_ is shifted so that the best particle has 0.
+  std::vector<std::size_t> survivors;
+  std::vector<std::size_t> eliminated;
+  survivors.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) (log_weight_[i] >= -margin ? survivors : eliminated).push_back(i);
+  if (eliminated.empty()) return;
+  report.eliminated = true;
+
+  // Spread of the survivors sets the scatter of the new particles.
+  std::vector<double> w(survivors.size());
+  double sw = 0.0, mx = 0.0, my = 0.0, sc = 0.0, ss = 0.0;
+  for (std::size_t k = 0; k < survivors.size(); ++k) {
+    const std::size_t i = survivors[k];
+    w[k] = std::exp(log_weight_[i]);
+    sw += w[k];
+    mx += w[k] * x_[i];
+    my += w[k] * y_[i];
+    sc += w[k] * std::cos(theta_[i]);
+    ss += w[k] * std::sin(theta_[i]);
+  }
+  mx /= sw;
+  my /= sw;
+  const double mean_heading = std::atan2(ss, sc);
+  double vxy = 0.0, vh = 0.0;
+  for (std::size_t k = 0; k < survivors.size(); ++k) {
+    const std::size_t i = survivors[k];
+    vxy += w[k] * ((x_[i] - mx) * (x_[i] - mx) + (y_[i] - my) * (y_[i] - my));
+    const double dh = wrap_angle(theta_[i] - mean_heading);
+    vh += w[k] * dh * dh;
+  }
+  const double f = options_.regenerate_spread_fraction;
+  const double sigma_xy = std::clamp(f * std::sqrt(vxy / sw), options_.regenerate_sigma_xy_min_m,
+                                     options_.regenerate_sigma_xy_max_m);
+  const double sigma_h = std::clamp(f * std::sqrt(vh / sw), options_.regenerate_sigma_heading_min_rad,
+                                    options_.regenerate_sigma_heading_max_rad);
+
+  // New particles around survivors drawn in proportion to their weights; they inherit the
+  // parent's evidence (its log-weight) until the next local map judges them.
+  const auto parents = resample(w, eliminated.size(), ResamplingScheme::systematic, rng_);
+  for (std::size_t k = 0; k < eliminated.size(); ++k) {
+    const std::size_t dst = eliminated[k];
+    const std::size_t src = survivors[parents[k]];
+    x_[dst] = x_[src] + sigma_xy * rng_.normal();
+    y_[dst] = y_[src] + sigma_xy * rng_.normal();
+    theta_[dst] = wrap_angle(theta_[src] + sigma_h * rng_.normal());
+    omega_scale_[dst] = omega_scale_[src];
+    log_weight_[dst] = log_weight_[src];
+  }
+}
+
+bool ParticleFilter::particles_gathered() const {
+  const PoseEstimate e = estimate();
+  const double spread_xy = std::sqrt(std::max(0.0, e.covariance(0, 0) + e.covariance(1, 1)));
+  const double spread_h = std::sqrt(std::max(0.0, e.covariance(2, 2)));
+  return spread_xy < options_.convergence_spread_xy_m && spread_h < options_.convergence_spread_heading_rad;
+}
+
+void ParticleFilter::enter_tracking() {
+  resample_to(options_.tracking_particle_count, ResamplingScheme::systematic, false);
+  mode_ = FilterMode::tracking;
+  quality_initialized_ = false;
+  low_quality_run_ = 0;
+  ++stats_.convergences;
+}
+
+void ParticleFilter::resample_to(std::size_t count, ResamplingScheme scheme, bool roughen) {
+  const std::vector<double> w = normalized_weights();
+  const auto parents = resample(w, count, scheme, rng_);
+  std::vector<double> nx(count), ny(count), nt(count), ns(count);
+  const double rxy = roughen ? options_.roughening_sigma_xy_m : 0.0;
+  const double rh = roughen ? options_.roughening_sigma_heading_rad : 0.0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t p = parents[k];
+    nx[k] = x_[p];
+    ny[k] = y_[p];
+    nt[k] = theta_[p];
+    ns[k] = omega_scale_[p];
+    if (rxy > 0.0) {
+      nx[k] += rxy * rng_.normal();
+      ny[k] += rxy * rng_.normal();
+    }
+    if (rh > 0.0) nt[k] = wrap_angle(nt[k] + rh * rng_.normal());
+  }
+  x_ = std::move(nx);
+  y_ = std::move(ny);
+  theta_ = std::move(nt);
+  omega_scale_ = std::move(ns);
+  log_weight_.assign(count, 0.0);
+  log_likelihood_.assign(count, 0.0);
+  ++stats_.resamplings;
+}
+
+std::vector<double> ParticleFilter::normalized_weights() const {
+  const std::size_t n = log_weight_.size();
+  std::vector<double> w(n, n ? 1.0 / static_cast<double>(n) : 0.0);
+  const double lse = log_sum_exp(log_weight_);
+  if (!std::isfinite(lse)) return w;  // all -inf: uniform (cannot happen with a clutter floor)
+  for (std::size_t i = 0; i < n; ++i) w[i] = std::exp(log_weight_[i] - lse);
+  return w;
+}
+
+// --- Estimate ---------------------------------------------------------------------------------------
+
+PoseEstimate ParticleFilter::estimate() const {
+  PoseEstimate e;
+  e.mode = mode_;
+  const std::size_t n = x_.size();
+  if (n == 0) {
+    e.covariance = Mat3::Zero();
+    e.covariance.diagonal().setConstant(kInf);  // no particles: unknown (never NaN)
+    return e;
+  }
+  const std::vector<double> w = normalized_weights();
+  double mx = 0.0, my = 0.0, sc = 0.0, ss = 0.0, ms = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    mx += w[i] * x_[i];
+    my += w[i] * y_[i];
+    sc += w[i] * std::cos(theta_[i]);
+    ss += w[i] * std::sin(theta_[i]);
+    ms += w[i] * omega_scale_[i];
+  }
+  const double heading = (sc == 0.0 && ss == 0.0) ? 0.0 : std::atan2(ss, sc);
+  Mat3 cov = Mat3::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 d(x_[i] - mx, y_[i] - my, wrap_angle(theta_[i] - heading));
+    cov += w[i] * d * d.transpose();
+  }
+  e.pose = Pose2{mx, my, wrap_angle(heading)};
+  e.covariance = cov;
+  e.omega_scale = ms;
+  return e;
+}
+
+void ParticleFilter::refresh_statistics() {
+  estimate_ = estimate();
+  stats_.mode = mode_;
+  stats_.particle_count = x_.size();
+  stats_.ess = effective_sample_size_from_log(log_weight_);
+  stats_.ess_fraction = x_.empty() ? 0.0 : stats_.ess / static_cast<double>(x_.size());
+  stats_.spread_xy_m = std::sqrt(std::max(0.0, estimate_.covariance(0, 0) + estimate_.covariance(1, 1)));
+  stats_.spread_heading_rad = std::sqrt(std::max(0.0, estimate_.covariance(2, 2)));
+}
+
+}  // namespace vtb::localization

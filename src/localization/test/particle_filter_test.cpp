@@ -1,0 +1,302 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <tbb/task_arena.h>
+
+#include "vtb/core/error.hpp"
+#include "vtb/core/random.hpp"
+#include "vtb/localization/particle_filter.hpp"
+
+using namespace vtb;
+using namespace vtb::localization;
+
+namespace {
+
+// A synthetic forest: the world's landmarks, and a "remote sensing" map of them with position
+// noise (0.5 m), 5 % of the landmarks missing and 5 % false entries.
+struct Synthetic {
+  struct Thing {
+    double x, y, diameter;
+    ClassId cls;
+  };
+  std::vector<Thing> world;
+  LandmarkMap map;
+  static constexpr double kExtent = 60.0;  // world is [0, 60] x [0, 60] m
+  static constexpr double kRange = 12.0;
+
+  explicit Synthetic(std::uint64_t seed) {
+    RandomStream rng(seed);
+    map.intern_class("tree");
+    map.intern_class("rock");
+    std::uint32_t id = 1;
+    for (int i = 0; i < 180; ++i) {
+      const ClassId cls = rng.bernoulli(0.6) ? 0 : 1;
+      const Thing t{rng.uniform(0, kExtent), rng.uniform(0, kExtent),
+                    cls == 0 ? rng.uniform(0.2, 0.8) : rng.uniform(0.3, 2.0), cls};
+      world.push_back(t);
+      if (rng.bernoulli(0.05)) continue;  // missing from the map
+      Landmark l{id++, t.cls, t.x + 0.5 * rng.normal(), t.y + 0.5 * rng.normal(), 0.0,
+                 t.diameter * (1.0 + 0.1 * rng.normal()), 0.0, 0.5};
+      l.diameter = std::max(0.05, l.diameter);
+      map.add(l);
+    }
+    for (int i = 0; i < 9; ++i) {  // false map entries
+      map.add(Landmark{id++, static_cast<ClassId>(i % 2), rng.uniform(0, kExtent), rng.uniform(0, kExtent), 0.0, 0.5,
+                       0.0, 0.5});
+    }
+  }
+
+  // What the detectors see from `pose`: range / bearing of world landmarks within range and a
+  // 180-degree field of view (90 % detected), plus sometimes a false detection.
+  LocalLandmarkMap observe(const Pose2& pose, RandomStream& rng) const {
+    LocalLandmarkMap local;
+    const Pose2 inv = pose.inverse();
+    for (const auto& t : world) {
+      const Vec2 p = inv * Vec2(t.x, t.y);
+      const double r = p.norm();
+      const double b = std::atan2(p.y(), p.x());
+      if (r > kRange || std::abs(b) > std::numbers::pi / 2 || !rng.bernoulli(0.9)) continue;
+      auto o = LandmarkObservation::from_range_bearing(t.cls, r + 0.1 * rng.normal(), b + 0.01 * rng.normal(), 0.1,
+                                                       0.01);
+      o.diameter = std::max(0.05, t.diameter + 0.05 * rng.normal());
+      o.sigma_diameter = 0.05;
+      local.push_back(o);
+    }
+    if (rng.bernoulli(0.3)) {
+      auto o = LandmarkObservation::from_range_bearing(0, rng.uniform(1, kRange), rng.uniform(-1.5, 1.5), 0.1, 0.01);
+      o.diameter = 0.5;
+      local.push_back(o);
+    }
+    return local;
+  }
+};
+
+ParticleFilterOptions test_options() {
+  ParticleFilterOptions o;
+  o.global_particle_count = 20000;
+  o.tracking_particle_count = 1000;
+  o.seed = 5;
+  o.likelihood.clutter_density_per_m2 = 1.0 / 200.0;
+  return o;
+}
+
+// Drives a loop through the forest: v = 1 m/s, omega = 0.05 rad/s, 10 Hz odometry with a 3 %
+// turn-rate scale error and noise, a local map every 0.5 s.
+struct Drive {
+  Pose2 truth{20.0, 20.0, 0.3};
+  RandomStream rng{77};
+  double v = 1.0, omega = 0.05;
+
+  void step(ParticleFilter& f, double dt) {
+    truth = truth * Pose2{v * dt * std::cos(0.5 * omega * dt), v * dt * std::sin(0.5 * omega * dt), omega * dt};
+    f.predict(v * (1.0 + 0.02 * rng.normal()), omega / 1.03 + 0.005 * rng.normal(), dt);
+  }
+};
+
+double position_error(const ParticleFilter& f, const Pose2& truth) {
+  const auto e = f.estimate();
+  return std::hypot(e.pose.x - truth.x, e.pose.y - truth.y);
+}
+
+}  // namespace
+
+TEST(ParticleFilter, ConvergesFromGlobalInitialization) {
+  const Synthetic sim(1);
+  ParticleFilter f(sim.map, test_options());
+  f.initialize_uniform(AreaOfInterest{0, Synthetic::kExtent, 0, Synthetic::kExtent});
+  Drive drive;
+  RandomStream obs_rng(9);
+  int converged_at = -1;
+  for (int k = 0; k < 60 && converged_at < 0; ++k) {
+    for (int s = 0; s < 5; ++s) drive.step(f, 0.1);
+    const auto report = f.update(sim.observe(drive.truth, obs_rng));
+    if (report.converged) converged_at = k;
+  }
+  ASSERT_GE(converged_at, 0) << f.statistics().brief();
+  EXPECT_EQ(f.mode(), FilterMode::tracking);
+  // Stated tolerance: within 1 m and 0.1 rad at convergence, with 0.5 m map noise.
+  EXPECT_LT(position_error(f, drive.truth), 1.0) << f.statistics().brief();
+  EXPECT_LT(std::abs(wrap_angle(f.estimate().pose.theta - drive.truth.theta)), 0.1);
+  EXPECT_EQ(f.statistics().particle_count, 1000U);
+  EXPECT_GE(f.statistics().global_search_iterations, 3U);
+}
+
+TEST(ParticleFilter, TrackingErrorIsBounded) {
+  const Synthetic sim(2);
+  ParticleFilter f(sim.map, test_options());
+  Drive drive;
+  f.initialize_around(PosePrior{Pose2{drive.truth.x + 1.0, drive.truth.y - 1.0, drive.truth.theta + 0.05}, 2.0, 0.1});
+  RandomStream obs_rng(10);
+  double sum2 = 0.0, worst = 0.0;
+  int n = 0;
+  for (int k = 0; k < 120; ++k) {  // 60 s, 60 m
+    for (int s = 0; s < 5; ++s) drive.step(f, 0.1);
+    (void)f.update(sim.observe(drive.truth, obs_rng));
+    if (k >= 10) {
+      const double e = position_error(f, drive.truth);
+      sum2 += e * e;
+      worst = std::max(worst, e);
+      ++n;
+    }
+    const auto est = f.estimate();
+    ASSERT_TRUE(std::isfinite(est.pose.x) && std::isfinite(est.covariance.sum()));
+  }
+  EXPECT_EQ(f.mode(), FilterMode::tracking);
+  // Stated bound: RMSE <= 0.35 m and max <= 1 m with 0.5 m map noise.
+  EXPECT_LT(std::sqrt(sum2 / n), 0.35) << f.statistics().brief();
+  EXPECT_LT(worst, 1.0);
+  EXPECT_EQ(f.statistics().kidnaps, 0U);
+  // (The odometry's 3 % turn-rate scale error is not observable enough on this gentle loop to
+  // assert on the estimated scale; the MRCLAM evaluation exercises it.)
+}
+
+TEST(ParticleFilter, IdenticalResultsWithOneAndTwoThreads) {
+  const Synthetic sim(3);
+  auto run = [&](int threads) {
+    tbb::task_arena arena(threads);
+    std::vector<double> out;
+    arena.execute([&] {
+      auto o = test_options();
+      o.global_particle_count = 6000;  // several blocks of both parallel loops
+      ParticleFilter f(sim.map, o);
+      f.initialize_uniform(AreaOfInterest{0, Synthetic::kExtent, 0, Synthetic::kExtent});
+      Drive drive;
+      RandomStream obs_rng(4);
+      for (int k = 0; k < 25; ++k) {
+        for (int s = 0; s < 5; ++s) drive.step(f, 0.1);
+        (void)f.update(sim.observe(drive.truth, obs_rng));
+      }
+      const auto p = f.particles();
+      out.insert(out.end(), p.x.begin(), p.x.end());
+      out.insert(out.end(), p.theta.begin(), p.theta.end());
+      out.insert(out.end(), p.log_weight.begin(), p.log_weight.end());
+      const auto e = f.estimate();
+      out.push_back(e.pose.x);
+      out.push_back(e.covariance(2, 2));
+    });
+    return out;
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "value " << i;  // bit-identical
+}
+
+TEST(ParticleFilter, NonFiniteInputsAreSkippedAndOutputIsNeverNaN) {
+  const Synthetic sim(4);
+  auto o = test_options();
+  o.global_particle_count = 2000;
+  ParticleFilter f(sim.map, o);
+  f.initialize_uniform(AreaOfInterest{0, Synthetic::kExtent, 0, Synthetic::kExtent});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  f.predict(nan, 0.1, 0.1);
+  f.predict(1.0, inf, 0.1);
+  f.predict(Pose2{nan, 0, 0}, 0.1);
+  EXPECT_EQ(f.statistics().skipped_predictions, 3U);
+  LocalLandmarkMap local;
+  local.push_back(LandmarkObservation::at(0, nan, 1.0, 0.2));
+  local.push_back(LandmarkObservation::at(0, 1.0, inf, 0.2));
+  auto bad_cov = LandmarkObservation::at(1, 1.0, 1.0, 0.2);
+  bad_cov.cov_xx = nan;
+  local.push_back(bad_cov);
+  auto bad_size = LandmarkObservation::at(1, 1.0, 1.0, 0.2);
+  bad_size.diameter = inf;
+  local.push_back(bad_size);
+  local.push_back(LandmarkObservation::at(kUnknownClass, 1.0, 1.0, 0.2));
+  local.push_back(LandmarkObservation::at(0, 3.0, 1.0, 0.2));  // the one valid observation
+  const auto report = f.update(local);
+  EXPECT_EQ(report.skipped_nonfinite, 4U);
+  EXPECT_EQ(report.skipped_unknown_class, 1U);
+  EXPECT_EQ(report.used, 1U);
+  // Only invalid observations: nothing to weigh, nothing breaks.
+  local.pop_back();
+  (void)f.update(local);
+  (void)f.update(LocalLandmarkMap{});
+  // Observations that match nothing anywhere (far outside the map): the clutter floor keeps
+  // every weight finite.
+  (void)f.update(LocalLandmarkMap{LandmarkObservation::at(0, 5000.0, 0.0, 0.1)});
+  const auto e = f.estimate();
+  EXPECT_TRUE(std::isfinite(e.pose.x) && std::isfinite(e.pose.y) && std::isfinite(e.pose.theta));
+  EXPECT_TRUE(e.covariance.allFinite());
+  for (double w : f.particles().log_weight) ASSERT_TRUE(std::isfinite(w));
+  EXPECT_TRUE(std::isfinite(f.statistics().ess));
+}
+
+TEST(ParticleFilter, RejectsBadConfigurationAndUse) {
+  const Synthetic sim(5);
+  auto zero = test_options();
+  zero.global_particle_count = 0;
+  EXPECT_THROW(ParticleFilter(sim.map, zero), InputError);
+  zero = test_options();
+  zero.tracking_particle_count = 0;
+  EXPECT_THROW(ParticleFilter(sim.map, zero), InputError);
+  auto bad = test_options();
+  bad.likelihood.clutter_probability = 1.5;
+  EXPECT_THROW(ParticleFilter(sim.map, bad), InputError);
+  bad = test_options();
+  bad.threshold_end = bad.threshold_start + 1.0;
+  EXPECT_THROW(ParticleFilter(sim.map, bad), InputError);
+  EXPECT_THROW(ParticleFilter(LandmarkMap{}, test_options()), InputError);
+  ParticleFilter f(sim.map, test_options());
+  EXPECT_THROW((void)f.update(LocalLandmarkMap{}), InputError);  // not initialized
+  EXPECT_THROW(f.initialize_uniform(AreaOfInterest{1, 0, 0, 1}), InputError);
+  EXPECT_THROW(f.initialize_around(PosePrior{Pose2{}, 0.0, 0.1}), InputError);
+  f.initialize_around(PosePrior{Pose2{}, 1.0, std::numeric_limits<double>::infinity()});  // unknown heading
+  EXPECT_THROW(f.predict(1.0, 0.0, -0.1), InputError);
+  auto named = test_options();
+  named.resampling = parse_resampling_scheme("residual");
+  EXPECT_NO_THROW(ParticleFilter(sim.map, named));
+}
+
+TEST(ParticleFilter, DetectsKidnappingAndRelocalizes) {
+  const Synthetic sim(6);
+  auto o = test_options();
+  o.kidnap_patience = 5;
+  ParticleFilter f(sim.map, o);
+  Drive drive;
+  f.initialize_around(PosePrior{drive.truth, 0.3, 0.05});
+  RandomStream obs_rng(12);
+  for (int k = 0; k < 20; ++k) {
+    for (int s = 0; s < 5; ++s) drive.step(f, 0.1);
+    (void)f.update(sim.observe(drive.truth, obs_rng));
+  }
+  ASSERT_EQ(f.mode(), FilterMode::tracking);
+  drive.truth = Pose2{45.0, 40.0, -2.0};  // carried away
+  bool kidnapped = false;
+  bool relocalized = false;
+  for (int k = 0; k < 80 && !relocalized; ++k) {
+    for (int s = 0; s < 5; ++s) drive.step(f, 0.1);
+    const auto r = f.update(sim.observe(drive.truth, obs_rng));
+    kidnapped = kidnapped || r.kidnapped;
+    relocalized = kidnapped && f.mode() == FilterMode::tracking && position_error(f, drive.truth) < 1.0;
+  }
+  EXPECT_TRUE(kidnapped) << f.statistics().brief();
+  EXPECT_TRUE(relocalized) << f.statistics().brief();
+}
+
+TEST(LandmarkLikelihood, ClutterFloorBoundsTheCostOfAnUnmatchedObservation) {
+  LandmarkMap map;
+  map.add(1, "tree", 10.0, 0.0, 0, 0.5, 0, 0.2);
+  map.add(2, "rock", 0.0, 10.0, 0, 1.0, 0, 0.2);
+  const LandmarkLikelihood model(map, LikelihoodOptions{});
+  auto tree = LandmarkObservation::at(0, 10.0, 0.0, 0.1);
+  tree.diameter = 0.5;
+  const auto z = model.prepare(LocalLandmarkMap{tree});
+  const double hit = model.log_likelihood(z, 0, 0, 0);
+  const double miss = model.log_likelihood(z, 0, 5, 0);
+  EXPECT_GT(hit, miss);
+  EXPECT_DOUBLE_EQ(miss, model.log_floor());  // a miss costs exactly the clutter floor
+  // Same place, wrong class: no match.
+  const auto z_rock = model.prepare(LocalLandmarkMap{LandmarkObservation::at(1, 10.0, 0.0, 0.1)});
+  EXPECT_DOUBLE_EQ(model.log_likelihood(z_rock, 0, 0, 0), model.log_floor());
+  // Size similarity: a 2 m "tree" matches the 0.5 m tree worse.
+  auto big = tree;
+  big.diameter = 2.0;
+  EXPECT_LT(model.log_likelihood(model.prepare(LocalLandmarkMap{big}), 0, 0, 0), hit);
+  EXPECT_EQ(model.matched(z, 0, 0, 0), 1U);
+  EXPECT_EQ(model.matched(z, 0, 5, 0), 0U);
+}
