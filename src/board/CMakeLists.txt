@@ -1,5 +1,5 @@
 vtb_module(board
-  SOURCES board.cpp component.cpp param.cpp port.cpp registry.cpp scenario.cpp scheduler.cpp types.cpp
+  SOURCES board.cpp component.cpp json_text.cpp param.cpp port.cpp registry.cpp scenario.cpp scheduler.cpp types.cpp
           util_components.cpp
   DEPS vtb::core nlohmann_json::nlohmann_json yaml-cpp fmt::fmt)
 

@@ -165,6 +165,10 @@ void Board::connect(const ConnectionSpec& c) {
 }
 
 void Board::compute_order() {
+  // 1. Trigger edges must form no cycle (checked here, with the cycle in the message).
+  // 2. The execution order puts producers before consumers for trigger *and* passive edges, so a
+  //    passive read in an instant sees what its producer published in that instant; a feedback
+  //    loop through passive edges is broken at its earliest-declared component.
   // Kahn's algorithm over trigger edges; ties go to scenario order (the board's own component first).
   const std::size_t n = owned_.size();
   auto index_of = [&](const Component* c) {
@@ -187,15 +191,19 @@ void Board::compute_order() {
   for (std::size_t i = 0; i < n; ++i) {
     if (pending[i] == 0) ready.push(i);
   }
+  std::size_t sorted = 0;
   while (!ready.empty()) {
     const std::size_t i = ready.top();
     ready.pop();
-    order_.push_back(owned_[i].get());
+    ++sorted;
     for (std::size_t j : consumers[i]) {
       if (--pending[j] == 0) ready.push(j);
     }
   }
-  if (order_.size() == n) return;
+  if (sorted == n) {
+    order_with_passive_edges(index_of);
+    return;
+  }
 
   // A cycle: walk trigger edges among the unsorted components until a component repeats.
   std::size_t start = 0;
@@ -230,6 +238,50 @@ void Board::compute_order() {
   }
   throw InputError("trigger cycle: " + cycle, where,
                    "make one input of the cycle passive, or break the loop; trigger inputs must form no cycle");
+}
+
+template <class IndexOf>
+void Board::order_with_passive_edges(IndexOf index_of) {
+  const std::size_t n = owned_.size();
+  std::vector<std::vector<std::pair<std::size_t, bool>>> consumers(n);  // (consumer, is_trigger)
+  std::vector<std::size_t> pending_trigger(n, 0);
+  std::vector<std::size_t> pending_all(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const auto& in : owned_[i]->inputs()) {
+      if (!in->connected()) continue;
+      const std::size_t producer = index_of(&in->source()->owner());
+      if (producer == i) continue;  // a component reading its own output passively
+      const bool trigger = in->kind() == InputKind::kTrigger;
+      consumers[producer].emplace_back(i, trigger);
+      ++pending_all[i];
+      if (trigger) ++pending_trigger[i];
+    }
+  }
+  std::vector<bool> placed(n, false);
+  std::priority_queue<std::size_t, std::vector<std::size_t>, std::greater<>> ready;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (pending_all[i] == 0) ready.push(i);
+  }
+  while (order_.size() < n) {
+    if (ready.empty()) {
+      // Only passive feedback remains: release the earliest component with no trigger producer left.
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!placed[i] && pending_trigger[i] == 0) {
+          ready.push(i);
+          break;
+        }
+      }
+    }
+    const std::size_t i = ready.top();
+    ready.pop();
+    if (placed[i]) continue;
+    placed[i] = true;
+    order_.push_back(owned_[i].get());
+    for (const auto& [j, trigger] : consumers[i]) {
+      if (trigger) --pending_trigger[j];
+      if (--pending_all[j] == 0 && !placed[j]) ready.push(j);
+    }
+  }
 }
 
 void Board::set_param(std::string_view component_name, std::string_view param_name, const json& value, TimeNs now) {

@@ -27,6 +27,16 @@ void Registry::add_section(std::string section, SectionHandler handler) {
   }
 }
 
+std::unique_ptr<OutputBase> Registry::make_output(const PayloadType& type, Component& owner, std::string port,
+                                                  std::string doc, Frame frame) const {
+  auto it = output_factories_.find(type.name);
+  if (it == output_factories_.end()) {
+    throw InputError(fmt::format("payload type '{}' is not registered", type.name), std::nullopt,
+                     suggestion_for(type.name, payload_names()));
+  }
+  return it->second(owner, std::move(port), std::move(doc), frame);
+}
+
 const SectionHandler* Registry::find_section(std::string_view section) const {
   auto it = sections_.find(section);
   return it == sections_.end() ? nullptr : &it->second;

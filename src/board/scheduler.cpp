@@ -62,6 +62,13 @@ RunSummary Scheduler::run() {
   std::stable_sort(changes.begin(), changes.end(), [](const auto& a, const auto& b) { return a.at < b.at; });
   std::size_t next_change = 0;
 
+  // Requested wakeups: (time, position in the order).
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> wake_queue;
+  std::vector<char> woken(order.size(), 0);
+  auto collect_wakeups = [&](std::size_t i, TimeNs after) {
+    for (TimeNs at : order[i]->take_wakeups()) wake_queue.emplace(std::max(at, after + 1), i);
+  };
+
   std::vector<char> due(order.size(), 0);
   RunSummary summary;
   const auto wall_start = Clock::now();
@@ -75,13 +82,17 @@ RunSummary Scheduler::run() {
 
   TimeNs now = start;
   try {
-    for (; started < order.size(); ++started) order[started]->start(start);
+    for (; started < order.size(); ++started) {
+      order[started]->start(start);
+      collect_wakeups(started, start - 1);
+    }
 
     for (;;) {
       // The next instant: the earliest periodic run or scheduled change (or a trigger cascade
       // that a start() published into, handled in the first instant).
       TimeNs t = kTimeMax;
       if (!due_queue.empty()) t = due_queue.top().first;
+      if (!wake_queue.empty()) t = std::min(t, wake_queue.top().first);
       if (next_change < changes.size()) t = std::min(t, start + changes[next_change].at);
       if (summary.instants == 0) t = std::min(t, start);
       if (t > end || t == kTimeMax) break;
@@ -109,12 +120,18 @@ RunSummary Scheduler::run() {
         due_queue.emplace(periodic[p].next(start), p);
       }
 
+      while (!wake_queue.empty() && wake_queue.top().first == t) {
+        woken[wake_queue.top().second] = 1;
+        wake_queue.pop();
+      }
+
       for (std::size_t i = 0; i < order.size(); ++i) {
         Component& c = *order[i];
         const bool is_due = due[i] != 0;
-        const bool is_triggered = c.triggered();
+        const bool is_triggered = c.triggered() || woken[i] != 0;
         if (!is_due && !is_triggered) continue;
         due[i] = 0;
+        woken[i] = 0;
         c.clear_triggered();
         if (!c.enabled()) {
           if (c.has_bypass()) c.run_bypass();
@@ -135,6 +152,7 @@ RunSummary Scheduler::run() {
         }
         c.stats().time_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count();
         ++summary.runs;
+        collect_wakeups(i, t);
       }
       ++summary.instants;
 

@@ -139,3 +139,44 @@ TEST(Scheduler, RealTimePacingWaitsForTheWallClock) {
 
 }  // namespace
 }  // namespace vtb
+
+namespace vtb {
+namespace {
+
+// Publishes at irregular, self-chosen times through wakeups (as a playback source does).
+class Irregular final : public Component {
+ public:
+  explicit Irregular(const ComponentContext& ctx) : Component(ctx) {}
+  void start(TimeNs t0) override { request_wakeup(t0 + times_[0]); }
+  void react(TimeNs now) override {
+    out.publish(now, Scalar{static_cast<double>(next_)});
+    if (++next_ < times_.size()) request_wakeup(times_[next_]);
+  }
+  Output<Scalar>& out = output<Scalar>("out", "irregular samples");
+
+ private:
+  std::vector<TimeNs> times_{0, 1'234, 999'999'999, 1'500'000'001};
+  std::size_t next_ = 0;
+};
+
+TEST(Scheduler, WakeupsRunAComponentAtExactRequestedTimes) {
+  Registry registry = test::test_registry();
+  registry.add_component<Irregular>("test.irregular", "wakes itself");
+  const Scenario s = parse_scenario(
+      "seed: 1\nduration: 2\ncomponents:\n  - name: src\n    type: test.irregular\n  - name: sink\n    type: test.sink\n"
+      "connections:\n  - src.out -> sink.in\n",
+      "t.yaml");
+  Board board(s, registry);
+  SchedulerOptions options;
+  options.duration = seconds_to_ns(2.0);
+  const RunSummary summary = Scheduler(board, options).run();
+  const auto& sink = static_cast<test::Sink&>(board.get("sink"));
+  ASSERT_EQ(sink.samples.size(), 4u);
+  EXPECT_EQ(sink.samples[1].stamp, 1'234);
+  EXPECT_EQ(sink.reacted_at[2], 999'999'999);
+  EXPECT_EQ(sink.samples[3].stamp, 1'500'000'001);
+  EXPECT_EQ(summary.instants, 4u);
+}
+
+}  // namespace
+}  // namespace vtb

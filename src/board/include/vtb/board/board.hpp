@@ -31,8 +31,9 @@ class Board {
   Board& operator=(const Board&) = delete;
 
   [[nodiscard]] const Scenario& scenario() const { return scenario_; }
-  /// Components in execution order: every trigger producer before its consumers, otherwise the
-  /// scenario's order. Index 0 is the board's own event component.
+  /// Components in execution order: every producer before its consumers (for passive inputs too,
+  /// except where a passive feedback loop makes that impossible), otherwise the scenario's order.
+  /// Index 0 is the board's own event component.
   [[nodiscard]] const std::vector<Component*>& order() const { return order_; }
   [[nodiscard]] Component* find(std::string_view name) const;
   [[nodiscard]] Component& get(std::string_view name) const;  // throws InputError
@@ -49,6 +50,8 @@ class Board {
   void create_components(const Registry& registry, const Resources* resources);
   void connect(const ConnectionSpec& connection);
   void compute_order();
+  template <class IndexOf>
+  void order_with_passive_edges(IndexOf index_of);
 
   Scenario scenario_;
   std::vector<std::unique_ptr<Component>> owned_;

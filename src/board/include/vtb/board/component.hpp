@@ -17,6 +17,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vtb/board/param.hpp"
@@ -59,8 +60,9 @@ class Component {
   virtual void start(TimeNs /*start_time*/) {}
   /// A periodic component's scheduled instant.
   virtual void tick(TimeNs /*now*/) {}
-  /// A trigger input received fresh data in this instant. (A periodic component that is due and
-  /// triggered in the same instant gets only tick(), which should then read its inputs too.)
+  /// A trigger input received fresh data in this instant, or a wakeup the component requested is
+  /// due. (A periodic component that is due and triggered in the same instant gets only tick(),
+  /// which should then read its inputs too.)
   virtual void react(TimeNs /*now*/) {}
   /// The run is over (also after a failure of another component).
   virtual void stop() {}
@@ -146,12 +148,26 @@ class Component {
     });
   }
 
+  /// Adopts an output port made at run time (Registry::make_output); returns it.
+  OutputBase& adopt_output(std::unique_ptr<OutputBase> port) {
+    OutputBase& ref = *port;
+    add_output(std::move(port));
+    return ref;
+  }
+
   /// This component's own random stream.
   [[nodiscard]] RandomStream& rng() { return rng_; }
   /// Shared read-only resources of the run (may be null in unit tests).
   [[nodiscard]] const Resources* resources() const { return resources_; }
   /// Asks the scheduler to end the run after the current instant.
   void request_stop(std::string reason);
+  /// Asks for react() at sim time `at` (must lie after the current instant; a playback source
+  /// publishes recorded samples at their exact times this way).
+  void request_wakeup(TimeNs at) { wakeups_.push_back(at); }
+
+ public:
+  /// Wakeups requested since the last call (the scheduler drains them after each run).
+  [[nodiscard]] std::vector<TimeNs> take_wakeups() { return std::exchange(wakeups_, {}); }
 
  private:
   friend class Board;
@@ -179,6 +195,7 @@ class Component {
   ComponentStats stats_;
   bool triggered_ = false;
   std::string stop_reason_;
+  std::vector<TimeNs> wakeups_;
 };
 
 }  // namespace vtb

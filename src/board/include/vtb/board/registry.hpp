@@ -39,8 +39,17 @@ class Registry {
   template <Payload T>
   void add_payload() {
     add_payload_type(payload_type<T>());
+    output_factories_[std::string(PayloadTraits<T>::name)] = [](Component& owner, std::string port, std::string doc,
+                                                                   Frame frame) -> std::unique_ptr<OutputBase> {
+      return std::make_unique<Output<T>>(owner, std::move(port), std::move(doc), frame);
+    };
   }
   void add_payload_type(const PayloadType& type);
+
+  /// An output port for a payload type known only by name at run time (playback). Throws
+  /// InputError for a type this registry does not know.
+  [[nodiscard]] std::unique_ptr<OutputBase> make_output(const PayloadType& type, Component& owner, std::string port,
+                                                        std::string doc, Frame frame) const;
 
   /// Registers the handler of a top-level scenario section ("world", "robot", "record").
   void add_section(std::string section, SectionHandler handler);
@@ -61,6 +70,8 @@ class Registry {
   std::map<std::string, ComponentTypeInfo, std::less<>> components_;
   std::map<std::string, const PayloadType*, std::less<>> payloads_;
   std::map<std::string, SectionHandler, std::less<>> sections_;
+  using OutputFactory = std::unique_ptr<OutputBase> (*)(Component&, std::string, std::string, Frame);
+  std::map<std::string, OutputFactory, std::less<>> output_factories_;
 };
 
 /// Adds the board's built-in payload types and the util.* components.

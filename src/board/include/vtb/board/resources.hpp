@@ -13,17 +13,17 @@ class Resources {
  public:
   template <class T>
   void put(std::shared_ptr<T> resource) {
-    items_[std::type_index(typeid(T))] = std::shared_ptr<void>(std::move(resource));
+    items_[std::type_index(typeid(T))] = std::shared_ptr<const void>(std::move(resource));
   }
   /// The resource of type T, or nullptr.
   template <class T>
-  [[nodiscard]] T* find() const {
+  [[nodiscard]] const T* find() const {
     auto it = items_.find(std::type_index(typeid(T)));
-    return it == items_.end() ? nullptr : static_cast<T*>(it->second.get());
+    return it == items_.end() ? nullptr : static_cast<const T*>(it->second.get());
   }
 
  private:
-  std::unordered_map<std::type_index, std::shared_ptr<void>> items_;
+  std::unordered_map<std::type_index, std::shared_ptr<const void>> items_;
 };
 
 }  // namespace vtb

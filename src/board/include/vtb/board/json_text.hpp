@@ -1,0 +1,83 @@
+#pragma once
+// Fast JSON text for bulky payloads (laser scans): writing numbers with std::to_chars (shortest
+// round-trip form, as nlohmann::json writes them) and scanning flat objects of numbers and number
+// arrays with std::from_chars. The text is ordinary JSON; these are only faster paths to it.
+
+#include <charconv>
+#include <cmath>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace vtb::json_text {
+
+/// Appends a double in shortest round-trip form; non-finite values become null.
+void append_number(std::string& out, double value);
+/// Appends a float in shortest round-trip form for float (read it back with from_chars<float>).
+void append_number(std::string& out, float value);
+/// Appends "[a,b,...]" of floats in shortest float form; non-finite → null.
+void append_array(std::string& out, const std::vector<float>& values);
+
+/// A cursor over JSON text that reads objects of numbers and arrays of numbers. Every method
+/// throws InputError ("JSON at offset N: ...") on anything it does not expect.
+class Scanner {
+ public:
+  explicit Scanner(std::string_view text) : text_(text) {}
+  void expect(char c);
+  /// Inside an object: reads the next key (true) or the closing '}' (false).
+  bool next_key(std::string_view& key);
+  /// A number; null reads as `null_value`.
+  double number(double null_value);
+  /// A number read as float directly (exact for text written by append_number(float)).
+  float number_float(float null_value);
+  /// An array of floats; calls f(float) per element (null reads as `null_value`).
+  template <class F>
+  void float_array(float null_value, F&& f) {
+    expect('[');
+    skip_space();
+    if (peek() == ']') {
+      ++pos_;
+      return;
+    }
+    for (;;) {
+      f(number_float(null_value));
+      skip_space();
+      const char c = take();
+      if (c == ']') return;
+      if (c != ',') fail("expected ',' or ']' in an array");
+    }
+  }
+  /// An array of numbers; calls f(double) per element (null reads as `null_value`).
+  template <class F>
+  void array(double null_value, F&& f) {
+    expect('[');
+    skip_space();
+    if (peek() == ']') {
+      ++pos_;
+      return;
+    }
+    for (;;) {
+      f(number(null_value));
+      skip_space();
+      const char c = take();
+      if (c == ']') return;
+      if (c != ',') fail("expected ',' or ']' in an array");
+    }
+  }
+  /// The rest must be white space.
+  void finish();
+
+ private:
+  void skip_space() {
+    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\n' || text_[pos_] == '\t' || text_[pos_] == '\r')) ++pos_;
+  }
+  char peek() const { return pos_ < text_.size() ? text_[pos_] : '\0'; }
+  char take() { return pos_ < text_.size() ? text_[pos_++] : '\0'; }
+  [[noreturn]] void fail(std::string_view what) const;
+
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  bool first_key_ = true;
+};
+
+}  // namespace vtb::json_text
