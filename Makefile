@@ -9,7 +9,7 @@
 PRESET ?= release
 BUILD  := build/$(PRESET)
 VTB    := $(BUILD)/bin/vtb
-DEMO_SCENARIO ?= scenarios/board-demo.yaml
+DEMO_SCENARIO ?= scenarios/mars-traverse.yaml
 CTEST_JOBS ?= 2
 
 .PHONY: all deps configure build demo test bench asan docs clean

@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include "vtb/board/json_text.hpp"
 #include "vtb/board/registry.hpp"
 #include "vtb/board/types.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/sensors/sim/pose_sensors.hpp"
 
 namespace vtb {
 
@@ -133,6 +135,80 @@ LaserScan PayloadTraits<LaserScan>::from_json(const json& j) {
     }
     s.hit_class.push_back(static_cast<HitClass>(c.get<int>()));
   }
+  return s;
+}
+
+void PayloadTraits<LaserScan>::write_json(const LaserScan& v, std::string& out) {
+  using json_text::append_array;
+  using json_text::append_number;
+  out += "{\"range_min_m\":";
+  append_number(out, v.range_min_m);
+  out += ",\"range_max_m\":";
+  append_number(out, v.range_max_m);
+  out += ",\"azimuth_rad\":";
+  append_array(out, v.azimuth_rad);
+  out += ",\"elevation_rad\":";
+  append_array(out, v.elevation_rad);
+  out += ",\"range_m\":";
+  append_array(out, v.range_m);
+  out += ",\"reflectivity\":";
+  append_array(out, v.reflectivity);
+  out += ",\"incidence_rad\":";
+  append_array(out, v.incidence_rad);
+  out += ",\"object_id\":[";
+  for (std::size_t i = 0; i < v.object_id.size(); ++i) {
+    if (i > 0) out += ',';
+    out += std::to_string(v.object_id[i]);
+  }
+  out += "],\"hit_class\":[";
+  for (std::size_t i = 0; i < v.hit_class.size(); ++i) {
+    if (i > 0) out += ',';
+    out += static_cast<char>('0' + static_cast<int>(v.hit_class[i]));
+  }
+  out += "]}";
+}
+
+LaserScan PayloadTraits<LaserScan>::read_json(std::string_view text) {
+  json_text::Scanner in(text);
+  LaserScan s;
+  bool seen[9] = {};
+  const auto floats = [&](std::vector<float>& v, float null_value) {
+    v.reserve(1024);
+    in.float_array(null_value, [&](float x) { v.push_back(x); });
+  };
+  in.expect('{');
+  std::string_view key;
+  while (in.next_key(key)) {
+    if (key == "range_min_m") s.range_min_m = in.number_float(0.0F), seen[0] = true;
+    else if (key == "range_max_m") s.range_max_m = in.number_float(0.0F), seen[1] = true;
+    else if (key == "azimuth_rad") floats(s.azimuth_rad, 0.0F), seen[2] = true;
+    else if (key == "elevation_rad") floats(s.elevation_rad, 0.0F), seen[3] = true;
+    else if (key == "range_m") floats(s.range_m, LaserScan::kNoReturn), seen[4] = true;
+    else if (key == "reflectivity") floats(s.reflectivity, 0.0F), seen[5] = true;
+    else if (key == "incidence_rad") floats(s.incidence_rad, 0.0F), seen[6] = true;
+    else if (key == "object_id") {
+      in.array(0.0, [&](double x) {
+        if (!(x >= 0.0 && x <= 4294967295.0) || x != std::floor(x)) throw InputError("LaserScan 'object_id' entries must be unsigned integers");
+        s.object_id.push_back(static_cast<std::uint32_t>(x));
+      });
+      seen[7] = true;
+    } else if (key == "hit_class") {
+      in.array(0.0, [&](double x) {
+        if (!(x >= 0.0 && x <= static_cast<double>(HitClass::kOther)) || x != std::floor(x)) {
+          throw InputError("LaserScan 'hit_class' entries must be integers 0..5");
+        }
+        s.hit_class.push_back(static_cast<HitClass>(static_cast<int>(x)));
+      });
+      seen[8] = true;
+    } else {
+      throw InputError(fmt::format("LaserScan has an unknown member '{}'", key));
+    }
+  }
+  in.finish();
+  for (bool b : seen) {
+    if (!b) throw InputError("LaserScan lacks a member (range_min_m, range_max_m and seven per-beam arrays are required)");
+  }
+  if (!s.consistent()) throw InputError(fmt::format("LaserScan per-beam arrays differ in length ({} ranges)", s.size()));
   return s;
 }
 
@@ -266,6 +342,7 @@ void register_sensor_types(Registry& registry) {
   registry.add_payload<CompassHeading>();
   registry.add_payload<SunDirection>();
   registry.add_payload<Inclination>();
+  sim::register_sim_sensors(registry);
 }
 
 }  // namespace vtb

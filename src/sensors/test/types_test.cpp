@@ -50,3 +50,33 @@ TEST(SensorTypes, OtherTypesRoundTrip) {
 
 }  // namespace
 }  // namespace vtb
+
+namespace vtb {
+namespace {
+
+TEST(SensorTypes, LaserScanFastJsonEqualsTheGeneralJson) {
+  LaserScan scan;
+  scan.range_min_m = 0.1F;
+  scan.range_max_m = 81.9F;
+  scan.resize(5);
+  scan.azimuth_rad = {-1.5707964F, -0.1F, 0.0F, 1e-7F, 1.5707964F};
+  scan.elevation_rad = {0.0F, 0.25F, -0.3F, 0.0F, 0.0F};
+  scan.range_m = {1.2345678F, LaserScan::kNoReturn, 80.0F, 0.1F, 3.3333333F};
+  scan.reflectivity = {0.3F, 0.0F, 0.123456F, 1.0F, 0.5F};
+  scan.object_id = {1, 0, 4294967295U, 7, 0};
+  scan.hit_class = {HitClass::kRock, HitClass::kNone, HitClass::kTree, HitClass::kGround, HitClass::kOther};
+  std::string text;
+  PayloadTraits<LaserScan>::write_json(scan, text);
+  // The fast text is ordinary JSON that the general decoder reads to the same scan.
+  EXPECT_EQ(PayloadTraits<LaserScan>::from_json(nlohmann::json::parse(text)), scan);
+  EXPECT_EQ(PayloadTraits<LaserScan>::read_json(text), scan) << "bit-exact round trip";
+  EXPECT_EQ(PayloadTraits<LaserScan>::read_json(PayloadTraits<LaserScan>::to_json(scan).dump(2)), scan);
+  EXPECT_THROW((void)PayloadTraits<LaserScan>::read_json("{\"range_min_m\": 1}"), InputError);
+  EXPECT_THROW((void)PayloadTraits<LaserScan>::read_json(text.substr(0, text.size() - 3)), InputError);
+  std::string extra = text;
+  extra.insert(1, "\"bogus\":1,");
+  EXPECT_THROW((void)PayloadTraits<LaserScan>::read_json(extra), InputError);
+}
+
+}  // namespace
+}  // namespace vtb

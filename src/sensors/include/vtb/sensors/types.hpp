@@ -111,6 +111,9 @@ struct PayloadTraits<LaserScan> {
   static constexpr std::string_view name = "vtb.LaserScan";
   static nlohmann::json to_json(const LaserScan& v);
   static LaserScan from_json(const nlohmann::json& j);
+  /// Fast text paths (the same JSON as to_json; scans are the bulk of a recording).
+  static void write_json(const LaserScan& v, std::string& out);
+  static LaserScan read_json(std::string_view text);
   static nlohmann::json schema();
 };
 template <>
@@ -157,7 +160,7 @@ struct PayloadTraits<Inclination> {
 };
 
 class Registry;
-/// Adds the sensor payload types (and, once they exist, the sim.* components).
+/// Adds the sensor payload types and the sim.* components (the ideal simulated sensors).
 void register_sensor_types(Registry& registry);
 
 }  // namespace vtb

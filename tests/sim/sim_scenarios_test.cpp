@@ -1,0 +1,163 @@
+// The simulation scenarios end to end through the `vtb` command: the Mars traverse and the forest
+// run for a few seconds with every sensor at its rate and nothing dropped; the world export; bad
+// input (path off the terrain, a sensor in the ground, zero beams or rate, a DEM window outside the
+// raster) is exit status 2 with the scenario line.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result vtb(const std::string& args) {
+  const std::string command = std::string(VTB_EXECUTABLE) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.output += buffer.data();
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::string source(const std::string& path) { return std::string(VTB_SOURCE_DIR) + "/" + path; }
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::path(VTB_BINARY_DIR) / "test-output" / name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+nlohmann::json run_summary(const std::string& scenario, double seconds, const std::string& name) {
+  const fs::path out = scratch(name);
+  const Result r = vtb("run " + source(scenario) + " --quiet --duration " + std::to_string(seconds) + " --out " +
+                       out.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  std::ifstream in(out / "summary.json");
+  EXPECT_TRUE(in.good()) << r.output;
+  if (!in.good()) return nlohmann::json::object();
+  return nlohmann::json::parse(in);
+}
+
+// Samples a periodic component publishes in `seconds` (both ends included).
+std::uint64_t expected(double rate_hz, double seconds) {
+  return static_cast<std::uint64_t>(std::llround(rate_hz * seconds)) + 1;
+}
+
+void expect_rates(const nlohmann::json& summary, double seconds) {
+  ASSERT_TRUE(summary.contains("components"));
+  for (const auto& [name, c] : summary["components"].items()) {
+    EXPECT_EQ(c["dropped"].get<std::uint64_t>(), 0u) << name;
+    if (name == "board") continue;
+    const double rate = c["params"]["rate_hz"].get<double>();
+    EXPECT_EQ(c["ticks"].get<std::uint64_t>(), expected(rate, seconds)) << name;
+    for (const auto& [port, o] : c["outputs"].items()) {
+      EXPECT_EQ(o["published"].get<std::uint64_t>(), expected(rate, seconds)) << name << "." << port;
+    }
+  }
+}
+
+TEST(SimScenarios, MarsTraverseRunsEverySensorAtItsRate) {
+  const auto s = run_summary("scenarios/mars-traverse.yaml", 3.0, "mars-traverse");
+  expect_rates(s, 3.0);
+  const auto& c = s["components"];
+  for (const char* name : {"rover", "laser_front", "lidar", "odometry", "imu", "sun_sensor"}) {
+    EXPECT_TRUE(c.contains(name)) << name;
+  }
+  EXPECT_EQ(c["rover"]["type"], "sim.rover");
+  EXPECT_EQ(c["lidar"]["report"]["beams_per_scan"], 16 * 900);
+  EXPECT_GT(c["lidar"]["report"]["return_fraction"].get<double>(), 0.2);
+  EXPECT_GT(c["laser_front"]["report"]["returns"].get<double>(), 0.0);
+  EXPECT_GE(c["rover"]["report"]["path_length_m"].get<double>(), 300.0);
+  EXPECT_NEAR(c["rover"]["report"]["wheel_travel_m"].get<double>(), 1.5, 0.05);  // 3 s at 0.5 m/s
+  EXPECT_GT(s["real_time_factor"].get<double>(), 0.0);
+}
+
+TEST(SimScenarios, ForestRunsEverySensorAtItsRate) {
+  const auto s = run_summary("scenarios/forest.yaml", 3.0, "forest");
+  expect_rates(s, 3.0);
+  const auto& c = s["components"];
+  for (const char* name : {"harvester", "laser_front", "laser_rear", "gps", "compass"}) {
+    EXPECT_TRUE(c.contains(name)) << name;
+  }
+  EXPECT_GT(c["laser_front"]["report"]["returns"].get<double>(), 0.0);
+}
+
+TEST(SimScenarios, SameSeedSameTruth) {
+  const auto a = run_summary("scenarios/mars-traverse.yaml", 1.0, "mars-a");
+  const auto b = run_summary("scenarios/mars-traverse.yaml", 1.0, "mars-b");
+  EXPECT_EQ(a["components"]["rover"]["report"], b["components"]["rover"]["report"]);
+  EXPECT_EQ(a["components"]["lidar"]["report"], b["components"]["lidar"]["report"]);
+}
+
+TEST(SimScenarios, WorldExportWritesTheCatalogue) {
+  const fs::path out = scratch("world-export");
+  fs::create_directories(out);
+  const Result csv = vtb("world export " + source("scenarios/forest.yaml") + " -o " + (out / "trees.csv").string());
+  ASSERT_EQ(csv.status, 0) << csv.output;
+  std::ifstream in(out / "trees.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("id,class,x,y,z", 0), 0u) << header;
+  std::size_t lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_GT(lines, 3000u);
+  const Result geo = vtb("world export " + source("scenarios/forest.yaml") + " -o " + (out / "trees.geojson").string() +
+                         " --set world.forest.size_x_m=60 --set world.forest.size_y_m=60");
+  ASSERT_EQ(geo.status, 0) << geo.output;
+  const auto j = nlohmann::json::parse(std::ifstream(out / "trees.geojson"));
+  EXPECT_EQ(j["type"], "FeatureCollection");
+  EXPECT_GT(j["features"].size(), 100u);
+  EXPECT_LT(j["features"].size(), lines);
+  const Result bad = vtb("world export " + source("scenarios/forest.yaml") + " -o " + (out / "x.txt").string());
+  EXPECT_EQ(bad.status, 2) << bad.output;
+}
+
+struct BadCase {
+  const char* file;
+  int line;
+  const char* needle;
+};
+
+class BadSimScenario : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadSimScenario, ExitsWithStatus2AndNamesTheLine) {
+  const BadCase c = GetParam();
+  const fs::path out = scratch(std::string("bad-") + c.file);
+  const Result r = vtb("run " + source(std::string("tests/fixtures/bad/") + c.file) + " --quiet --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(std::string(c.file) + ":" + std::to_string(c.line) + ":"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(c.needle), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one clear message:\n" << r.output;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_EQ(vtb("validate " + source(std::string("tests/fixtures/bad/") + c.file)).status, 2);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Sim, BadSimScenario,
+    ::testing::Values(BadCase{"path_off_terrain.yaml", 11, "the path leaves the terrain"},
+                      BadCase{"sensor_in_ground.yaml", 9, "inside the ground"},
+                      BadCase{"zero_beams.yaml", 11, "outside its valid range"},
+                      BadCase{"zero_sensor_rate.yaml", 10, "outside its valid range"},
+                      BadCase{"dem_window_outside.yaml", 7, "outside the raster"}),
+    [](const auto& param_info) {
+      std::string name = param_info.param.file;
+      return name.substr(0, name.find('.'));
+    });
+
+}  // namespace
