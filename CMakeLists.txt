@@ -39,8 +39,10 @@ if(NOT _git_rc EQUAL 0 OR VTB_GIT_REVISION STREQUAL "")
 endif()
 
 # Modules in dependency order (one library target per folder, see ../shared/DESIGN.md).
+# VTB_SKIP_MODULES (a ;-list) leaves modules out of a development build.
+set(VTB_SKIP_MODULES "" CACHE STRING "modules to leave out of the build (development only)")
 foreach(module core board world robot sensors errors perception localization record experiment)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt AND NOT module IN_LIST VTB_SKIP_MODULES)
     add_subdirectory(src/${module})
   endif()
 endforeach()

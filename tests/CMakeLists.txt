@@ -3,3 +3,29 @@
 vtb_unit_test(cli_test SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
 target_compile_definitions(cli_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(cli_test vtb)
+
+# A vtb recording read by the official MCAP readers, for each chunk compression.
+foreach(compression zstd lz4 none)
+  add_test(NAME interop_vtb_recording_${compression}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interop/vtb_recording_check.sh $<TARGET_FILE:vtb> ${compression}
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/interop)
+  set_tests_properties(interop_vtb_recording_${compression} PROPERTIES LABELS interop SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()
+
+vtb_unit_test(recording_test SOURCES record/recording_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
+target_compile_definitions(recording_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(recording_test vtb)
+
+# The simulation scenarios (Mars traverse, forest) and their bad-input fixtures through `vtb`.
+vtb_unit_test(sim_scenarios_test SOURCES sim/sim_scenarios_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
+target_compile_definitions(sim_scenarios_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(sim_scenarios_test vtb)
+
+# Real data sets (VTB_DATA_DIR, else ../shared/data): `vtb import` + `vtb fit-noise`; skipped without the data.
+find_package(BZip2 REQUIRED)
+vtb_unit_test(real_data_import_test SOURCES data/real_data_import_test.cpp
+              DEPS vtb::record vtb::sensors vtb::perception BZip2::BZip2 nlohmann_json::nlohmann_json LABEL integration)
+if(TARGET real_data_import_test)
+  target_compile_definitions(real_data_import_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+  add_dependencies(real_data_import_test vtb)
+endif()

@@ -1,5 +1,5 @@
-add_executable(vtb main.cpp commands.cpp run_scenario.cpp progress.cpp modules.cpp)
-target_link_libraries(vtb PRIVATE vtb::board vtb::sensors vtb::errors vtb::perception vtb::record)
+add_executable(vtb main.cpp commands.cpp run_scenario.cpp progress.cpp modules.cpp world_command.cpp log_command.cpp import_command.cpp fit_noise_command.cpp)
+target_link_libraries(vtb PRIVATE vtb::board vtb::world vtb::robot vtb::sensors vtb::errors vtb::perception vtb::record)
 if(TARGET CLI11::CLI11)
   target_link_libraries(vtb PRIVATE CLI11::CLI11)
 endif()

@@ -42,6 +42,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--out", *out, "output directory (default: out/<scenario name>)");
   cmd->add_option("--realtime", options->realtime_factor,
                   "pace sim time to wall time by this factor (1 = wall clock; 0 = as fast as possible)");
+  cmd->add_option("--record", options->record_path, "record every output to this MCAP file (see the record section)");
   cmd->add_flag("--quiet,-q", *quiet, "no progress output");
   cmd->callback([options, out, quiet] {
     options->out_dir = out->empty() ? default_out_dir(options->scenario_path) : *out;

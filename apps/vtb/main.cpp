@@ -20,6 +20,11 @@ int main(int argc, char** argv) {
   vtb::app::add_run_command(app);
   vtb::app::add_validate_command(app);
   vtb::app::add_components_command(app);
+  vtb::app::add_world_command(app);
+  vtb::app::add_import_command(app);
+  vtb::app::add_fit_noise_command(app);
+  vtb::app::add_log_command(app);
+  vtb::app::add_replay_command(app);
 
   try {
     app.parse(argc, argv);

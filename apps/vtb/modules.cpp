@@ -2,6 +2,8 @@
 
 #include "vtb/errors/register.hpp"
 #include "vtb/perception/landmarks.hpp"
+#include "vtb/record/recorder.hpp"
+#include "vtb/robot/register.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::app {
@@ -9,9 +11,11 @@ namespace vtb::app {
 Registry full_registry() {
   Registry registry;
   register_board_types(registry);
+  register_robot_types(registry);
   register_sensor_types(registry);
   register_error_models(registry);
   registry.add_payload<LandmarkObservations>();
+  record::register_record_types(registry);
   return registry;
 }
 

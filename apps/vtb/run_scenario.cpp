@@ -12,6 +12,8 @@
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"
 #include "vtb/errors/register.hpp"
+#include "vtb/record/playback.hpp"
+#include "vtb/record/recorder.hpp"
 
 namespace vtb::app {
 
@@ -92,17 +94,48 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
   const auto wall_start = std::chrono::steady_clock::now();
   Scenario scenario = prepare_scenario(options);
   Resources resources;
+  resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));  // for playback
   apply_sections(registry, scenario, resources);
+
+  SchedulerOptions sched;
+  sched.duration = seconds_to_ns(scenario.duration_s);
+  sched.realtime_factor = scenario.realtime_factor;
+  std::vector<std::string> replaced;
+  if (!options.replay_path.empty()) {
+    replaced = record::apply_replay(scenario, options.replay_path, registry);
+    record::RecordingReader reader(options.replay_path, registry);
+    const auto run = reader.metadata("vtb.run");
+    const auto it = run.find("sim_start_ns");
+    sched.start_time = it != run.end() ? std::stoll(it->second) : reader.start_time();
+    if (!options.duration_s) sched.duration = reader.end_time() - sched.start_time;
+  }
   Board board(scenario, registry, &resources);
 
   std::error_code ec;
   std::filesystem::create_directories(options.out_dir, ec);
   if (ec) throw InputError(fmt::format("cannot create the output directory {}: {}", options.out_dir.string(), ec.message()));
 
-  SchedulerOptions sched;
-  sched.duration = seconds_to_ns(scenario.duration_s);
-  sched.realtime_factor = scenario.realtime_factor;
-  Progress progress("run " + std::filesystem::path(scenario.path).stem().string(), scenario.duration_s);
+  std::optional<record::RecordOptions> record_options;
+  if (const auto* from_section = resources.find<record::RecordOptions>()) record_options = *from_section;
+  if (!options.record_path.empty()) {
+    if (!record_options) record_options.emplace();
+    record_options->file = options.record_path;
+  }
+  std::unique_ptr<record::Recorder> recorder;
+  if (record_options) {
+    if (record_options->file.is_relative() && options.record_path.empty()) {
+      record_options->file = options.out_dir / record_options->file;
+    }
+    recorder = std::make_unique<record::Recorder>(
+        board, *record_options,
+        json{{"sim_start_ns", std::to_string(sched.start_time)},
+             {"duration_s", std::to_string(ns_to_seconds(sched.duration))},
+             {"replay_of", options.replay_path}});
+  }
+
+  const double total_s = ns_to_seconds(sched.duration);
+  Progress progress((options.replay_path.empty() ? "run " : "replay ") + std::filesystem::path(scenario.path).stem().string(),
+                    total_s);
   if (options.progress) {
     sched.progress = [&](TimeNs sim, double wall) {
       const double rtf = wall > 0 ? ns_to_seconds(sim) / wall : 0.0;
@@ -114,6 +147,15 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
   if (options.progress) {
     progress.finish(ns_to_seconds(run.sim_time), run.wall_seconds,
                     fmt::format("sim s, rtf {:.0f}x", run.real_time_factor()));
+  }
+  json recording = nullptr;
+  if (recorder) {
+    const auto r = recorder->close();
+    recording = json{{"file", record_options->file.string()},
+                     {"messages", r.messages},
+                     {"topics", r.topics},
+                     {"payload_bytes", r.payload_bytes},
+                     {"file_bytes", r.file_bytes}};
   }
 
   json components = json::object();
@@ -140,6 +182,9 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
                {"vtb_version", std::string(version())},
                {"git_revision", std::string(git_revision())},
                {"overrides", options.sets},
+               {"replay_of", options.replay_path.empty() ? json(nullptr) : json(options.replay_path)},
+               {"replaced_by_recording", replaced},
+               {"recording", recording},
                {"ideal", options.ideal},
                {"components", components},
                {"metrics", metrics}};

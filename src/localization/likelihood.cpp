@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
@@ -32,8 +33,10 @@ void LikelihoodOptions::validate() const {
 }
 
 LandmarkLikelihood::LandmarkLikelihood(const LandmarkMap& map, LikelihoodOptions options, double index_cell_size_m)
-    : options_(options), index_(map, index_cell_size_m) {
+    : options_(options), index_(map, index_cell_size_m), landmark_count_(map.size()) {
   options_.validate();
+  landmark_xy_.reserve(map.size());
+  for (const auto& l : map.landmarks()) landmark_xy_.emplace_back(l.x, l.y);
   const double floor = options_.clutter_probability * options_.clutter_density_per_m2;
   log_floor_ = std::log(floor);
   match_scale_ = (1.0 - options_.clutter_probability) / (2.0 * std::numbers::pi * floor);
@@ -59,6 +62,9 @@ PreparedObservations LandmarkLikelihood::prepare(std::span<const LandmarkObserva
     PreparedObservations::Item it{};
     it.x = o.x;
     it.y = o.y;
+    const double range = std::hypot(o.x, o.y);
+    it.ux = range > 1e-9 ? o.x / range : 1.0;
+    it.uy = range > 1e-9 ? o.y / range : 0.0;
     it.a = o.cov_xx;
     it.b = o.cov_xy;
     it.c = o.cov_yy;
@@ -85,8 +91,16 @@ PreparedObservations LandmarkLikelihood::prepare(std::span<const LandmarkObserva
   return z;
 }
 
+void LandmarkLikelihood::set_range_bias(std::vector<double> bias) {
+  if (!bias.empty() && bias.size() != landmark_count_)
+    throw InputError(fmt::format("range bias: {} values for {} landmarks", bias.size(), landmark_count_));
+  for (double b : bias)
+    if (!std::isfinite(b)) throw InputError("range bias: non-finite value");
+  range_bias_ = std::move(bias);
+}
+
 double LandmarkLikelihood::best_ratio(const PreparedObservations::Item& o, double mx, double my, double c,
-                                      double s) const {
+                                      double s, std::uint32_t* best_index) const {
   const double r2 = o.gate_radius_m * o.gate_radius_m;
   const double wide_w = options_.wide_weight;
   const double inv_k2 = 1.0 / (options_.wide_inflation * options_.wide_inflation);
@@ -101,8 +115,13 @@ double LandmarkLikelihood::best_ratio(const PreparedObservations::Item& o, doubl
     if (dx * dx + dy * dy > r2) return;
     // Residual in the robot frame, where the observation covariance lives (the map sigma is
     // isotropic, so it is the same in either frame).
-    const double rx = c * dx + s * dy;
-    const double ry = -s * dx + c * dy;
+    double rx = c * dx + s * dy;
+    double ry = -s * dx + c * dy;
+    if (!range_bias_.empty()) {  // the observation corrected to range - bias along its line of sight
+      const double b = range_bias_[e.index];
+      rx += b * o.ux;
+      ry += b * o.uy;
+    }
     double m2 = 0.0;
     double norm = 0.0;
     if (e.sigma_xy == o.cached_sigma_xy) {
@@ -128,7 +147,11 @@ double LandmarkLikelihood::best_ratio(const PreparedObservations::Item& o, doubl
     }
     double density = std::exp(-0.5 * (m2 + size2));
     if (wide_w > 0.0) density = (1.0 - wide_w) * density + wide_w * inv_k2 * std::exp(-0.5 * (m2 * inv_k2 + size2));
-    best = std::max(best, density * norm);
+    const double value = density * norm;
+    if (value > best) {
+      best = value;
+      if (best_index) *best_index = e.index;
+    }
   });
   return best * match_scale_;
 }
@@ -160,6 +183,18 @@ void LandmarkLikelihood::log_likelihoods(const PreparedObservations& z, std::spa
         for (std::size_t i = r.begin(); i < r.end(); ++i) out[i] = log_likelihood(z, x[i], y[i], theta[i]);
       },
       tbb::simple_partitioner());
+}
+
+std::optional<LandmarkLikelihood::Match> LandmarkLikelihood::best_match(const PreparedObservations::Item& o, double x,
+                                                                       double y, double theta) const {
+  const double c = std::cos(theta);
+  const double s = std::sin(theta);
+  const double mx = x + c * o.x - s * o.y;
+  const double my = y + s * o.x + c * o.y;
+  std::uint32_t index = 0;
+  const double ratio = best_ratio(o, mx, my, c, s, &index);
+  if (!(ratio > 0.0)) return std::nullopt;
+  return Match{index, ratio};
 }
 
 std::size_t LandmarkLikelihood::matched(const PreparedObservations& z, double x, double y, double theta) const {

@@ -96,6 +96,11 @@ void ParticleFilterOptions::validate() const {
   nonneg("kidnap_drop", kidnap_drop);
   if (kidnap_patience == 0) throw InputError("particle filter option kidnap_patience = 0 (must be > 0)");
   positive("reinit_sigma_xy_m", reinit_sigma_xy_m);
+  if (!(range_bias.gain > 0.0 && range_bias.gain <= 1.0)) throw bad_option("range_bias.gain", range_bias.gain, "in (0, 1]");
+  nonneg("range_bias.max_abs_m", range_bias.max_abs_m);
+  positive("range_bias.max_spread_m", range_bias.max_spread_m);
+  positive("range_bias.max_residual_m", range_bias.max_residual_m);
+  positive("range_bias.min_ratio", range_bias.min_ratio);
 }
 
 std::string FilterStatistics::brief() const {
@@ -111,7 +116,135 @@ ParticleFilter::ParticleFilter(const LandmarkMap& map, ParticleFilterOptions opt
     : options_(validated(options, map)),
       likelihood_(map, options_.likelihood, options_.index_cell_size_m),
       rng_(derive_seed(options_.seed, "particle_filter")),
-      motion_seed_(derive_seed(options_.seed, "motion")) {}
+      motion_seed_(derive_seed(options_.seed, "motion")) {
+  if (options_.ambiguity.check) find_self_similarities(map);
+  alternative_evidence_.assign(self_similar_.size(), 0.0);
+}
+
+void ParticleFilter::find_self_similarities(const LandmarkMap& map) {
+  const AmbiguityOptions& o = options_.ambiguity;
+  const auto lms = map.landmarks();
+  const std::size_t n = lms.size();
+  if (n < 3 || n > o.max_map_size) return;
+  const double tol = o.match_tolerance_m;
+  // Anchor pair: landmark 0 and the landmark farthest from it.
+  std::size_t a = 0, b = 1;
+  double dab = 0.0;
+  for (std::size_t j = 1; j < n; ++j) {
+    const double d = std::hypot(lms[j].x - lms[a].x, lms[j].y - lms[a].y);
+    if (d > dab) {
+      dab = d;
+      b = j;
+    }
+  }
+  if (dab < 2.0 * tol) return;
+  struct Candidate {
+    Pose2 t;
+    std::size_t matched;
+    double residual;
+  };
+  std::vector<Candidate> found;
+  const double phi_ab = std::atan2(lms[b].y - lms[a].y, lms[b].x - lms[a].x);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (lms[k].class_id != lms[a].class_id) continue;
+    for (std::size_t l = 0; l < n; ++l) {
+      if (l == k || lms[l].class_id != lms[b].class_id) continue;
+      const double dkl = std::hypot(lms[l].x - lms[k].x, lms[l].y - lms[k].y);
+      if (std::abs(dkl - dab) > tol) continue;
+      // T maps a -> k and the direction a->b onto k->l; then least-squares refined on the matches.
+      Pose2 t;
+      t.theta = wrap_angle(std::atan2(lms[l].y - lms[k].y, lms[l].x - lms[k].x) - phi_ab);
+      for (int pass = 0; pass < 2; ++pass) {
+        if (pass == 0) {
+          const double c = std::cos(t.theta), s = std::sin(t.theta);
+          t.x = lms[k].x - (c * lms[a].x - s * lms[a].y);
+          t.y = lms[k].y - (s * lms[a].x + c * lms[a].y);
+        }
+        const double c = std::cos(t.theta), s = std::sin(t.theta);
+        std::vector<std::pair<std::size_t, std::size_t>> pairs;
+        double res = 0.0;
+        bool identity = true;
+        for (std::size_t m = 0; m < n; ++m) {
+          const double px = t.x + c * lms[m].x - s * lms[m].y;
+          const double py = t.y + s * lms[m].x + c * lms[m].y;
+          double best = kInf;
+          std::size_t bi = 0;
+          for (std::size_t q = 0; q < n; ++q) {
+            if (lms[q].class_id != lms[m].class_id) continue;
+            const double d = std::hypot(lms[q].x - px, lms[q].y - py);
+            if (d < best) {
+              best = d;
+              bi = q;
+            }
+          }
+          if (best < tol) {
+            pairs.emplace_back(m, bi);
+            res += best * best;
+            if (bi != m) identity = false;
+          }
+        }
+        if (identity || static_cast<double>(pairs.size()) < o.min_matched_fraction * static_cast<double>(n)) break;
+        if (pass == 1) {
+          found.push_back({t, pairs.size(), res});
+          break;
+        }
+        // Procrustes (2-D) on the matched pairs.
+        double sx = 0, sy = 0, dx = 0, dy = 0;
+        for (auto [m, q] : pairs) {
+          sx += lms[m].x;
+          sy += lms[m].y;
+          dx += lms[q].x;
+          dy += lms[q].y;
+        }
+        const double np = static_cast<double>(pairs.size());
+        sx /= np, sy /= np, dx /= np, dy /= np;
+        double sxx = 0, sxy = 0;
+        for (auto [m, q] : pairs) {
+          const double ux = lms[m].x - sx, uy = lms[m].y - sy, vx = lms[q].x - dx, vy = lms[q].y - dy;
+          sxx += ux * vx + uy * vy;
+          sxy += ux * vy - uy * vx;
+        }
+        t.theta = std::atan2(sxy, sxx);
+        const double c2 = std::cos(t.theta), s2 = std::sin(t.theta);
+        t.x = dx - (c2 * sx - s2 * sy);
+        t.y = dy - (s2 * sx + c2 * sy);
+      }
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const Candidate& p, const Candidate& q) {
+    return p.matched != q.matched ? p.matched > q.matched : p.residual < q.residual;
+  });
+  for (const auto& c : found) {
+    bool duplicate = false;
+    for (const auto& t : self_similar_)
+      duplicate = duplicate || (std::hypot(t.x - c.t.x, t.y - c.t.y) < tol && std::abs(wrap_angle(t.theta - c.t.theta)) < 0.2);
+    if (!duplicate) self_similar_.push_back(c.t);
+    if (self_similar_.size() >= o.max_hypotheses) break;
+  }
+}
+
+std::optional<std::size_t> ParticleFilter::check_alternatives(const PreparedObservations& z, const Pose2& prior) {
+  const AmbiguityOptions& o = options_.ambiguity;
+  std::optional<std::size_t> winner;
+  double winner_evidence = o.switch_margin;
+  for (std::size_t h = 0; h < self_similar_.size(); ++h) {
+    const Pose2 alt = self_similar_[h] * prior;
+    std::vector<double> ll;
+    ll.reserve(125);
+    for (int i = -2; i <= 2; ++i)
+      for (int j = -2; j <= 2; ++j)
+        for (int k = -2; k <= 2; ++k)
+          ll.push_back(likelihood_.log_likelihood(z, alt.x + i * o.grid_step_m, alt.y + j * o.grid_step_m,
+                                                  alt.theta + k * o.grid_step_rad));
+    const double alt_predictive = log_sum_exp(ll) - std::log(static_cast<double>(ll.size()));
+    alternative_evidence_[h] = o.forgetting * alternative_evidence_[h] + (alt_predictive - last_predictive_);
+    if (alternative_evidence_[h] > winner_evidence) {
+      winner_evidence = alternative_evidence_[h];
+      winner = h;
+    }
+  }
+  return winner;
+}
 
 void ParticleFilter::resize(std::size_t n) {
   x_.assign(n, 0.0);
@@ -140,6 +273,7 @@ void ParticleFilter::initialize_uniform(const AreaOfInterest& a) {
     if (options_.estimate_omega_scale) omega_scale_[i] = options_.omega_scale_mean + options_.omega_scale_sigma * rng_.normal();
   }
   area_ = a;
+  alternative_evidence_.assign(self_similar_.size(), 0.0);
   mode_ = FilterMode::global_search;
   global_iteration_ = 0;
   quality_initialized_ = false;
@@ -165,6 +299,7 @@ void ParticleFilter::initialize_around(const PosePrior& prior) {
     if (options_.estimate_omega_scale) omega_scale_[i] = options_.omega_scale_mean + options_.omega_scale_sigma * rng_.normal();
   }
   area_.reset();
+  alternative_evidence_.assign(self_similar_.size(), 0.0);
   mode_ = FilterMode::global_search;
   global_iteration_ = 0;
   quality_initialized_ = false;
@@ -257,8 +392,23 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
 
   if (!z.empty()) {
     stats_.observations_used += z.size();
+    const bool check_alternatives_now = mode_ == FilterMode::tracking && !self_similar_.empty();
+    const Pose2 prior_pose = check_alternatives_now ? estimate().pose : Pose2{};
     // Weight every particle on the local map.
     weigh(z, report);
+    // A self-similar alternative that explains the recent local maps clearly better: start a
+    // new global search around it.
+    if (check_alternatives_now) {
+      if (const auto h = check_alternatives(z, prior_pose)) {
+        const Pose2 alt = self_similar_[*h] * prior_pose;
+        const auto area = area_;  // a later kidnap still searches the whole area
+        initialize_around(PosePrior{alt, options_.ambiguity.reinit_sigma_xy_m, options_.ambiguity.reinit_sigma_heading_rad});
+        area_ = area;
+        ++stats_.mode_switches;
+        report.kidnapped = true;
+        weigh(z, report);
+      }
+    }
     // A kidnapped robot: start a new global search and weigh its particles on this local map.
     if (monitor_kidnapping(report.quality)) {
       reinitialize();
@@ -284,6 +434,9 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
   }
 
   refresh_statistics();
+  if (!z.empty() && options_.range_bias.estimate && mode_ == FilterMode::tracking && !report.converged &&
+      !report.kidnapped)
+    learn_range_bias(z);
   if (!z.empty()) report.matched = likelihood_.matched(z, estimate_.pose.x, estimate_.pose.y, estimate_.pose.theta);
   report.ess = stats_.ess;
   report.mode = mode_;
@@ -292,6 +445,34 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
   stats_.last_update_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.total_update_time_s += stats_.last_update_time_s;
   return report;
+}
+
+void ParticleFilter::learn_range_bias(const PreparedObservations& z) {
+  const RangeBiasOptions& o = options_.range_bias;
+  if (!(stats_.spread_xy_m < o.max_spread_m)) return;
+  const std::size_t n = likelihood_.landmark_count();
+  if (range_bias_.size() != n) {
+    range_bias_.assign(n, 0.0);
+    range_bias_count_.assign(n, 0);
+  }
+  const Pose2& p = estimate_.pose;
+  const double c = std::cos(p.theta), s = std::sin(p.theta);
+  bool changed = false;
+  for (const auto& item : z.items) {
+    const auto m = likelihood_.best_match(item, p.x, p.y, p.theta);
+    if (!m || m->ratio < o.min_ratio) continue;
+    const auto lm = likelihood_.landmark_position(m->landmark);
+    // Predicted range from the estimate to the landmark vs the bias-corrected sighting.
+    const double dx = lm.first - p.x, dy = lm.second - p.y;
+    const double predicted = std::hypot(c * dx + s * dy, -s * dx + c * dy);
+    const double residual = std::hypot(item.x, item.y) - range_bias_[m->landmark] - predicted;
+    if (!(std::abs(residual) < o.max_residual_m)) continue;
+    const std::size_t k = ++range_bias_count_[m->landmark];
+    const double gain = std::max(o.gain, 1.0 / static_cast<double>(k));
+    range_bias_[m->landmark] = std::clamp(range_bias_[m->landmark] + gain * residual, -o.max_abs_m, o.max_abs_m);
+    changed = true;
+  }
+  if (changed) likelihood_.set_range_bias(range_bias_);
 }
 
 void ParticleFilter::weigh(const PreparedObservations& z, UpdateReport& report) {
@@ -304,6 +485,7 @@ void ParticleFilter::weigh(const PreparedObservations& z, UpdateReport& report) 
   std::vector<double> joint(n);
   for (std::size_t i = 0; i < n; ++i) joint[i] = log_weight_[i] + log_likelihood_[i];
   const double predictive = log_sum_exp(joint) - prior_norm;
+  last_predictive_ = predictive;
   const double count = static_cast<double>(z.size());
   report.quality = (predictive - count * likelihood_.log_floor()) / count;
   // Posterior log-weights, shifted so the best is 0 (bounded; never NaN as every term >= floor).

@@ -5,16 +5,26 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
+find_package(BZip2 REQUIRED)  # Debian libbz2-dev: .clf.bz2 logs for the CARMEN importer
 
 vtb_module(record
   SOURCES mcap_io.cpp mcap_compression.cpp mcap_writer.cpp mcap_reader.cpp mcap_recover.cpp
-          recording.cpp
-  DEPS vtb::core vtb::board
-  PRIVATE_DEPS fmt::fmt PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::ZLIB)
+          recording.cpp recorder.cpp playback.cpp foxglove.cpp
+          fit_noise.cpp importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp
+          importers/victoria_park.cpp
+  DEPS vtb::core vtb::board vtb::sensors vtb::perception
+  PRIVATE_DEPS fmt::fmt PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::ZLIB BZip2::BZip2)
 
 vtb_unit_test(mcap_test
   SOURCES test/mcap_test.cpp
   DEPS vtb::record)
+vtb_unit_test(importers_test
+  SOURCES test/importers_test.cpp test/fit_noise_test.cpp
+  DEPS vtb::record BZip2::BZip2)
+if(TARGET importers_test)
+  target_include_directories(importers_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # importers/import_support.hpp
+endif()
+
 if(TARGET mcap_test)
   # White-box tests craft hostile records with the internal serializer.
   target_include_directories(mcap_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -48,7 +48,12 @@ void RecordingWriter::write(std::size_t topic, const AnySample& sample) {
   if (sample.stamp < 0) {
     throw RuntimeError(fmt::format("cannot record a sample stamped before time 0 ({} ns)", sample.stamp));
   }
-  buffer_ = json{{"frame", sample.frame.name()}, {"data", sample.to_json()}}.dump();
+  // {"frame":"...","data":<payload>}: the payload text comes from the type's (fast) encoder.
+  buffer_ = "{\"frame\":";
+  buffer_ += json(sample.frame.name()).dump();
+  buffer_ += ",\"data\":";
+  sample.type->encode_text(sample.payload.get(), buffer_);
+  buffer_ += '}';
   Topic& t = topics_.at(topic);
   const auto stamp = static_cast<mcap::Timestamp>(sample.stamp);
   writer_.write(t.channel, stamp, stamp, t.sequence++, buffer_);
@@ -74,6 +79,23 @@ void RecordingWriter::write_attachment(const std::string& name, const std::strin
 mcap::WriterSummary RecordingWriter::close() { return writer_.close(); }
 
 AnySample decode_message(const PayloadType& type, std::string_view json_text, TimeNs stamp) {
+  // Fast path for the form RecordingWriter writes: {"frame":"<plain name>","data":<payload>}.
+  constexpr std::string_view kFrame = "{\"frame\":\"";
+  constexpr std::string_view kData = "\",\"data\":";
+  if (json_text.starts_with(kFrame) && json_text.ends_with('}')) {
+    const std::size_t frame_end = json_text.find('"', kFrame.size());
+    if (frame_end != std::string_view::npos && json_text.substr(kFrame.size(), frame_end - kFrame.size()).find('\\') == std::string_view::npos &&
+        json_text.substr(frame_end, kData.size()) == kData) {
+      const std::string_view frame = json_text.substr(kFrame.size(), frame_end - kFrame.size());
+      const std::string_view payload = json_text.substr(frame_end + kData.size(),
+                                                        json_text.size() - 1 - frame_end - kData.size());
+      try {
+        return AnySample{stamp, Frame(frame), type.decode_text(payload), &type};
+      } catch (const std::exception&) {
+        // Not in the fast form after all: the general parser below gives the precise error.
+      }
+    }
+  }
   json message;
   try {
     message = json::parse(json_text);

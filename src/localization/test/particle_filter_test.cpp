@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <tbb/task_arena.h>
@@ -299,4 +302,50 @@ TEST(LandmarkLikelihood, ClutterFloorBoundsTheCostOfAnUnmatchedObservation) {
   EXPECT_LT(model.log_likelihood(model.prepare(LocalLandmarkMap{big}), 0, 0, 0), hit);
   EXPECT_EQ(model.matched(z, 0, 0, 0), 1U);
   EXPECT_EQ(model.matched(z, 0, 5, 0), 0U);
+}
+
+TEST(ParticleFilter, FindsTheSelfSimilarityOfAPointSymmetricMap) {
+  // Six same-class landmarks, point-symmetric about (5, 3), plus one off-symmetry landmark.
+  LandmarkMap map;
+  map.intern_class("tube");
+  const std::vector<std::pair<double, double>> pts = {{1, 1}, {9, 5}, {2, 5}, {8, 1}, {4, 0}, {6, 6}, {5, 2.5}};
+  std::uint32_t id = 1;
+  for (auto [x, y] : pts) map.add(Landmark{id++, 0, x, y, 0.0, 0.0, 0.0, 0.02});
+  ParticleFilterOptions o;
+  o.global_particle_count = 100;
+  o.tracking_particle_count = 100;
+  o.ambiguity.check = true;
+  ParticleFilter filter(map, o);
+  ASSERT_EQ(filter.self_similarities().size(), 1u);
+  const Pose2 t = filter.self_similarities()[0];
+  EXPECT_NEAR(std::abs(t.theta), std::numbers::pi, 0.05);
+  const Vec2 c = t * Vec2(5.0, 3.0);  // the centre maps onto itself
+  EXPECT_NEAR(c.x(), 5.0, 0.2);
+  EXPECT_NEAR(c.y(), 3.0, 0.2);
+
+  // Every landmark its own class: no self-similarity.
+  LandmarkMap distinct;
+  id = 1;
+  for (auto [x, y] : pts) distinct.add(Landmark{id, distinct.intern_class("l" + std::to_string(id)), x, y, 0.0, 0.0, 0.0, 0.02}), ++id;
+  ParticleFilter none(distinct, o);
+  EXPECT_TRUE(none.self_similarities().empty());
+}
+
+TEST(LandmarkLikelihood, RangeBiasShiftsTheMatchAlongTheLineOfSight) {
+  LandmarkMap map;
+  map.intern_class("tube");
+  map.add(Landmark{1, 0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.02});
+  map.add(Landmark{2, 0, 0.0, 8.0, 0.0, 0.0, 0.0, 0.02});
+  LandmarkLikelihood lik(map, LikelihoodOptions{});
+  // Landmark 1 seen from the origin 0.3 m too far.
+  const std::vector<LandmarkObservation> obs = {LandmarkObservation::from_range_bearing(0, 5.3, 0.0, 0.1, 0.01)};
+  const auto z = lik.prepare(obs);
+  const double biased = lik.log_likelihood(z, 0.0, 0.0, 0.0);
+  lik.set_range_bias({0.3, 0.0});
+  const double corrected = lik.log_likelihood(z, 0.0, 0.0, 0.0);
+  EXPECT_GT(corrected, biased + 1.0);
+  const auto m = lik.best_match(z.items[0], 0.0, 0.0, 0.0);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->landmark, 0u);
+  EXPECT_THROW(lik.set_range_bias({0.1}), InputError);
 }

@@ -119,6 +119,11 @@ EvalOptions tuned_options() {
   f.threshold_end = 12.0;
   f.min_global_iterations = 10;
   f.convergence_spread_xy_m = 0.2;
+  // Hidden identities: the landmark layout is nearly point-symmetric; the filter finds that
+  // self-similarity in the map and keeps scoring the mirrored pose (see AmbiguityOptions).
+  // Margin 8 nats chosen on seeds 1-3 (robots that locked onto the mirror switch back).
+  f.ambiguity.check = true;
+  f.ambiguity.switch_margin = 8.0;
   o.sigma_range_m = 0.2;
   o.sigma_range_per_m = 0.03;
   o.sigma_bearing_rad = 0.008;

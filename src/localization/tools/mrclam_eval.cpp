@@ -308,8 +308,17 @@ void set_option(mrclam::EvalOptions& o, const std::string& assignment) {
       {"resample_ess_fraction", &f.resample_ess_fraction}, {"roughening_xy", &f.roughening_sigma_xy_m},
       {"roughening_heading", &f.roughening_sigma_heading_rad}, {"kidnap_min_quality", &f.kidnap_min_quality},
       {"kidnap_drop", &f.kidnap_drop}, {"quality_fast_rate", &f.quality_fast_rate},
-      {"quality_slow_rate", &f.quality_slow_rate}};
-  if (name == "estimate_omega_scale") {
+      {"quality_slow_rate", &f.quality_slow_rate}, {"range_bias_gain", &f.range_bias.gain},
+      {"range_bias_max", &f.range_bias.max_abs_m}, {"range_bias_spread", &f.range_bias.max_spread_m},
+      {"range_bias_residual", &f.range_bias.max_residual_m}, {"range_bias_ratio", &f.range_bias.min_ratio},
+      {"ambiguity_tolerance", &f.ambiguity.match_tolerance_m}, {"ambiguity_fraction", &f.ambiguity.min_matched_fraction},
+      {"ambiguity_margin", &f.ambiguity.switch_margin}, {"ambiguity_forgetting", &f.ambiguity.forgetting},
+      {"ambiguity_grid_m", &f.ambiguity.grid_step_m}, {"ambiguity_grid_rad", &f.ambiguity.grid_step_rad}};
+  if (name == "ambiguity") {
+    f.ambiguity.check = v != 0.0;
+  } else if (name == "range_bias") {
+    f.range_bias.estimate = v != 0.0;
+  } else if (name == "estimate_omega_scale") {
     f.estimate_omega_scale = v != 0.0;
   } else if (name == "kidnap_detection") {
     f.kidnap_detection = v != 0.0;
@@ -393,7 +402,7 @@ int main(int argc, char** argv) {
           fmt::print("| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.1f} | {:.3f} | {} | {} | {:.1f} |\n",
                      mrclam::to_string(ident), r, res.rmse_m, res.median_m, res.p95_m, res.max_m,
                      res.heading_rmse_rad, res.convergence_time_s, res.error_at_convergence_m, res.samples,
-                     res.statistics.kidnaps, res.runtime_s);
+                     res.statistics.kidnaps + res.statistics.mode_switches, res.runtime_s);
         } else {
           fmt::print("| {} | {} | - | - | - | - | - | not converged | - | 0 | {} | {:.1f} |\n", mrclam::to_string(ident),
                      r, res.statistics.kidnaps, res.runtime_s);

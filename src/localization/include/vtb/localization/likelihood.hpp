@@ -20,7 +20,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "vtb/localization/landmark_index.hpp"
@@ -54,6 +56,7 @@ struct LikelihoodOptions {
 struct PreparedObservations {
   struct Item {
     double x, y;           // robot frame
+    double ux, uy;         // unit radial direction (robot frame), for the range-bias correction
     double a, b, c;        // covariance xx, xy, yy
     double gate_radius_m;  // query radius in the map frame
     double diameter, sigma_diameter2, height, sigma_height2;
@@ -83,6 +86,24 @@ class LandmarkLikelihood {
   void log_likelihoods(const PreparedObservations& z, std::span<const double> x, std::span<const double> y,
                        std::span<const double> theta, std::span<double> out) const;
 
+  /// The map landmark that best explains observation `o` from a pose (index into the map) and its
+  /// ratio against clutter; nullopt when no landmark is within the gate.
+  struct Match {
+    std::size_t landmark = 0;
+    double ratio = 0.0;
+  };
+  [[nodiscard]] std::optional<Match> best_match(const PreparedObservations::Item& o, double x, double y,
+                                                double theta) const;
+
+  /// Per-landmark range bias [m] (index = map index): an observation matched against landmark k
+  /// is taken as seen `bias[k]` closer along its line of sight (range - bias). Empty = none.
+  /// Set between evaluations only (not thread-safe against a running evaluation).
+  void set_range_bias(std::vector<double> bias);
+  [[nodiscard]] std::span<const double> range_bias() const { return range_bias_; }
+  [[nodiscard]] std::size_t landmark_count() const { return landmark_count_; }
+  /// Map position (x, y) of landmark `k` (map index).
+  [[nodiscard]] std::pair<double, double> landmark_position(std::size_t k) const { return landmark_xy_.at(k); }
+
   /// Number of observations that a pose explains better than clutter (matched landmarks).
   [[nodiscard]] std::size_t matched(const PreparedObservations& z, double x, double y, double theta) const;
 
@@ -93,12 +114,16 @@ class LandmarkLikelihood {
 
  private:
   // Best (1 - clutter) * density / floor of one observation at map point (mx, my); c, s = cos, sin.
-  [[nodiscard]] double best_ratio(const PreparedObservations::Item& o, double mx, double my, double c, double s) const;
+  [[nodiscard]] double best_ratio(const PreparedObservations::Item& o, double mx, double my, double c, double s,
+                                  std::uint32_t* best_index = nullptr) const;
 
   LikelihoodOptions options_;
   LandmarkIndex index_;
   double log_floor_ = 0.0;
   double match_scale_ = 0.0;  // (1 - clutter_probability) / (2 pi floor)
+  std::size_t landmark_count_ = 0;
+  std::vector<double> range_bias_;  // empty or landmark_count_
+  std::vector<std::pair<double, double>> landmark_xy_;
 };
 
 }  // namespace vtb::localization

@@ -71,6 +71,40 @@ struct MotionNoise {
   double heading_var_per_s = 1e-6;         ///< heading diffusion even when still [rad^2/s]
 };
 
+/// Online self-calibration of a per-landmark range bias (e.g. a camera's size-based range that is
+/// off for one landmark): while tracking with a tight spread, each sighting's range residual
+/// against the filter's own posterior estimate (the landmark it matches best there) feeds a
+/// running mean per landmark, which the likelihood then subtracts from later sightings of that
+/// landmark. Uses only the sightings and the estimate; never ground truth.
+struct RangeBiasOptions {
+  bool estimate = false;
+  double gain = 0.02;           ///< EMA rate per matched sighting (a running mean until then), in (0, 1]
+  double max_abs_m = 0.5;       ///< clamp of the estimate [m], >= 0
+  double max_spread_m = 0.15;   ///< learn only while the position spread is below this [m], > 0
+  double max_residual_m = 0.5;  ///< sightings with a larger residual are not used [m], > 0
+  double min_ratio = 3.0;       ///< the match must explain the sighting this much better than clutter, > 0
+};
+
+/// Self-similar maps (e.g. a nearly point-symmetric layout with hidden identities): the filter
+/// finds the rigid transforms that map the global map onto itself (up to a tolerance) and, while
+/// tracking, scores the pose each transform maps its estimate to (a small grid around it, a
+/// diffuse second mode) against its own particle cloud on every local map. When such an
+/// alternative has explained the recent local maps better by `switch_margin` nats (an
+/// exponentially forgetting log-likelihood ratio), a new global search starts around it.
+struct AmbiguityOptions {
+  bool check = false;
+  double match_tolerance_m = 0.7;      ///< a transformed landmark matches within this [m], > 0
+  double min_matched_fraction = 0.6;   ///< of the map's landmarks, in (0, 1]
+  std::size_t max_hypotheses = 4;      ///< strongest self-similarities kept
+  std::size_t max_map_size = 100;      ///< larger maps are not analysed (O(n^3))
+  double switch_margin = 15.0;         ///< [nats], > 0
+  double forgetting = 0.98;            ///< per local map, in (0, 1]
+  double grid_step_m = 0.15;           ///< alternative: 5 x 5 positions ...
+  double grid_step_rad = 0.05;         ///< ... x 5 headings around the transformed estimate
+  double reinit_sigma_xy_m = 0.4;      ///< global search around the alternative [m]
+  double reinit_sigma_heading_rad = 0.2;
+};
+
 struct ParticleFilterOptions {
   // --- Particles
   std::size_t global_particle_count = 20000;  ///< particles during global search, > 0
@@ -80,6 +114,9 @@ struct ParticleFilterOptions {
   // --- Observation model
   LikelihoodOptions likelihood;  ///< see LikelihoodOptions
   double index_cell_size_m = 0.0;  ///< spatial index cell, 0 = automatic
+
+  RangeBiasOptions range_bias;    ///< see RangeBiasOptions
+  AmbiguityOptions ambiguity;     ///< see AmbiguityOptions
 
   // --- Motion model
   MotionNoise motion;
@@ -169,6 +206,7 @@ struct FilterStatistics {
   std::size_t resamplings = 0;
   std::size_t convergences = 0;
   std::size_t kidnaps = 0;
+  std::size_t mode_switches = 0;  ///< re-initializations around a self-similar alternative
   std::size_t observations_used = 0;
   std::size_t observations_nonfinite = 0;
   std::size_t observations_unknown_class = 0;
@@ -212,6 +250,8 @@ class ParticleFilter {
   [[nodiscard]] FilterMode mode() const { return mode_; }
   [[nodiscard]] const ParticleFilterOptions& options() const { return options_; }
   [[nodiscard]] const LandmarkLikelihood& likelihood() const { return likelihood_; }
+  /// Rigid transforms (map frame) that map the global map onto itself; see AmbiguityOptions.
+  [[nodiscard]] std::span<const Pose2> self_similarities() const { return self_similar_; }
 
   /// Read-only particle view (structure of arrays) for tests and viewers.
   struct ParticlesView {
@@ -230,6 +270,10 @@ class ParticleFilter {
   void resample_to(std::size_t count, ResamplingScheme scheme, bool roughen);
   void refresh_statistics();
   std::vector<double> normalized_weights() const;
+  void learn_range_bias(const PreparedObservations& z);
+  void find_self_similarities(const LandmarkMap& map);
+  /// Index of the alternative that now wins (and should replace the estimate), or none.
+  std::optional<std::size_t> check_alternatives(const PreparedObservations& z, const Pose2& prior_pose);
 
   ParticleFilterOptions options_;
   LandmarkLikelihood likelihood_;
@@ -242,6 +286,11 @@ class ParticleFilter {
   std::vector<double> x_, y_, theta_, omega_scale_, log_weight_, log_likelihood_;
   std::size_t global_iteration_ = 0;  // iterations since the last (re)initialization
   std::size_t low_quality_run_ = 0;
+  std::vector<double> range_bias_;             // per map landmark [m]
+  std::vector<Pose2> self_similar_;            // transforms of the map onto itself (not identity)
+  std::vector<double> alternative_evidence_;   // log-likelihood ratio per transform
+  double last_predictive_ = 0.0;               // log p(z | belief) of the last weighting
+  std::vector<std::size_t> range_bias_count_;  // sightings used per landmark
   bool quality_initialized_ = false;
   PoseEstimate estimate_;
   FilterStatistics stats_;

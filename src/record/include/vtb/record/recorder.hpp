@@ -1,0 +1,69 @@
+#pragma once
+// Recording a run: every selected board output is written to a vtb recording as it is published,
+// with the metadata that makes the run reproducible (scenario text, resolved parameters, seed and
+// every component's stream seed, software version and git revision, start wall time).
+//
+// The scenario's `record` section (or `vtb run --record FILE`) selects what is recorded:
+//   record:
+//     file: run.mcap          # relative to the output directory unless absolute
+//     topics: [laser.scan, "rover.*"]   # default: every output
+//     compression: zstd       # zstd | lz4 | none
+//     chunk_s: 1.0            # at most this much data is lost if the process is killed
+//     foxglove: true          # add "<topic>/foxglove" view channels for Foxglove
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vtb/board/board.hpp"
+#include "vtb/record/recording.hpp"
+
+namespace vtb::record {
+
+struct RecordOptions {
+  std::filesystem::path file;           ///< the MCAP file to write
+  std::vector<std::string> topics;      ///< "component.port" or "component.*"; empty = every output
+  mcap::Compression compression = mcap::Compression::kZstd;  ///< chunk compression
+  double chunk_s = 1.0;                 ///< maximum chunk duration [s of sim time]
+  bool foxglove = true;                 ///< also write Foxglove view channels
+  void validate() const;
+};
+
+/// Parses the scenario's `record` section (unknown keys are errors, located).
+[[nodiscard]] RecordOptions parse_record_section(const ScenarioValue& section, const std::string& file);
+[[nodiscard]] mcap::Compression parse_compression(const std::string& name);
+
+struct RecorderSummary {
+  std::uint64_t messages = 0;
+  std::uint64_t topics = 0;
+  std::uint64_t payload_bytes = 0;
+  std::uint64_t file_bytes = 0;
+};
+
+class Recorder {
+ public:
+  /// Opens the file, writes the run metadata, and taps every selected output of `board`.
+  /// `run_metadata` values are stored as the "vtb.run" metadata record (JSON text per key).
+  Recorder(Board& board, const RecordOptions& options, const nlohmann::json& run_metadata);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  /// Finishes the file (summary, indexes). Samples published afterwards are ignored.
+  RecorderSummary close();
+
+ private:
+  struct State;
+  std::shared_ptr<State> state_;  // shared with the taps, which outlive close()
+};
+
+/// Section handler and component registration of the record module: the `record` section and
+/// `playback.mcap`.
+void register_record_types(Registry& registry);
+
+/// The resolved parameters of every component of a board, as JSON (for metadata and summaries).
+[[nodiscard]] nlohmann::json board_parameters(const Board& board);
+
+}  // namespace vtb::record

@@ -1,0 +1,193 @@
+// Recording end to end through the `vtb` command: determinism, replay, crash safety, bad files.
+
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result sh(const std::string& command) {
+  Result r;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 65536> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+const std::string kVtb = VTB_EXECUTABLE;
+const std::string kSource = VTB_SOURCE_DIR;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::path(VTB_BINARY_DIR) / "test-output" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+/// record-demo.yaml with a compression, written into `dir`.
+std::string demo_scenario(const fs::path& dir, const std::string& compression = "zstd") {
+  std::ifstream in(kSource + "/tests/fixtures/record-demo.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  for (auto at = s.find("@COMPRESSION@"); at != std::string::npos; at = s.find("@COMPRESSION@")) s.replace(at, 13, compression);
+  const fs::path path = dir / "record-demo.yaml";
+  std::ofstream(path) << s;
+  return path.string();
+}
+
+/// `vtb log cat` lines of one topic, by topic.
+std::map<std::string, std::vector<json>> messages(const fs::path& file) {
+  const Result r = sh(kVtb + " log cat " + file.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  std::map<std::string, std::vector<json>> by_topic;
+  std::stringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    const json j = json::parse(line);
+    by_topic[j["topic"].get<std::string>()].push_back(j);
+  }
+  return by_topic;
+}
+
+TEST(Recording, SameScenarioAndSeedGiveIdenticalRecordings) {
+  const fs::path dir = scratch("rec-determinism");
+  const std::string scenario = demo_scenario(dir);
+  ASSERT_EQ(sh(kVtb + " run " + scenario + " -q --out " + (dir / "a").string()).status, 0);
+  ASSERT_EQ(sh(kVtb + " run " + scenario + " -q --out " + (dir / "b").string()).status, 0);
+  const Result a = sh(kVtb + " log cat " + (dir / "a/recording.mcap").string());
+  const Result b = sh(kVtb + " log cat " + (dir / "b/recording.mcap").string());
+  ASSERT_EQ(a.status, 0);
+  EXPECT_GT(a.output.size(), 10000u);
+  EXPECT_EQ(a.output, b.output) << "same scenario and seed must give the same message payloads";
+  // The runtime parameter change is recorded as an event.
+  const auto by_topic = messages(dir / "a/recording.mcap");
+  ASSERT_EQ(by_topic.at("board.events").size(), 1u);
+  EXPECT_EQ(by_topic.at("board.events")[0]["message"]["data"]["data"]["new"], -1.0);
+  // A different seed gives different payloads.
+  ASSERT_EQ(sh(kVtb + " run " + scenario + " -q --seed 22 --out " + (dir / "c").string()).status, 0);
+  EXPECT_NE(sh(kVtb + " log cat " + (dir / "c/recording.mcap").string()).output, a.output);
+}
+
+TEST(Recording, MetadataMakesTheRunReproducible) {
+  const fs::path dir = scratch("rec-metadata");
+  ASSERT_EQ(sh(kVtb + " run " + demo_scenario(dir) + " -q --out " + dir.string()).status, 0);
+  const Result info = sh(kVtb + " log info --json " + (dir / "recording.mcap").string());
+  ASSERT_EQ(info.status, 0) << info.output;
+  const json j = json::parse(info.output);
+  EXPECT_EQ(j["profile"], "vtb");
+  EXPECT_EQ(j["metadata"], json::array({"vtb.scenario", "vtb.run"}));
+  EXPECT_TRUE(j["indexed"].get<bool>());
+  // Foxglove views exist for pose/scan types only; this scenario has scalars: no views.
+  for (const auto& c : j["channels"]) EXPECT_EQ(c["topic"].get<std::string>().find("/foxglove"), std::string::npos);
+}
+
+TEST(Recording, ReplayedChainReproducesTheOriginalOutputsBitIdentically) {
+  const fs::path dir = scratch("rec-replay");
+  ASSERT_EQ(sh(kVtb + " run " + demo_scenario(dir) + " -q --out " + (dir / "orig").string()).status, 0);
+  const Result replay = sh(kVtb + " replay " + (dir / "orig/recording.mcap").string() + " --scenario " + kSource +
+                           "/tests/fixtures/replay-chain.yaml -q --out " + (dir / "replay").string() + " --record " +
+                           (dir / "replay/recording.mcap").string());
+  ASSERT_EQ(replay.status, 0) << replay.output;
+  const auto original = messages(dir / "orig/recording.mcap");
+  const auto replayed = messages(dir / "replay/recording.mcap");
+  for (const char* topic : {"gain.out", "sum.out"}) {
+    ASSERT_TRUE(replayed.count(topic)) << topic;
+    const auto& a = original.at(topic);
+    const auto& b = replayed.at(topic);
+    ASSERT_EQ(a.size(), b.size()) << topic;
+    ASSERT_GT(a.size(), 300u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a[i]["log_time_ns"], b[i]["log_time_ns"]) << topic << " #" << i;
+      ASSERT_EQ(a[i]["message"]["data"].dump(), b[i]["message"]["data"].dump()) << topic << " #" << i;
+    }
+  }
+  const json summary = json::parse(std::ifstream(dir / "replay/summary.json"));
+  EXPECT_EQ(summary["components"]["replay"]["type"], "playback.mcap");
+  EXPECT_EQ(summary["components"]["replay"]["report"]["published"], 400 + 1 + 12 + 1);
+}
+
+TEST(Recording, KilledRecorderLosesAtMostTheOpenChunkAndRecovers) {
+  const fs::path dir = scratch("rec-kill");
+  const std::string out = (dir / "run").string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string scenario = kSource + "/tests/fixtures/record-realtime.yaml";
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    dup2(devnull, 1);
+    dup2(devnull, 2);
+    execl(kVtb.c_str(), kVtb.c_str(), "run", scenario.c_str(), "-q", "--out", out.c_str(), nullptr);
+    _exit(127);
+  }
+  const auto started = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(3500));
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const double alive_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ASSERT_TRUE(WIFSIGNALED(status));
+
+  const fs::path broken = dir / "run/recording.mcap";
+  ASSERT_TRUE(fs::exists(broken));
+  EXPECT_NE(sh(kVtb + " log info --json " + broken.string()).output.find("\"truncated\": true"), std::string::npos);
+  const fs::path fixed = dir / "recovered.mcap";
+  const Result recover = sh(kVtb + " log recover " + broken.string() + " " + fixed.string());
+  ASSERT_EQ(recover.status, 0) << recover.output;
+  const Result info = sh(kVtb + " log info --json " + fixed.string());
+  ASSERT_EQ(info.status, 0) << info.output;
+  const json j = json::parse(info.output);
+  EXPECT_TRUE(j["indexed"].get<bool>());
+  // The process ran ~3.5 s of wall time at real-time pace; chunks close every second of sim time,
+  // so everything but the open chunk (≤ 1 s) survives. Start-up (building the board) takes some
+  // of the wall time, hence the extra 1 s of slack; this is a lower bound only.
+  const double kept_s = j["end_time_ns"].get<double>() * 1e-9;
+  EXPECT_GE(kept_s, alive_s - 1.0 - 1.0) << "recovered " << kept_s << " s of " << alive_s << " s";
+  EXPECT_GE(j["message_count"].get<int>(), static_cast<int>(200 * 1.0));
+}
+
+TEST(Recording, BadFilesAreClearErrors) {
+  const fs::path dir = scratch("rec-bad");
+  const fs::path bad = dir / "garbage.mcap";
+  std::ofstream(bad) << "this is not an MCAP file at all";
+  const Result info = sh(kVtb + " log info " + bad.string());
+  EXPECT_EQ(info.status, 2) << info.output;
+  EXPECT_NE(info.output.find(bad.string()), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("offset"), std::string::npos) << info.output;
+  const Result cat = sh(kVtb + " log cat " + bad.string());
+  EXPECT_EQ(cat.status, 2) << cat.output;
+  const Result missing = sh(kVtb + " replay " + (dir / "none.mcap").string() + " --scenario " + kSource +
+                            "/tests/fixtures/replay-chain.yaml -q");
+  EXPECT_EQ(missing.status, 2) << missing.output;
+  // A scenario whose inputs are not in the recording: an error naming the connection's line.
+  ASSERT_EQ(sh(kVtb + " run " + demo_scenario(dir) + " -q --out " + (dir / "orig").string()).status, 0);
+  const Result unrelated = sh(kVtb + " replay " + (dir / "orig/recording.mcap").string() + " --scenario " + kSource +
+                              "/tests/fixtures/bad/unknown_port.yaml -q");
+  EXPECT_EQ(unrelated.status, 2) << unrelated.output;
+}
+
+}  // namespace
