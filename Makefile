@@ -3,6 +3,7 @@
 #   make test     run every test (unit, integration, end-to-end on $VTB_DATA_DIR)
 #   make bench    build and run the benchmarks
 #   make asan     build and run the unit tests under AddressSanitizer + UBSan
+#   make fuzz     fuzz the MCAP readers for FUZZ_SECONDS (default 60) under ASan/UBSan (clang)
 #   make docs     regenerate docs/components.md from the component registry
 # PRESET=debug (or release, asan-ubsan) picks the CMake preset; default release.
 
@@ -12,7 +13,9 @@ VTB    := $(BUILD)/bin/vtb
 DEMO_SCENARIO ?= scenarios/mars-traverse.yaml
 CTEST_JOBS ?= 2
 
-.PHONY: all deps configure build demo test bench asan docs clean
+.PHONY: all deps configure build demo test bench asan fuzz docs clean
+FUZZ_SECONDS ?= 60
+FUZZ_BUILD := build/fuzz
 
 all: build
 
@@ -37,6 +40,15 @@ bench: build
 
 asan:
 	@$(MAKE) --no-print-directory test PRESET=asan-ubsan
+
+fuzz: deps
+	@cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DVTB_BUILD_FUZZ=ON -DVTB_BUILD_TESTS=OFF -DVTB_BUILD_BENCH=OFF -DVTB_WERROR=OFF \
+	  "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
+	@cmake --build $(FUZZ_BUILD) --target mcap_reader_fuzz
+	@mkdir -p $(FUZZ_BUILD)/corpus
+	$(FUZZ_BUILD)/src/record/mcap_reader_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -print_final_stats=1 \
+	  $(FUZZ_BUILD)/corpus src/record/fuzz/corpus
 
 docs: build
 	$(VTB) components --markdown > docs/components.md
