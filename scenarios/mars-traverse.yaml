@@ -1,9 +1,11 @@
-# The default scenario: a rover traverse over procedural Mars terrain with ideal sensors.
+# The default scenario: a rover traverse over procedural Mars terrain; the 2D laser, odometry and
+# IMU pass through error models (`vtb run --ideal` switches them all off).
 # 256 m x 256 m at 0.25 m (craters, Golombek-Rapp rocks), a 360 m lawnmower traverse at 0.5 m/s,
 # 2D and 3D laser, wheel odometry, IMU, sun sensor and inclinometer.
 #   vtb run scenarios/mars-traverse.yaml                  # the whole traverse (~12 min of sim time)
 #   vtb run scenarios/mars-traverse.yaml --duration 30    # a shorter piece
 #   vtb world export scenarios/mars-traverse.yaml -o landmarks.geojson
+#   vtb plot-scan out/demo -o scan.png --time 60               # ideal vs realistic 2D scan
 description: Mars traverse — 360 m over cratered, rocky terrain with 2D/3D laser, odometry, IMU and sun sensor
 seed: 42
 duration: 800
@@ -47,10 +49,41 @@ components:
   - name: imu
     type: sim.imu
     params: {rate_hz: 100, z_m: 0.4, gravity_mps2: 3.72076}
+  # Error models (step 2 of the method): ideal -> realistic, each switchable with `enabled`.
+  - name: laser_reflect
+    type: error.reflectivity          # dark rocks and grazing angles return less and noisier
+    params: {rho_min: 0.01, rho_full: 0.08, sigma0_m: 0.005}
+  - name: laser_noise
+    type: error.range_noise
+    params: {sigma_m: 0.01, sigma_per_m: 0.001, resolution_m: 0.001}
+  - name: laser_dropout
+    type: error.beam_dropout
+    params: {probability: 0.01}
+  - name: laser_limits
+    type: error.range_limits
+    params: {min_range_m: 0.1, max_range_m: 30, max_incidence_rad: 1.45}
+  - name: odometry_error
+    type: error.odometry
+    params: {scale_error: 0.02, heading_rate_bias_radps: 0.002}
+  - name: imu_error
+    type: error.imu
+    params: {gyro_noise_density_radps_per_sqrt_hz: 0.0003, accel_noise_density_mps2_per_sqrt_hz: 0.002}
   - name: sun_sensor
     type: sim.sun_sensor
     params: {rate_hz: 1, z_m: 1.2, sun_azimuth_rad: 2.35619449, sun_elevation_rad: 0.6981317}
   - name: inclinometer
     type: sim.inclinometer
     params: {rate_hz: 10, z_m: 0.4}
+connections:
+  - laser_front.scan -> laser_reflect.in
+  - laser_reflect.out -> laser_noise.in
+  - laser_noise.out -> laser_dropout.in
+  - laser_dropout.out -> laser_limits.in
+  - odometry.odometry -> odometry_error.in
+  - imu.imu -> imu_error.in
+# Ideal and realistic 2D scans (and truth) are recorded at 2 Hz for `vtb plot-scan` and Foxglove.
+record:
+  file: recording.mcap
+  topics: [laser_front.scan, laser_limits.out, rover.truth, odometry.odometry, odometry_error.out]
+  max_rate_hz: 2
 # The robot section connects rover.truth to every sensor and rover.wheels to the odometry.

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   vtb::app::add_world_command(app);
   vtb::app::add_import_command(app);
   vtb::app::add_fit_noise_command(app);
+  vtb::app::add_plot_scan_command(app);
   vtb::app::add_log_command(app);
   vtb::app::add_replay_command(app);
 

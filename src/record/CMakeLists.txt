@@ -7,13 +7,19 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 find_package(BZip2 REQUIRED)  # Debian libbz2-dev: .clf.bz2 logs for the CARMEN importer
 
+# The MCAP format alone (no board types): small, and all the fuzzer needs.
+add_library(vtb_mcap mcap_io.cpp mcap_compression.cpp mcap_writer.cpp mcap_reader.cpp mcap_recover.cpp)
+add_library(vtb::mcap ALIAS vtb_mcap)
+target_include_directories(vtb_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vtb_mcap PUBLIC vtb::core PRIVATE fmt::fmt PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::ZLIB)
+vtb_warnings(vtb_mcap)
+
 vtb_module(record
-  SOURCES mcap_io.cpp mcap_compression.cpp mcap_writer.cpp mcap_reader.cpp mcap_recover.cpp
-          recording.cpp recorder.cpp playback.cpp foxglove.cpp
+  SOURCES recording.cpp recorder.cpp playback.cpp foxglove.cpp
           fit_noise.cpp importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp
           importers/victoria_park.cpp
-  DEPS vtb::core vtb::board vtb::sensors vtb::perception
-  PRIVATE_DEPS fmt::fmt PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::ZLIB BZip2::BZip2)
+  DEPS vtb::core vtb::mcap vtb::board vtb::sensors vtb::perception
+  PRIVATE_DEPS fmt::fmt BZip2::BZip2)
 
 vtb_unit_test(mcap_test
   SOURCES test/mcap_test.cpp
@@ -54,9 +60,9 @@ if(VTB_BUILD_FUZZ)
     message(FATAL_ERROR "VTB_BUILD_FUZZ needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
   endif()
   # Coverage feedback from the library; sanitizers come from CMAKE_CXX_FLAGS (see the harness).
-  target_compile_options(vtb_record PRIVATE -fsanitize=fuzzer-no-link)
+  target_compile_options(vtb_mcap PRIVATE -fsanitize=fuzzer-no-link)
   add_executable(mcap_reader_fuzz fuzz/mcap_reader_fuzz.cpp)
-  target_link_libraries(mcap_reader_fuzz PRIVATE vtb::record)
+  target_link_libraries(mcap_reader_fuzz PRIVATE vtb::mcap)
   target_compile_options(mcap_reader_fuzz PRIVATE -fsanitize=fuzzer)
   target_link_options(mcap_reader_fuzz PRIVATE -fsanitize=fuzzer)
   vtb_warnings(mcap_reader_fuzz)

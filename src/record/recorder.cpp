@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <limits>
 
 #include "vtb/core/error.hpp"
 #include "vtb/core/suggest.hpp"
@@ -17,6 +18,7 @@ using nlohmann::json;
 void RecordOptions::validate() const {
   if (file.empty()) throw InputError("the recording needs a file name (record: {file: run.mcap} or --record FILE)");
   if (!(chunk_s > 0.0) || chunk_s > 3600.0) throw InputError("record.chunk_s must be in (0, 3600] seconds");
+  if (!(max_rate_hz >= 0.0)) throw InputError("record.max_rate_hz must be >= 0 (0 = every sample)");
 }
 
 mcap::Compression parse_compression(const std::string& name) {
@@ -31,7 +33,7 @@ RecordOptions parse_record_section(const ScenarioValue& section, const std::stri
   RecordOptions o;
   const YAML::Node& node = section.node;
   if (!node.IsMap()) throw InputError("the 'record' section must be a mapping", section.where);
-  const std::vector<std::string> keys{"file", "topics", "compression", "chunk_s", "foxglove"};
+  const std::vector<std::string> keys{"file", "topics", "compression", "chunk_s", "foxglove", "max_rate_hz"};
   for (auto it = node.begin(); it != node.end(); ++it) {
     const auto key = it->first.as<std::string>();
     if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
@@ -54,6 +56,7 @@ RecordOptions parse_record_section(const ScenarioValue& section, const std::stri
     }
     if (node["chunk_s"]) o.chunk_s = node["chunk_s"].as<double>();
     if (node["foxglove"]) o.foxglove = node["foxglove"].as<bool>();
+    if (node["max_rate_hz"]) o.max_rate_hz = node["max_rate_hz"].as<double>();
   } catch (const YAML::Exception& e) {
     throw InputError("bad value in the record section: " + e.msg, location_of(node, file));
   }
@@ -132,9 +135,15 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
       };
       auto view = std::make_shared<View>();
       const bool foxglove = options.foxglove;
-      out->add_tap([weak, id, topic, view, foxglove](const OutputBase&, const AnySample& sample) {
+      const TimeNs min_interval = options.max_rate_hz > 0.0 ? seconds_to_ns(1.0 / options.max_rate_hz) : 0;
+      auto last = std::make_shared<TimeNs>(std::numeric_limits<TimeNs>::min());
+      out->add_tap([weak, id, topic, view, foxglove, min_interval, last](const OutputBase&, const AnySample& sample) {
         auto s = weak.lock();
         if (!s || s->closed) return;
+        if (min_interval > 0) {
+          if (*last != std::numeric_limits<TimeNs>::min() && sample.stamp - *last < min_interval) return;
+          *last = sample.stamp;
+        }
         s->writer.write(id, sample);
         ++s->messages;
         if (!foxglove) return;

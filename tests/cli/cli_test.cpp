@@ -158,3 +158,50 @@ TEST(Cli, ComponentsListsAndDescribes) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, PlotScanDrawsIdealAndRealisticScansFromTheRecording) {
+  const fs::path out = scratch("plot-scan");
+  const std::string mars = std::string(VTB_SOURCE_DIR) + "/scenarios/mars-traverse.yaml";
+  ASSERT_EQ(vtb("run " + mars + " --quiet --duration 3 --out " + out.string()).status, 0);
+  const fs::path png = out / "scan.png";
+  const Result plot = vtb("plot-scan " + out.string() + " -o " + png.string() + " --time 1");
+  ASSERT_EQ(plot.status, 0) << plot.output;
+  EXPECT_NE(plot.output.find("laser_front.scan vs laser_limits.out"), std::string::npos) << plot.output;
+  ASSERT_TRUE(fs::exists(png));
+  EXPECT_GT(fs::file_size(png), 5000u);
+  std::ifstream f(png, std::ios::binary);
+  char magic[8] = {};
+  f.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  // A run without a recording: a clear error.
+  const fs::path demo = scratch("plot-scan-none");
+  ASSERT_EQ(vtb("run " + std::string(VTB_SOURCE_DIR) + "/scenarios/board-demo.yaml --quiet --out " + demo.string()).status, 0);
+  const Result none = vtb("plot-scan " + demo.string() + " -o " + (demo / "x.png").string());
+  EXPECT_EQ(none.status, 2) << none.output;
+  EXPECT_NE(none.output.find("made no recording"), std::string::npos) << none.output;
+}
+
+TEST(Cli, IdealSwitchesEveryErrorModelOffBitIdentically) {
+  const fs::path out = scratch("ideal");
+  const std::string mars = std::string(VTB_SOURCE_DIR) + "/scenarios/mars-traverse.yaml";
+  ASSERT_EQ(vtb("run " + mars + " --quiet --ideal --duration 2 --out " + out.string()).status, 0);
+  const Result ideal = vtb("log cat " + (out / "recording.mcap").string() + " --topic laser_front.scan");
+  const Result chain_end = vtb("log cat " + (out / "recording.mcap").string() + " --topic laser_limits.out");
+  ASSERT_EQ(ideal.status, 0);
+  // Same payloads (the topic names differ in each line, so compare the "data" members).
+  auto payloads = [](const std::string& lines) {
+    std::vector<std::string> data;
+    std::stringstream in(lines);
+    for (std::string line; std::getline(in, line);) data.push_back(nlohmann::json::parse(line)["message"]["data"].dump());
+    return data;
+  };
+  const auto a = payloads(ideal.output);
+  ASSERT_GE(a.size(), 4u);
+  EXPECT_EQ(a, payloads(chain_end.output));
+  const auto summary = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  EXPECT_NE(summary["components"]["laser_noise"]["state"].get<std::string>().find("disabled"), std::string::npos);
+}
+
+}  // namespace

@@ -64,6 +64,15 @@ void expect_rates(const nlohmann::json& summary, double seconds) {
   for (const auto& [name, c] : summary["components"].items()) {
     EXPECT_EQ(c["dropped"].get<std::uint64_t>(), 0u) << name;
     if (name == "board") continue;
+    if (!c["params"].contains("rate_hz")) {
+      // A triggered component (error model): one output sample per input sample.
+      for (const auto& [port, o] : c["outputs"].items()) {
+        std::uint64_t received = 0;
+        for (const auto& [in_name, in] : c["inputs"].items()) received += in["received"].get<std::uint64_t>();
+        EXPECT_EQ(o["published"].get<std::uint64_t>(), received) << name << "." << port;
+      }
+      continue;
+    }
     const double rate = c["params"]["rate_hz"].get<double>();
     EXPECT_EQ(c["ticks"].get<std::uint64_t>(), expected(rate, seconds)) << name;
     for (const auto& [port, o] : c["outputs"].items()) {

@@ -10,6 +10,8 @@
 //     compression: zstd       # zstd | lz4 | none
 //     chunk_s: 1.0            # at most this much data is lost if the process is killed
 //     foxglove: true          # add "<topic>/foxglove" view channels for Foxglove
+//     max_rate_hz: 0          # keep at most this many samples per second per topic (0 = all);
+//                             # a thinned recording is for viewing, not for bit-exact replay
 
 #include <filesystem>
 #include <memory>
@@ -28,6 +30,7 @@ struct RecordOptions {
   mcap::Compression compression = mcap::Compression::kZstd;  ///< chunk compression
   double chunk_s = 1.0;                 ///< maximum chunk duration [s of sim time]
   bool foxglove = true;                 ///< also write Foxglove view channels
+  double max_rate_hz = 0.0;             ///< per-topic sample rate limit (0 = record every sample)
   void validate() const;
 };
 
