@@ -33,36 +33,12 @@ class Scanner {
   /// An array of floats; calls f(float) per element (null reads as `null_value`).
   template <class F>
   void float_array(float null_value, F&& f) {
-    expect('[');
-    skip_space();
-    if (peek() == ']') {
-      ++pos_;
-      return;
-    }
-    for (;;) {
-      f(number_float(null_value));
-      skip_space();
-      const char c = take();
-      if (c == ']') return;
-      if (c != ',') fail("expected ',' or ']' in an array");
-    }
+    elements([&] { f(number_float(null_value)); });
   }
   /// An array of numbers; calls f(double) per element (null reads as `null_value`).
   template <class F>
   void array(double null_value, F&& f) {
-    expect('[');
-    skip_space();
-    if (peek() == ']') {
-      ++pos_;
-      return;
-    }
-    for (;;) {
-      f(number(null_value));
-      skip_space();
-      const char c = take();
-      if (c == ']') return;
-      if (c != ',') fail("expected ',' or ']' in an array");
-    }
+    elements([&] { f(number(null_value)); });
   }
   /// The rest must be white space.
   void finish();
@@ -74,6 +50,23 @@ class Scanner {
   char peek() const { return pos_ < text_.size() ? text_[pos_] : '\0'; }
   char take() { return pos_ < text_.size() ? text_[pos_++] : '\0'; }
   [[noreturn]] void fail(std::string_view what) const;
+  /// "[" element ("," element)* "]" or "[]"; read_element reads one element.
+  template <class ReadElement>
+  void elements(ReadElement&& read_element) {
+    expect('[');
+    skip_space();
+    if (peek() == ']') {
+      ++pos_;
+      return;
+    }
+    for (;;) {
+      read_element();
+      skip_space();
+      const char c = take();
+      if (c == ']') return;
+      if (c != ',') fail("expected ',' or ']' in an array");
+    }
+  }
 
   std::string_view text_;
   std::size_t pos_ = 0;
