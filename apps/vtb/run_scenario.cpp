@@ -118,7 +118,9 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
   std::optional<record::RecordOptions> record_options;
   if (const auto* from_section = resources.find<record::RecordOptions>()) record_options = *from_section;
   if (!options.record_path.empty()) {
-    if (!record_options) record_options.emplace();
+    // --record FILE records every output at full rate (the record section's selection is for
+    // the scenario's own recording).
+    record_options.emplace();
     record_options->file = options.record_path;
   }
   std::unique_ptr<record::Recorder> recorder;

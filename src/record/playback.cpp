@@ -100,7 +100,9 @@ std::vector<std::string> apply_replay(Scenario& scenario, const std::string& rec
     if (replaced.count(c.name) == 0) kept.push_back(std::move(c));
   }
   scenario.components = std::move(kept);
-  // Feed connections from replaced or absent producers from the recording.
+  // Connections into replaced components go with them; connections from replaced or absent
+  // producers are fed from the recording.
+  std::erase_if(scenario.connections, [&](const ConnectionSpec& c) { return replaced.count(c.consumer) > 0; });
   std::set<std::string> used;
   for (auto& c : scenario.connections) {
     if (scenario.find_component(c.producer) != nullptr) continue;

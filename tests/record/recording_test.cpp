@@ -191,3 +191,35 @@ TEST(Recording, BadFilesAreClearErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Recording, ReplayedSensorTopicsGiveBitIdenticalErrorModelOutputs) {
+  // The default scenario: its simulated sensors (and the rover) are replaced by the recording;
+  // the error models run again with the same seeds and must publish the very same payloads.
+  const fs::path dir = scratch("rec-replay-sim");
+  const std::string mars = kSource + "/scenarios/mars-traverse.yaml";
+  const Result run = sh(kVtb + " run " + mars + " -q --duration 3 --out " + (dir / "orig").string() + " --record " +
+                        (dir / "orig.mcap").string());
+  ASSERT_EQ(run.status, 0) << run.output;
+  const Result replay = sh(kVtb + " replay " + (dir / "orig.mcap").string() + " --scenario " + mars + " -q --out " +
+                           (dir / "replay").string() + " --record " + (dir / "replay.mcap").string());
+  ASSERT_EQ(replay.status, 0) << replay.output;
+  const json summary = json::parse(std::ifstream(dir / "replay/summary.json"));
+  EXPECT_FALSE(summary["components"].contains("laser_front")) << "the simulated sensor is replaced";
+  const auto original = messages(dir / "orig.mcap");
+  const auto replayed = messages(dir / "replay.mcap");
+  for (const char* topic : {"laser_limits.out", "odometry_error.out", "imu_error.out"}) {
+    ASSERT_TRUE(original.count(topic) && replayed.count(topic)) << topic;
+    const auto& a = original.at(topic);
+    const auto& b = replayed.at(topic);
+    ASSERT_EQ(a.size(), b.size()) << topic;
+    ASSERT_GT(a.size(), 20u) << topic;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a[i]["log_time_ns"], b[i]["log_time_ns"]) << topic << " #" << i;
+      ASSERT_EQ(a[i]["message"]["data"].dump(), b[i]["message"]["data"].dump()) << topic << " #" << i;
+    }
+  }
+}
+
+}  // namespace
