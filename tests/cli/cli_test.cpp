@@ -1,6 +1,8 @@
 // The `vtb` command end to end: exit statuses, messages naming file:line, summary.json, docs.
 
 #include <gtest/gtest.h>
+
+#include "../support/run_vtb.hpp"
 #include <sys/wait.h>
 
 #include <array>
@@ -15,30 +17,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
-Result vtb(const std::string& args) {
-  const std::string command = std::string(VTB_EXECUTABLE) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.output += buffer.data();
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
+using vtb::test::Result;
+using vtb::test::scratch;
+using vtb::test::vtb;
 
 std::string fixture(const std::string& name) { return std::string(VTB_SOURCE_DIR) + "/tests/fixtures/" + name; }
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(VTB_BINARY_DIR) / "test-output" / name;
-  fs::remove_all(dir);
-  return dir;
-}
 
 struct BadCase {
   const char* file;

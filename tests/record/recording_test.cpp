@@ -1,6 +1,8 @@
 // Recording end to end through the `vtb` command: determinism, replay, crash safety, bad files.
 
 #include <gtest/gtest.h>
+
+#include "../support/run_vtb.hpp"
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -22,32 +24,13 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
-
-Result sh(const std::string& command) {
-  Result r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 65536> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
+using vtb::test::Result;
+const auto& sh = vtb::test::run_shell;
 
 const std::string kVtb = VTB_EXECUTABLE;
 const std::string kSource = VTB_SOURCE_DIR;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(VTB_BINARY_DIR) / "test-output" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch(const std::string& name) { return vtb::test::scratch(name, true); }
 
 /// record-demo.yaml with a compression, written into `dir`.
 std::string demo_scenario(const fs::path& dir, const std::string& compression = "zstd") {

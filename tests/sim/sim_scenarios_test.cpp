@@ -4,6 +4,8 @@
 // raster) is exit status 2 with the scenario line.
 
 #include <gtest/gtest.h>
+
+#include "../support/run_vtb.hpp"
 #include <sys/wait.h>
 
 #include <array>
@@ -18,30 +20,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
-
-Result vtb(const std::string& args) {
-  const std::string command = std::string(VTB_EXECUTABLE) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.output += buffer.data();
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
+using vtb::test::Result;
+using vtb::test::scratch;
+using vtb::test::vtb;
 
 std::string source(const std::string& path) { return std::string(VTB_SOURCE_DIR) + "/" + path; }
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(VTB_BINARY_DIR) / "test-output" / name;
-  fs::remove_all(dir);
-  return dir;
-}
 
 nlohmann::json run_summary(const std::string& scenario, double seconds, const std::string& name) {
   const fs::path out = scratch(name);
