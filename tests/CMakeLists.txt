@@ -4,6 +4,11 @@ vtb_unit_test(cli_test SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_jso
 target_compile_definitions(cli_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(cli_test vtb)
 
+# `vtb map from-world`: its maps are read back by the localization module's reader.
+vtb_unit_test(map_command_test SOURCES cli/map_command_test.cpp DEPS vtb::localization LABEL integration)
+target_compile_definitions(map_command_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(map_command_test vtb)
+
 # A vtb recording read by the official MCAP readers, for each chunk compression.
 foreach(compression zstd lz4 none)
   add_test(NAME interop_vtb_recording_${compression}

@@ -10,6 +10,7 @@ void add_run_command(CLI::App& app);
 void add_validate_command(CLI::App& app);
 void add_components_command(CLI::App& app);
 void add_world_command(CLI::App& app);
+void add_map_command(CLI::App& app);
 void add_log_command(CLI::App& app);
 void add_replay_command(CLI::App& app);
 void add_import_command(CLI::App& app);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   vtb::app::add_validate_command(app);
   vtb::app::add_components_command(app);
   vtb::app::add_world_command(app);
+  vtb::app::add_map_command(app);
   vtb::app::add_import_command(app);
   vtb::app::add_fit_noise_command(app);
   vtb::app::add_plot_scan_command(app);
