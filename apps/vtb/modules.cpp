@@ -1,6 +1,7 @@
 #include "modules.hpp"
 
 #include "vtb/errors/register.hpp"
+#include "vtb/experiment/register.hpp"
 #include "vtb/perception/landmarks.hpp"
 #include "vtb/record/recorder.hpp"
 #include "vtb/robot/register.hpp"
@@ -16,6 +17,7 @@ Registry full_registry() {
   register_error_models(registry);
   registry.add_payload<LandmarkObservations>();
   record::register_record_types(registry);
+  register_experiment_types(registry);
   return registry;
 }
 

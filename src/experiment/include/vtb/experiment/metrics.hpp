@@ -1,0 +1,125 @@
+#pragma once
+// Localization metrics on time-stamped 2D trajectories: pure functions, no board, no files.
+//
+// A *truth* trajectory (x, y, heading at its own times, e.g. the rover's truth pose or Vicon) is
+// interpolated to the *estimate* times (linear in x and y, along the shorter arc in heading; no
+// extrapolation: estimates outside the truth's time range are not scored). Definitions:
+//
+//   position error e_i   = |p_est(t_i) - p_truth(t_i)| (horizontal, metres)
+//   ATE RMSE             = sqrt(mean e_i^2) over the scored samples; median, max and final (the
+//                          last scored sample) of the same e_i
+//   heading error        = wrap(heading_est - heading_truth) to (-pi, pi]; RMSE over the scored
+//                          samples that carry a heading
+//   RPE per D metres     = for each scored sample i, the first later scored sample j whose truth
+//                          path length s(t_j) - s(t_i) >= D (s = arc length along the full truth
+//                          polyline, interpolated); pairs with s_j - s_i > (1 + rpe_tolerance) D
+//                          (a gap in the estimates) are skipped. The relative translation of each
+//                          trajectory is taken in its own frame at i, d = R(heading_i)^T (p_j - p_i),
+//                          and the pair's error is |d_est - d_truth| (the translation of
+//                          (T_i^-1 T_j)_truth^-1 (T_i^-1 T_j)_est). Without headings the world-frame
+//                          displacements are compared. RPE RMSE = sqrt(mean error^2) over the pairs.
+//   NEES                 = e^T P^-1 e for the 2D position error e and the reported 2x2 position
+//                          covariance P; its mean is ~2 for an honest filter (chi-square, 2 dof).
+//                          Samples whose P is not positive definite are skipped (counted).
+//   time fractions       = each estimate sample holds until the next one; fractions of the time
+//                          from the first to the last estimate (by count if they share one time)
+//   convergence time     = t(first converged sample) - t(first estimate sample)
+//
+// The *scored* samples are the estimates from the first converged one on (all statuses: after
+// the first convergence, a lost filter's errors count), within the truth's time range.
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace vtb::experiment {
+
+/// A ground-truth pose at a time.
+struct TruthPose2 {
+  double t_s = 0.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;  ///< yaw counter-clockwise from +x
+};
+
+/// What a localizer reported at a time.
+struct EstimatePose2 {
+  double t_s = 0.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  bool has_heading = false;
+  double heading_rad = 0.0;
+  /// 2x2 position covariance, row-major over x, y [m^2]; all zero = not reported.
+  double cov_xx = 0.0, cov_xy = 0.0, cov_yy = 0.0;
+  /// Tracking / converged (a Visual GPS kEstimate); false while uninitialized or searching.
+  bool converged = false;
+};
+
+/// Wraps an angle to (-pi, pi].
+[[nodiscard]] double wrap_angle(double angle_rad);
+
+/// The truth at `t_s` (sorted by time, ties allowed), or nullopt outside [first, last] time.
+[[nodiscard]] std::optional<TruthPose2> interpolate(std::span<const TruthPose2> truth, double t_s);
+
+/// Cumulative horizontal path length of the truth at its own samples (s[0] = 0).
+[[nodiscard]] std::vector<double> path_length(std::span<const TruthPose2> truth);
+
+/// sqrt(mean(v^2)); nullopt for an empty span.
+[[nodiscard]] std::optional<double> rms(std::span<const double> values);
+/// The median (mean of the two middle values for an even count); nullopt for an empty span.
+[[nodiscard]] std::optional<double> median(std::span<const double> values);
+/// e^T P^-1 e for P = [[xx, xy], [xy, yy]]; nullopt unless P is positive definite.
+[[nodiscard]] std::optional<double> nees_2d(double ex, double ey, double cov_xx, double cov_xy, double cov_yy);
+
+/// Relative pose error pairs (see the header); `truth_at`/`estimate` are matched sample by sample
+/// (truth interpolated to the estimate times), `s_m` the truth path length at those times.
+/// Returns the per-pair errors [m].
+[[nodiscard]] std::vector<double> relative_pose_errors(std::span<const TruthPose2> truth_at,
+                                                       std::span<const EstimatePose2> estimate,
+                                                       std::span<const double> s_m, double delta_m,
+                                                       double tolerance);
+
+struct MetricsOptions {
+  double rpe_delta_m = 10.0;   // travelled truth distance of an RPE pair [m]
+  double rpe_tolerance = 0.1;  // pairs may span up to (1 + this) * rpe_delta_m of travel
+  void validate() const;
+};
+
+/// One row of the matched time series (every estimate inside the truth's time range).
+struct TraceRow {
+  double t_s = 0.0;
+  double truth_x_m = 0.0, truth_y_m = 0.0, truth_heading_rad = 0.0;
+  double estimate_x_m = 0.0, estimate_y_m = 0.0;
+  bool has_heading = false;
+  double estimate_heading_rad = 0.0;
+  double error_m = 0.0;
+  double heading_error_rad = 0.0;  ///< 0 without a heading
+  bool converged = false;
+  bool scored = false;               ///< at or after the first convergence
+  std::optional<double> nees;        ///< none without a usable covariance
+};
+
+struct LocalizationMetrics {
+  std::size_t estimate_samples = 0;
+  std::size_t truth_samples = 0;
+  std::size_t matched_samples = 0;   // estimates inside the truth's time range
+  std::size_t scored_samples = 0;    // of those, from the first convergence on
+  std::size_t nees_skipped = 0;      // scored samples without a positive-definite covariance
+  std::size_t rpe_pairs = 0;
+  std::optional<double> ate_rmse_m, median_error_m, max_error_m, final_error_m, heading_rmse_rad;
+  std::optional<double> convergence_time_s, converged_fraction, mode_fraction_tracking, mode_fraction_search;
+  std::optional<double> rpe_rmse_m, nees_mean;
+  /// Why metrics are missing (empty when all are present); the first reason found.
+  std::string reason;
+  std::vector<TraceRow> trace;
+};
+
+/// All metrics at once. `truth` is sorted by time here (a copy); `estimates` are taken in time
+/// order as given (sorted here too, stably).
+[[nodiscard]] LocalizationMetrics compute_localization_metrics(std::vector<TruthPose2> truth,
+                                                               std::vector<EstimatePose2> estimates,
+                                                               const MetricsOptions& options = {});
+
+}  // namespace vtb::experiment

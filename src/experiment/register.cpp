@@ -1,0 +1,16 @@
+#include "vtb/experiment/register.hpp"
+
+#include "vtb/board/registry.hpp"
+#include "vtb/experiment/localization_metrics.hpp"
+
+namespace vtb {
+
+void register_experiment_types(Registry& registry) {
+  registry.add_component<experiment::LocalizationMetricsComponent>(
+      "experiment.localization_metrics",
+      "scores a localizer's pose stream (estimate, e.g. the Visual GPS output) against the ground truth (truth): "
+      "ATE RMSE / median / max / final error after the first convergence, heading RMSE, RPE per 10 m, NEES, "
+      "convergence time and the time in each mode, into summary.json's metrics");
+}
+
+}  // namespace vtb
