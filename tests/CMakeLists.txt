@@ -29,3 +29,8 @@ if(TARGET real_data_import_test)
   target_compile_definitions(real_data_import_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
   add_dependencies(real_data_import_test vtb)
 endif()
+
+# report.html / metrics.csv of `vtb run`, opened in headless Chromium (skipped without it).
+vtb_unit_test(report_test SOURCES report/report_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
+target_compile_definitions(report_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(report_test vtb)

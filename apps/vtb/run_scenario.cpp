@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 
@@ -12,8 +13,11 @@
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"
 #include "vtb/errors/register.hpp"
+#include "vtb/experiment/report.hpp"
+#include "vtb/experiment/run_trace.hpp"
 #include "vtb/record/playback.hpp"
 #include "vtb/record/recorder.hpp"
+#include "vtb/world/world.hpp"
 
 namespace vtb::app {
 
@@ -88,6 +92,31 @@ void write_json(const std::filesystem::path& path, const json& j) {
   std::filesystem::rename(tmp, path);
 }
 
+/// report.html and metrics.csv beside summary.json.
+void write_report_files(const std::filesystem::path& dir, const json& summary, const experiment::RunTrace& trace,
+                        const Resources& resources) {
+  experiment::ReportInputs in;
+  in.summary = summary;
+  in.trace = &trace;
+  if (const auto* world = resources.find<world::World>()) {
+    // The world's truth catalogue (landmark classes only, largest first, at most 20 000).
+    for (const auto& l : world->catalogue().landmarks()) {
+      if (l.cls == world::ObjectClass::clutter || l.cls == world::ObjectClass::none) continue;
+      in.map.push_back({l.position.x(), l.position.y(), l.diameter_m, std::string(world::to_string(l.cls))});
+    }
+    constexpr std::size_t kMaxDrawn = 20000;
+    if (in.map.size() > kMaxDrawn) {
+      std::nth_element(in.map.begin(), in.map.begin() + kMaxDrawn, in.map.end(),
+                       [](const auto& a, const auto& b) { return a.diameter > b.diameter; });
+      in.map.resize(kMaxDrawn);
+    }
+    in.map_source = "world truth";
+    in.terrain = experiment::render_terrain(*world);
+  }
+  experiment::write_metrics_csv(dir / "metrics.csv", trace);
+  experiment::write_report(dir / "report.html", in);
+}
+
 }  // namespace
 
 json run_scenario(const RunOptions& options, const Registry& registry) {
@@ -144,6 +173,7 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
       progress.update(ns_to_seconds(sim), wall, fmt::format("sim s, rtf {:.0f}x", rtf));
     };
   }
+  const experiment::TraceCollector trace(board, sched.start_time);
   Scheduler scheduler(board, sched);
   const RunSummary run = scheduler.run();
   if (options.progress) {
@@ -191,6 +221,7 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
                {"components", components},
                {"metrics", metrics}};
   write_json(options.out_dir / "summary.json", summary);
+  write_report_files(options.out_dir, summary, trace.trace(), resources);
   return summary;
 }
 

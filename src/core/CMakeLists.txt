@@ -1,9 +1,9 @@
 vtb_module(core
-  SOURCES error.cpp random.cpp suggest.cpp version.cpp
+  SOURCES base64.cpp error.cpp random.cpp suggest.cpp version.cpp
   DEPS Eigen3::Eigen fmt::fmt)
 target_compile_definitions(vtb_core PRIVATE VTB_VERSION_STRING="${PROJECT_VERSION}"
                                             VTB_GIT_REVISION_STRING="${VTB_GIT_REVISION}")
 
 vtb_unit_test(core_test
-  SOURCES test/random_test.cpp test/suggest_test.cpp test/geometry_test.cpp
+  SOURCES test/base64_test.cpp test/random_test.cpp test/suggest_test.cpp test/geometry_test.cpp
   DEPS vtb::core)

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "vtb/board/types.hpp"
+#include "vtb/core/base64.hpp"
 #include "vtb/perception/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -43,23 +44,6 @@ json titled(std::string title, json properties) {
   json s = obj(std::move(properties));
   s["title"] = std::move(title);
   return s;
-}
-
-std::string base64(const std::vector<std::uint8_t>& bytes) {
-  static constexpr char kTable[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const std::uint32_t b0 = bytes[i];
-    const std::uint32_t b1 = i + 1 < bytes.size() ? bytes[i + 1] : 0;
-    const std::uint32_t b2 = i + 2 < bytes.size() ? bytes[i + 2] : 0;
-    const std::uint32_t v = (b0 << 16) | (b1 << 8) | b2;
-    out += kTable[(v >> 18) & 63];
-    out += kTable[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? kTable[(v >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? kTable[v & 63] : '=';
-  }
-  return out;
 }
 
 bool planar(const LaserScan& scan) {
@@ -102,7 +86,7 @@ json point_cloud_view(const AnySample& s) {
   const char* names[4] = {"x", "y", "z", "intensity"};
   for (int k = 0; k < 4; ++k) fields.push_back({{"name", names[k]}, {"offset", 4 * k}, {"type", 7}});  // 7 = FLOAT32
   return json{{"timestamp", timestamp(s.stamp)}, {"frame_id", s.frame.name()}, {"pose", identity_pose()},
-              {"point_stride", 16},               {"fields", fields},           {"data", base64(data)}};
+              {"point_stride", 16},               {"fields", fields},           {"data", base64_encode(data)}};
 }
 
 json pose_in_frame(TimeNs t, const std::string& frame, json pose) {

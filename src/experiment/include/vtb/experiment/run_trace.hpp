@@ -1,0 +1,97 @@
+#pragma once
+// What a run did, as time series for the report: taps on the board's outputs collect the ground
+// truth, every position fix (the Visual GPS estimate and real/simulated GPS), odometry dead
+// reckoning, landmark detections and numeric filter statistics while the scheduler runs.
+//
+// Which outputs are collected is decided by payload type, not by component names:
+//   truth       the first vtb.Pose3DWithCovariance output named "truth" (rover.truth) or of a
+//               component named "truth" (a replayed recording's truth topic, e.g. truth.pose);
+//   fixes       every vtb.GpsFix output;
+//   odometry    every vtb.Odometry output (its integrated pose, odometry frame);
+//   detections  every vtb.LandmarkObservations output (robot frame);
+//   statistics  every output of a type named vtb.FilterStatistics: its numeric JSON fields.
+// Series are thinned to at most one sample per `min_interval_s` (detections: every sample, up to
+// `max_detections` landmarks per output), so a long run stays a small report.
+
+#include <cstddef>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "vtb/core/time.hpp"
+
+namespace vtb {
+class Board;
+}
+
+namespace vtb::experiment {
+
+struct TracePose {
+  double t_s = 0.0;
+  double x = 0.0, y = 0.0, heading = 0.0;
+};
+
+struct TraceFix {
+  double t_s = 0.0;
+  double x = 0.0, y = 0.0;
+  bool has_heading = false;
+  double heading = 0.0;
+  double cov_xx = 0.0, cov_xy = 0.0, cov_yy = 0.0;
+  int status = 0;  ///< GpsFix::Status as a number (0 no fix, 1 fix, 2 differential, 3 estimate)
+};
+
+struct TraceDetection {
+  double t_s = 0.0;
+  double x_robot = 0.0, y_robot = 0.0;
+  double diameter = 0.0;
+  std::string landmark_class;
+};
+
+template <class T>
+struct TraceSeries {
+  std::string topic;           ///< "component.port"
+  std::string component_type;  ///< e.g. "localization.visual_gps"
+  std::vector<T> samples;
+};
+
+struct TraceScalars {
+  std::string topic;
+  std::map<std::string, std::vector<std::pair<double, double>>> fields;  ///< name -> (t_s, value)
+};
+
+struct RunTrace {
+  double start_s = 0.0;  ///< sim time of the run start
+  std::string truth_topic;
+  std::vector<TracePose> truth;
+  std::vector<TraceSeries<TraceFix>> fixes;
+  std::vector<TraceSeries<TracePose>> odometry;
+  std::vector<TraceSeries<TraceDetection>> detections;
+  std::vector<TraceScalars> statistics;
+};
+
+struct TraceOptions {
+  double min_interval_s = 0.1;         ///< thinning of truth, fixes, odometry, statistics [s], >= 0
+  std::size_t max_detections = 20000;  ///< landmarks kept per detection output
+};
+
+/// Attaches taps to `board`'s outputs; the trace fills while the board runs. The collector must
+/// outlive the run (the taps hold a pointer to it).
+class TraceCollector {
+ public:
+  TraceCollector(Board& board, TimeNs start_time, TraceOptions options = {});
+  TraceCollector(const TraceCollector&) = delete;
+  TraceCollector& operator=(const TraceCollector&) = delete;
+
+  [[nodiscard]] const RunTrace& trace() const { return trace_; }
+
+ private:
+  TraceOptions options_;
+  RunTrace trace_;
+};
+
+/// Truth interpolated at t (linear in x, y; shortest arc in heading); false outside the truth's
+/// time range or with fewer than two samples within `max_gap_s` of t.
+[[nodiscard]] bool interpolate_pose(const std::vector<TracePose>& series, double t_s, TracePose& out,
+                                    double max_gap_s = 1.0);
+
+}  // namespace vtb::experiment

@@ -1,0 +1,118 @@
+#include "vtb/experiment/report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+namespace vtb::experiment {
+namespace {
+
+// A rover driving a straight line at 1 m/s along +x; the estimate is offset by 0.3 m in y and
+// converges at t = 2 s.
+RunTrace straight_line_trace() {
+  RunTrace trace;
+  trace.truth_topic = "rover.truth";
+  for (int i = 0; i <= 100; ++i) trace.truth.push_back({0.1 * i, 0.1 * i, 0.0, 0.0});
+  TraceSeries<TraceFix> est{"vgps.fix", "localization.visual_gps", {}};
+  for (int i = 0; i <= 20; ++i) {
+    const double t = 0.5 * i;
+    est.samples.push_back({t, t, 0.3, true, 0.1, 0.09, 0.0, 0.09, t >= 2.0 ? 3 : 0});
+  }
+  trace.fixes.push_back(est);
+  trace.fixes.push_back({"gps.fix", "sim.gps", {{1.0, 1.0, 0.5, false, 0.0, 1.0, 0.0, 1.0, 1}}});
+  TraceSeries<TracePose> odom{"odometry.odom", "sim.odometry", {}};
+  for (int i = 0; i <= 10; ++i) odom.samples.push_back({1.0 * i, 1.0 * i, 0.0, 0.0});
+  trace.odometry.push_back(odom);
+  trace.detections.push_back({"trees.landmarks", "perception.laser_tree_detector", {{5.0, 2.0, 1.0, 0.3, "tree"}}});
+  trace.statistics.push_back({"vgps.statistics", {{"ess_fraction", {{1.0, 0.5}, {2.0, 0.8}}}}});
+  return trace;
+}
+
+TEST(InterpolatePose, LinearAndShortestArc) {
+  const std::vector<TracePose> s{{0.0, 0.0, 0.0, 3.0}, {1.0, 2.0, 4.0, -3.0}};
+  TracePose p;
+  ASSERT_TRUE(interpolate_pose(s, 0.5, p));
+  EXPECT_DOUBLE_EQ(p.x, 1.0);
+  EXPECT_DOUBLE_EQ(p.y, 2.0);
+  // 3 rad to -3 rad the short way passes through pi, not through 0.
+  EXPECT_NEAR(std::abs(p.heading), std::numbers::pi, 1e-9);
+  EXPECT_FALSE(interpolate_pose(s, 1.5, p));   // no extrapolation
+  EXPECT_FALSE(interpolate_pose(s, -0.1, p));
+  EXPECT_FALSE(interpolate_pose(s, 0.5, p, 0.5));  // gap longer than allowed
+}
+
+TEST(ErrorRows, ErrorsAndNeesByHand) {
+  const RunTrace trace = straight_line_trace();
+  const auto rows = error_rows(trace);
+  ASSERT_EQ(rows.size(), 21U);  // every estimate sample lies within the truth's time range
+  for (const auto& r : rows) {
+    EXPECT_NEAR(r.error_m, 0.3, 1e-12);
+    EXPECT_NEAR(r.heading_error_rad, 0.1, 1e-12);
+    EXPECT_NEAR(r.nees, 0.09 / 0.09, 1e-12);  // (0.3^2) / 0.09 = 1
+  }
+  EXPECT_EQ(estimate_series(trace)->topic, "vgps.fix");  // the localization output, not the GPS
+}
+
+TEST(MetricsCsv, HeaderAndOneRowPerEstimate) {
+  const auto dir = std::filesystem::temp_directory_path() / "vtb_report_test";
+  std::filesystem::create_directories(dir);
+  write_metrics_csv(dir / "metrics.csv", straight_line_trace());
+  std::ifstream in(dir / "metrics.csv");
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("t_s,truth_x_m,", 0), 0U);
+  std::size_t n = 0;
+  std::string first;
+  while (std::getline(in, line)) {
+    if (n == 0) first = line;
+    ++n;
+  }
+  EXPECT_EQ(n, 21U);
+  EXPECT_EQ(first.rfind("0,0,0,0,0,0.3,0.1,0,0.3", 0), 0U) << first;
+}
+
+TEST(Report, SelfContainedWithPlotsAndMetrics) {
+  const RunTrace trace = straight_line_trace();
+  ReportInputs in;
+  in.summary = {{"scenario", "scenarios/test.yaml"},
+                {"description", "a <test>"},
+                {"seed", 7},
+                {"metrics", {{"ate_rmse_m", 0.3}, {"convergence_time_s", 2.0}, {"missing", nullptr}}},
+                {"components", {{"vgps", {{"type", "localization.visual_gps"}, {"ticks", 0}, {"reactions", 21}}}}}};
+  in.trace = &trace;
+  in.map = {{3.0, 1.0, 0.4, "tree"}, {6.0, -1.0, 1.0, "rock"}};
+  in.map_source = "global map";
+  const std::string html = render_report(in);
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0U);
+  EXPECT_EQ(html.find("<script"), std::string::npos);  // nothing to run, nothing to fetch
+  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"));
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_NE(html.find("a &lt;test&gt;"), std::string::npos);
+  EXPECT_NE(html.find("ate_rmse_m"), std::string::npos);
+  EXPECT_NE(html.find(">0.3<"), std::string::npos);
+  std::size_t svgs = 0;
+  for (auto p = html.find("<svg"); p != std::string::npos; p = html.find("<svg", p + 1)) ++svgs;
+  EXPECT_GE(svgs, 4U);  // trajectory, position error, heading error, ESS
+  for (const char* legend : {"ground truth", "Visual GPS vgps.fix", "GPS gps.fix", "dead reckoning odometry.odom",
+                             "tree (global map, 1)", "rock (global map, 1)", "detections trees.landmarks",
+                             "not converged"})
+    EXPECT_NE(html.find(legend), std::string::npos) << legend;
+  EXPECT_EQ(html.find("no data"), std::string::npos);
+}
+
+TEST(Report, RunWithoutEstimateStillRenders) {
+  RunTrace trace;
+  ReportInputs in;
+  in.summary = {{"scenario", "x.yaml"}};
+  in.trace = &trace;
+  const std::string html = render_report(in);
+  EXPECT_NE(html.find("No metrics"), std::string::npos);
+  EXPECT_NE(html.find("no data"), std::string::npos);  // the empty trajectory plot says so
+}
+
+}  // namespace
+}  // namespace vtb::experiment
