@@ -37,7 +37,7 @@ void add_run_command(CLI::App& app) {
   auto options = std::make_shared<RunOptions>();
   auto out = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
-  CLI::App* cmd = app.add_subcommand("run", "run a scenario and write DIR/summary.json");
+  CLI::App* cmd = app.add_subcommand("run", "run a scenario; writes DIR/summary.json, DIR/report.html and DIR/metrics.csv");
   add_scenario_options(*cmd, *options);
   cmd->add_option("--out", *out, "output directory (default: out/<scenario name>)");
   cmd->add_option("--realtime", options->realtime_factor,
@@ -48,10 +48,10 @@ void add_run_command(CLI::App& app) {
     options->out_dir = out->empty() ? default_out_dir(options->scenario_path) : *out;
     options->progress = !*quiet;
     const json summary = run_scenario(*options, full_registry());
-    fmt::print("{}: {:.1f} s of sim time in {:.2f} s (real-time factor {:.1f}); summary in {}\n",
+    fmt::print("{}: {:.1f} s of sim time in {:.2f} s (real-time factor {:.1f}); summary in {}, report {}\n",
                summary["scenario"].get<std::string>(), summary["sim_time_s"].get<double>(),
                summary["wall_time_s"].get<double>(), summary["real_time_factor"].get<double>(),
-               (options->out_dir / "summary.json").string());
+               (options->out_dir / "summary.json").string(), (options->out_dir / "report.html").string());
   });
 }
 

@@ -157,9 +157,10 @@ void add_replay_command(CLI::App& app) {
                            : std::filesystem::path(*out);
     options->progress = !*quiet;
     const json summary = run_scenario(*options, full_registry());
-    fmt::print("replay of {}: {:.1f} s in {:.2f} s (real-time factor {:.1f}); summary in {}\n", options->replay_path,
-               summary["sim_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
-               summary["real_time_factor"].get<double>(), (options->out_dir / "summary.json").string());
+    fmt::print("replay of {}: {:.1f} s in {:.2f} s (real-time factor {:.1f}); summary in {}, report {}\n",
+               options->replay_path, summary["sim_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
+               summary["real_time_factor"].get<double>(), (options->out_dir / "summary.json").string(),
+               (options->out_dir / "report.html").string());
   });
 }
 
