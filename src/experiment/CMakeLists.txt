@@ -1,11 +1,14 @@
-# vtb_experiment: metrics against the ground truth (pure functions and the
-# experiment.localization_metrics component); runs, sweeps and reports come later.
+# vtb_experiment: how a run is scored and shown — metrics against the ground truth (pure
+# functions and the experiment.localization_metrics component), run traces, reports, SVG plots.
+
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 
 vtb_module(experiment
-  SOURCES metrics.cpp localization_metrics.cpp register.cpp
-  DEPS vtb::board vtb::sensors
-  PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+  SOURCES metrics.cpp localization_metrics.cpp register.cpp svg_plot.cpp run_trace.cpp report.cpp
+  DEPS vtb::board vtb::sensors vtb::perception vtb::world nlohmann_json::nlohmann_json
+  PRIVATE_DEPS fmt::fmt ${OpenCV_LIBS})
+target_include_directories(vtb_experiment SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 vtb_unit_test(experiment_test
-  SOURCES test/metrics_test.cpp test/localization_metrics_test.cpp
+  SOURCES test/metrics_test.cpp test/localization_metrics_test.cpp test/svg_plot_test.cpp test/report_test.cpp
   DEPS vtb::experiment)

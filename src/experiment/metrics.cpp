@@ -36,12 +36,6 @@ void add_reason(std::string& reasons, const std::string& reason) {
 
 }  // namespace
 
-double wrap_angle(double angle_rad) {
-  double a = std::remainder(angle_rad, 2.0 * std::numbers::pi);  // [-pi, pi]
-  if (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
-  return a;
-}
-
 std::optional<TruthPose2> interpolate(std::span<const TruthPose2> truth, double t_s) {
   const auto at = locate(truth, t_s);
   if (!at) return std::nullopt;

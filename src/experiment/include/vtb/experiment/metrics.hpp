@@ -34,6 +34,8 @@
 #include <string>
 #include <vector>
 
+#include "vtb/core/geometry.hpp"  // wrap_angle
+
 namespace vtb::experiment {
 
 /// A ground-truth pose at a time.
@@ -56,9 +58,6 @@ struct EstimatePose2 {
   /// Tracking / converged (a Visual GPS kEstimate); false while uninitialized or searching.
   bool converged = false;
 };
-
-/// Wraps an angle to (-pi, pi].
-[[nodiscard]] double wrap_angle(double angle_rad);
 
 /// The truth at `t_s` (sorted by time, ties allowed), or nullopt outside [first, last] time.
 [[nodiscard]] std::optional<TruthPose2> interpolate(std::span<const TruthPose2> truth, double t_s);
