@@ -8,7 +8,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <filesystem>
+
+#include <fmt/format.h>
 
 #include "vtb/board/board.hpp"
 #include "vtb/board/scheduler.hpp"
@@ -50,20 +53,29 @@ const std::filesystem::path kDir = std::filesystem::temp_directory_path() / "vtb
 
 void BM_WriteLaser(benchmark::State& state) {
   const auto compression = static_cast<mcap::Compression>(state.range(0));
+  const auto level = static_cast<int>(state.range(1));
   const auto scans = make_scans(200);
   std::filesystem::create_directories(kDir);
   std::int64_t bytes = 0;
+  mcap::WriterSummary summary;
   for (auto _ : state) {
     mcap::WriterOptions options;
     options.compression = compression;
+    options.compression_level = level;
     record::RecordingWriter writer(kDir / "write.mcap", options);
     const auto topic = writer.add_topic("laser.scan", payload_type<LaserScan>());
     for (const auto& s : scans) writer.write(topic, s);
-    writer.close();
+    summary = writer.close();
     bytes += static_cast<std::int64_t>(writer.payload_bytes());
   }
   state.SetBytesProcessed(bytes);
-  state.SetLabel(compression == mcap::Compression::kLz4 ? "lz4" : compression == mcap::Compression::kZstd ? "zstd" : "none");
+  // Stored chunk bytes / uncompressed chunk bytes.
+  state.counters["ratio"] = static_cast<double>(summary.compressed_chunk_bytes) /
+                            static_cast<double>(std::max<std::uint64_t>(summary.uncompressed_chunk_bytes, 1));
+  state.SetLabel(fmt::format("{}{}", compression == mcap::Compression::kLz4    ? "lz4"
+                                     : compression == mcap::Compression::kZstd ? "zstd"
+                                                                               : "none",
+                             level == 0 ? "" : fmt::format(" level {}", level)));
 }
 
 class ScanSink final : public Component {
@@ -112,8 +124,15 @@ void BM_ReplayLaser(benchmark::State& state) {
   state.counters["x_real_time"] = benchmark::Counter(recorded_s, benchmark::Counter::kIsRate);
 }
 
-BENCHMARK(BM_WriteLaser)->Arg(static_cast<int>(mcap::Compression::kLz4))->Arg(static_cast<int>(mcap::Compression::kZstd))
-    ->Arg(static_cast<int>(mcap::Compression::kNone))->Unit(benchmark::kMillisecond);
+// Args: compression, compression level (0 = default; lz4 -N = acceleration N).
+BENCHMARK(BM_WriteLaser)
+    ->Args({static_cast<int>(mcap::Compression::kLz4), 0})
+    ->Args({static_cast<int>(mcap::Compression::kLz4), -1})
+    ->Args({static_cast<int>(mcap::Compression::kLz4), -2})
+    ->Args({static_cast<int>(mcap::Compression::kLz4), -4})
+    ->Args({static_cast<int>(mcap::Compression::kZstd), 0})
+    ->Args({static_cast<int>(mcap::Compression::kNone), 0})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReplayLaser)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -5,5 +5,5 @@ vtb_module(board
 
 vtb_unit_test(board_test
   SOURCES test/port_test.cpp test/param_test.cpp test/scenario_test.cpp test/board_test.cpp
-          test/scheduler_test.cpp
+          test/scheduler_test.cpp test/json_text_test.cpp
   DEPS vtb::board)

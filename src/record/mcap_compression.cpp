@@ -104,30 +104,43 @@ ByteBuffer decompress_lz4(std::span<const std::byte> input, std::size_t limit, c
 
 bool is_supported_compression(std::string_view name) { return name.empty() || name == "zstd" || name == "lz4"; }
 
-ByteBuffer compress(Compression compression, int level, std::span<const std::byte> input) {
+std::size_t compress_into(Compression compression, int level, std::span<const std::byte> input, ByteBuffer& out) {
   switch (compression) {
     case Compression::kNone:
-      return {input.begin(), input.end()};
+      break;
     case Compression::kZstd: {
-      ByteBuffer out(ZSTD_compressBound(input.size()));
+      const std::size_t bound = ZSTD_compressBound(input.size());
+      if (out.size() < bound) out.resize(bound);
       const std::size_t size = ZSTD_compress(out.data(), out.size(), input.data(), input.size(),
                                              level == 0 ? ZSTD_CLEVEL_DEFAULT : level);
       if (ZSTD_isError(size)) throw RuntimeError(fmt::format("zstd compression failed: {}", ZSTD_getErrorName(size)));
-      out.resize(size);
-      return out;
+      return size;
     }
     case Compression::kLz4: {
+      // One frame per chunk. 4 MB independent blocks: a chunk (1 MiB by default) is one block, so
+      // the compressor runs once over the whole chunk rather than per 64 KiB linked block, which is
+      // both faster and at least as compact. No block or content checksums: the Chunk record
+      // carries a CRC of the uncompressed records.
       LZ4F_preferences_t preferences{};
       preferences.compressionLevel = level;
+      preferences.frameInfo.blockSizeID = LZ4F_max4MB;
+      preferences.frameInfo.blockMode = LZ4F_blockIndependent;
       preferences.frameInfo.contentSize = input.size();
-      ByteBuffer out(LZ4F_compressFrameBound(input.size(), &preferences));
+      const std::size_t bound = LZ4F_compressFrameBound(input.size(), &preferences);
+      if (out.size() < bound) out.resize(bound);
       const std::size_t size = LZ4F_compressFrame(out.data(), out.size(), input.data(), input.size(), &preferences);
       if (LZ4F_isError(size)) throw RuntimeError(fmt::format("lz4 compression failed: {}", LZ4F_getErrorName(size)));
-      out.resize(size);
-      return out;
+      return size;
     }
   }
-  return {};
+  throw RuntimeError("compress_into: no compression requested");
+}
+
+ByteBuffer compress(Compression compression, int level, std::span<const std::byte> input) {
+  if (compression == Compression::kNone) return {input.begin(), input.end()};
+  ByteBuffer out;
+  out.resize(compress_into(compression, level, input, out));
+  return out;
 }
 
 ByteBuffer decompress(std::string_view compression, std::span<const std::byte> input, std::uint64_t uncompressed_size,

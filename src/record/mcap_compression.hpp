@@ -10,8 +10,14 @@
 
 namespace vtb::mcap::detail {
 
-/// Compresses `input`; `level` 0 means the library's default level.
+/// Compresses `input`; `level` 0 means the library's default level (lz4: negative levels are
+/// lz4's "acceleration" factors, faster and less compact).
 [[nodiscard]] ByteBuffer compress(Compression compression, int level, std::span<const std::byte> input);
+/// Compresses `input` into `out`, which is grown as needed but never shrunk (so that a buffer
+/// reused from chunk to chunk is neither reallocated nor cleared); returns the compressed size,
+/// i.e. the number of leading bytes of `out` that hold the result. Not for Compression::kNone.
+[[nodiscard]] std::size_t compress_into(Compression compression, int level, std::span<const std::byte> input,
+                                        ByteBuffer& out);
 
 /// Decompresses the records of a chunk whose Chunk record starts at `chunk_offset`. The output must
 /// be exactly `uncompressed_size` bytes; it grows with the data actually produced (never allocated

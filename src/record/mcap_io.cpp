@@ -164,17 +164,21 @@ void append_message(ByteBuffer& out, ChannelId channel_id, std::uint32_t sequenc
   w.end_record(mark);
 }
 
-void append_chunk(ByteBuffer& out, const Chunk& header, std::span<const std::byte> compressed_records) {
+void append_chunk_prefix(ByteBuffer& out, const Chunk& header, std::uint64_t compressed_size) {
   ByteWriter w(out);
-  const auto mark = w.begin_record(Opcode::kChunk);
+  w.u8(static_cast<std::uint8_t>(Opcode::kChunk));
+  w.u64(8 + 8 + 8 + 4 + 4 + header.compression.size() + 8 + compressed_size);  // content length
   w.u64(header.message_start_time);
   w.u64(header.message_end_time);
   w.u64(header.uncompressed_size);
   w.u32(header.uncompressed_crc);
   w.string(header.compression);
-  w.u64(compressed_records.size());
-  w.bytes(compressed_records);
-  w.end_record(mark);
+  w.u64(compressed_size);
+}
+
+void append_chunk(ByteBuffer& out, const Chunk& header, std::span<const std::byte> compressed_records) {
+  append_chunk_prefix(out, header, compressed_records.size());
+  out.insert(out.end(), compressed_records.begin(), compressed_records.end());
 }
 
 void append_record(ByteBuffer& out, const MessageIndex& record) {

@@ -85,6 +85,9 @@ void append_message(ByteBuffer& out, ChannelId channel_id, std::uint32_t sequenc
                     Timestamp publish_time, std::span<const std::byte> data);
 /// A Chunk record around already-compressed records.
 void append_chunk(ByteBuffer& out, const Chunk& header, std::span<const std::byte> compressed_records);
+/// The part of a Chunk record before its `compressed_size` record bytes (which the caller writes
+/// next, without copying them into `out`).
+void append_chunk_prefix(ByteBuffer& out, const Chunk& header, std::uint64_t compressed_size);
 /// An Attachment record; its CRC is computed here (over all preceding fields of the content).
 /// Returns the CRC.
 std::uint32_t append_attachment(ByteBuffer& out, const Attachment& record);

@@ -39,9 +39,9 @@ void WriterOptions::validate() const {
       }
       break;
     case Compression::kLz4:
-      if (compression_level < 0 || compression_level > 12) {
-        throw InputError(fmt::format("WriterOptions::compression_level {} is out of lz4's range [0, 12]",
-                                     compression_level),
+      if (compression_level < -kMaxLz4Acceleration || compression_level > 12) {
+        throw InputError(fmt::format("WriterOptions::compression_level {} is out of lz4's range [-{}, 12]",
+                                     compression_level, kMaxLz4Acceleration),
                          std::nullopt, "use 0 for the default level");
       }
       break;
@@ -74,6 +74,7 @@ struct Writer::State {
   bool chunk_has_messages = false;
 
   ByteBuffer scratch;
+  ByteBuffer compressed;  ///< The compressor's output, reused from chunk to chunk.
 
   void write_raw(std::span<const std::byte> bytes) {
     if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), file.get()) != bytes.size()) {
@@ -108,11 +109,11 @@ struct Writer::State {
     header.uncompressed_size = chunk_records.size();
     header.uncompressed_crc = detail::crc32(chunk_records);
     header.compression = std::string(compression_name(options.compression));
-    const ByteBuffer compressed = options.compression == Compression::kNone
-                                      ? ByteBuffer{}
-                                      : detail::compress(options.compression, options.compression_level, chunk_records);
-    const std::span<const std::byte> stored =
-        options.compression == Compression::kNone ? std::span<const std::byte>(chunk_records) : compressed;
+    std::span<const std::byte> stored(chunk_records);
+    if (options.compression != Compression::kNone) {
+      const std::size_t size = detail::compress_into(options.compression, options.compression_level, chunk_records, compressed);
+      stored = std::span<const std::byte>(compressed).first(size);
+    }
 
     ChunkIndex index;
     index.message_start_time = header.message_start_time;
@@ -123,9 +124,10 @@ struct Writer::State {
     index.uncompressed_size = header.uncompressed_size;
 
     scratch.clear();
-    detail::append_chunk(scratch, header, stored);
-    index.chunk_length = scratch.size();
+    detail::append_chunk_prefix(scratch, header, stored.size());
+    index.chunk_length = scratch.size() + stored.size();
     write_data(scratch);
+    write_data(stored);  // straight from the compressor's buffer
 
     const std::uint64_t message_index_start = offset;
     scratch.clear();

@@ -145,27 +145,38 @@ void PayloadTraits<LaserScan>::write_json(const LaserScan& v, std::string& out) 
   append_number(out, v.range_min_m);
   out += ",\"range_max_m\":";
   append_number(out, v.range_max_m);
+  // A scanner's beam directions repeat from scan to scan: their text is cached (per thread).
+  thread_local json_text::FloatArrayTextCache azimuth_text;
+  thread_local json_text::FloatArrayTextCache elevation_text;
   out += ",\"azimuth_rad\":";
-  append_array(out, v.azimuth_rad);
+  azimuth_text.append(out, v.azimuth_rad);
   out += ",\"elevation_rad\":";
-  append_array(out, v.elevation_rad);
+  elevation_text.append(out, v.elevation_rad);
   out += ",\"range_m\":";
   append_array(out, v.range_m);
   out += ",\"reflectivity\":";
   append_array(out, v.reflectivity);
   out += ",\"incidence_rad\":";
   append_array(out, v.incidence_rad);
-  out += ",\"object_id\":[";
+  // The integer arrays are written in place: room for the longest text, then trimmed.
+  constexpr std::string_view kIds = ",\"object_id\":[";
+  constexpr std::string_view kClasses = "],\"hit_class\":[";
+  const std::size_t start = out.size();
+  out.resize(start + kIds.size() + kClasses.size() + 2 + v.object_id.size() * 11 + v.hit_class.size() * 2);
+  char* const begin = out.data() + start;
+  char* p = std::copy(kIds.begin(), kIds.end(), begin);
   for (std::size_t i = 0; i < v.object_id.size(); ++i) {
-    if (i > 0) out += ',';
-    out += std::to_string(v.object_id[i]);
+    if (i > 0) *p++ = ',';
+    p = json_text::write_uint(p, v.object_id[i]);
   }
-  out += "],\"hit_class\":[";
+  p = std::copy(kClasses.begin(), kClasses.end(), p);
   for (std::size_t i = 0; i < v.hit_class.size(); ++i) {
-    if (i > 0) out += ',';
-    out += static_cast<char>('0' + static_cast<int>(v.hit_class[i]));
+    if (i > 0) *p++ = ',';
+    *p++ = static_cast<char>('0' + static_cast<int>(v.hit_class[i]));
   }
-  out += "]}";
+  *p++ = ']';
+  *p++ = '}';
+  out.resize(start + static_cast<std::size_t>(p - begin));
 }
 
 LaserScan PayloadTraits<LaserScan>::read_json(std::string_view text) {

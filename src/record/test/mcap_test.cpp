@@ -608,6 +608,23 @@ TEST_F(McapTest, TruncatedFileIsStreamedAndRecovered) {
   EXPECT_NE(error_of([&] { (void)recover(truncated, truncated); }).find("over its input"), std::string::npos);
 }
 
+TEST_F(McapTest, Lz4AccelerationAndHighCompressionLevelsRoundTrip) {
+  std::uint64_t previous_stored = 0;
+  for (const int level : {9, 0, -4, -32}) {  // LZ4-HC, default, faster, fastest
+    const auto file = path(fmt::format("lz4_{}.mcap", level));
+    WriterOptions options;
+    options.compression = Compression::kLz4;
+    options.compression_level = level;
+    const WriterSummary written = write_sample(file, 300, options);
+    EXPECT_LT(written.compressed_chunk_bytes, written.uncompressed_chunk_bytes) << level;
+    EXPECT_GE(written.compressed_chunk_bytes, previous_stored) << "faster levels are not more compact";
+    previous_stored = written.compressed_chunk_bytes;
+    const auto messages = IndexedReader::open(file).read_messages();
+    ASSERT_EQ(messages.size(), 300U);
+    for (std::uint64_t i = 0; i < messages.size(); ++i) EXPECT_EQ(messages[i].data_as_string(), payload_for(i));
+  }
+}
+
 TEST_F(McapTest, EveryTruncationPointIsHandled) {
   const auto file = path("small.mcap");
   WriterOptions options;
@@ -702,6 +719,10 @@ TEST(McapOptions, ValidateRejectsBadValues) {
   options.compression = Compression::kLz4;
   options.compression_level = 99;
   EXPECT_THROW(options.validate(), InputError);
+  options.compression_level = -kMaxLz4Acceleration - 1;
+  EXPECT_THROW(options.validate(), InputError);
+  options.compression_level = -kMaxLz4Acceleration;
+  EXPECT_NO_THROW(options.validate());
   options = {};
   options.compression_level = 1000;
   EXPECT_THROW(options.validate(), InputError);

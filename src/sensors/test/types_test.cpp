@@ -78,5 +78,27 @@ TEST(SensorTypes, LaserScanFastJsonEqualsTheGeneralJson) {
   EXPECT_THROW((void)PayloadTraits<LaserScan>::read_json(extra), InputError);
 }
 
+TEST(SensorTypes, LaserScanTextIsRightWhenBeamDirectionsChangeBetweenScans) {
+  // write_json caches the text of repeated azimuth/elevation arrays: a scan whose directions
+  // differ from the previous ones' must still be written as itself.
+  std::vector<LaserScan> scans;
+  for (int k = 0; k < 6; ++k) {
+    LaserScan scan;
+    scan.resize(4);
+    for (std::size_t i = 0; i < 4; ++i) {
+      scan.azimuth_rad[i] = static_cast<float>(i) * (k % 3 == 0 ? 0.25F : 0.5F) + (k == 4 ? 1e-7F : 0.0F);
+      scan.elevation_rad[i] = k % 2 == 0 ? 0.0F : -0.125F * static_cast<float>(i);
+      scan.range_m[i] = 1.0F + static_cast<float>(k * 4 + static_cast<int>(i)) / 3.0F;
+    }
+    scans.push_back(scan);
+  }
+  for (const auto& scan : scans) {
+    std::string text;
+    PayloadTraits<LaserScan>::write_json(scan, text);
+    EXPECT_EQ(PayloadTraits<LaserScan>::read_json(text), scan);
+    EXPECT_EQ(PayloadTraits<LaserScan>::from_json(nlohmann::json::parse(text)), scan);
+  }
+}
+
 }  // namespace
 }  // namespace vtb

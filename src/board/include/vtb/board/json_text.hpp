@@ -5,11 +5,25 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace vtb::json_text {
+
+/// Room write_float needs at `out`: the longest text it produces ("-1.2345678e-38", 15 chars)
+/// plus the slack its fixed-size copies write past the end.
+inline constexpr std::size_t kMaxFloatChars = 32;
+
+/// Writes a float at `out` in exactly the form std::to_chars(out, end, value) writes it (shortest
+/// round-trip digits, the shorter of fixed and scientific notation, fixed on a tie), or "null"
+/// if it is not finite; returns the end. `out` needs kMaxFloatChars bytes of room (bytes past the
+/// returned end may be overwritten). About twice as
+/// fast as libstdc++'s to_chars (Dragonbox digits from fmt).
+char* write_float(char* out, float value);
+/// Writes an unsigned integer in decimal at `out` (room for 10 chars needed); returns the end.
+char* write_uint(char* out, std::uint32_t value);
 
 /// Appends a double in shortest round-trip form; non-finite values become null.
 void append_number(std::string& out, double value);
@@ -17,6 +31,24 @@ void append_number(std::string& out, double value);
 void append_number(std::string& out, float value);
 /// Appends "[a,b,...]" of floats in shortest float form; non-finite → null.
 void append_array(std::string& out, const std::vector<float>& values);
+
+/// Remembers the text of the last few float arrays it wrote, so that an array that repeats from
+/// one message to the next (a scanner's beam azimuths and elevations) is copied, not re-encoded.
+/// The text is exactly what append_array writes. One cache per field and thread; not thread-safe.
+class FloatArrayTextCache {
+ public:
+  /// Appends the text of `values` (as append_array would).
+  void append(std::string& out, const std::vector<float>& values);
+
+ private:
+  static constexpr std::size_t kEntries = 2;
+  struct Entry {
+    std::vector<float> values;
+    std::string text;
+  };
+  Entry entries_[kEntries];
+  std::size_t next_ = 0;  ///< Entry to replace on a miss.
+};
 
 /// A cursor over JSON text that reads objects of numbers and arrays of numbers. Every method
 /// throws InputError ("JSON at offset N: ...") on anything it does not expect.

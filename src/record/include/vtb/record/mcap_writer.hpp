@@ -31,13 +31,17 @@
 
 namespace vtb::mcap {
 
+/// Largest lz4 acceleration factor WriterOptions accepts (as compression_level = -this).
+inline constexpr int kMaxLz4Acceleration = 64;
+
 struct WriterOptions {
   /// Header profile: "" (none), a well-known profile, or "x-..." for a custom one.
   std::string profile;
   /// Chunk compression.
   Compression compression = Compression::kZstd;
   /// Compression level; 0 = the library default (zstd 3, lz4 fast). zstd: 1..22 (negative = faster);
-  /// lz4: 0..12 (3 and above selects LZ4-HC).
+  /// lz4: -kMaxLz4Acceleration..12 (negative = lz4's acceleration factor: faster, less compact;
+  /// 3 and above selects LZ4-HC).
   int compression_level = 0;
   /// A chunk is closed once its uncompressed records reach this size [bytes]. Range 1 KiB .. 1 GiB.
   std::uint64_t chunk_size_bytes = 1024 * 1024;
