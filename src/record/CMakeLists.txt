@@ -22,7 +22,7 @@ vtb_module(record
   PRIVATE_DEPS fmt::fmt BZip2::BZip2)
 
 vtb_unit_test(mcap_test
-  SOURCES test/mcap_test.cpp
+  SOURCES test/mcap_test.cpp test/foxglove_test.cpp
   DEPS vtb::record)
 vtb_unit_test(importers_test
   SOURCES test/importers_test.cpp test/fit_noise_test.cpp

@@ -1,9 +1,14 @@
 #include "vtb/record/foxglove.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstring>
+#include <memory>
+#include <numbers>
 
 #include "vtb/board/types.hpp"
+#include "vtb/core/error.hpp"
 #include "vtb/perception/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -12,6 +17,10 @@ namespace vtb::record {
 using nlohmann::json;
 
 namespace {
+
+constexpr std::string_view kViewSuffix = "/foxglove";
+constexpr std::string_view kTransformsSuffix = "/foxglove/transforms";
+constexpr std::string_view kLocationSuffix = "/foxglove/location";
 
 json timestamp(TimeNs t) {
   const TimeNs sec = t >= 0 ? t / kNsPerSecond : -((-t + kNsPerSecond - 1) / kNsPerSecond);
@@ -128,14 +137,130 @@ json landmarks_view(const AnySample& s) {
   return json{{"deletions", json::array()}, {"entities", json::array({entity})}};
 }
 
+std::optional<FoxgloveView> foxglove_view(const AnySample& first);
+
+json vec3(double x, double y, double z) { return json{{"x", x}, {"y", y}, {"z", z}}; }
+
+json frame_transform(TimeNs t, const std::string& parent, const std::string& child, const Vec3& translation,
+                     const Quaternion& rotation) {
+  return json{{"timestamp", timestamp(t)},
+              {"parent_frame_id", parent},
+              {"child_frame_id", child},
+              {"translation", vec3(translation.x(), translation.y(), translation.z())},
+              {"rotation", {{"x", rotation.x()}, {"y", rotation.y()}, {"z", rotation.z()}, {"w", rotation.w()}}}};
+}
+
+const json kFrameTransform = obj({{"timestamp", kTime},
+                                  {"parent_frame_id", {{"type", "string"}}},
+                                  {"child_frame_id", {{"type", "string"}}},
+                                  {"translation", kVec3},
+                                  {"rotation", kQuat}});
+
+/// foxglove.FrameTransforms of a true pose: world -> base frame, plus the mounts when due.
+FoxgloveView transforms_view(const FoxgloveOptions& options) {
+  struct Schedule {
+    bool sent = false;
+    TimeNs last = 0;
+  };
+  auto schedule = std::make_shared<Schedule>();
+  return FoxgloveView{
+      std::string(kTransformsSuffix), "foxglove.FrameTransforms",
+      titled("foxglove.FrameTransforms", {{"transforms", {{"type", "array"}, {"items", kFrameTransform}}}}),
+      [options, schedule](const AnySample& s) {
+        const auto& p = *static_cast<const Pose3DWithCovariance*>(s.payload.get());
+        json transforms = json::array();
+        const Quaternion q(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3]);
+        transforms.push_back(frame_transform(s.stamp, s.frame.name(), options.base_frame,
+                                             Vec3(p.position[0], p.position[1], p.position[2]), q));
+        if (!schedule->sent || s.stamp < schedule->last || s.stamp - schedule->last >= options.mount_period_ns) {
+          schedule->sent = true;
+          schedule->last = s.stamp;
+          for (const auto& mount : options.mounts) {
+            transforms.push_back(frame_transform(s.stamp, options.base_frame, mount.child_frame,
+                                                 mount.T_base_sensor.translation(),
+                                                 Quaternion(mount.T_base_sensor.rotation())));
+          }
+        }
+        return json{{"transforms", transforms}};
+      }};
+}
+
+/// foxglove.LocationFix of a GPS fix (none while there is no fix).
+FoxgloveView location_view(const FoxgloveOptions& options, const std::string& sensor_frame) {
+  const json schema = titled("foxglove.LocationFix", {{"timestamp", kTime},
+                                                       {"frame_id", {{"type", "string"}}},
+                                                       {"latitude", {{"type", "number"}}},
+                                                       {"longitude", {{"type", "number"}}},
+                                                       {"altitude", {{"type", "number"}}},
+                                                       {"position_covariance", kNumbers},
+                                                       {"position_covariance_type", {{"type", "integer"}}}});
+  const GeodeticOrigin origin = options.origin;
+  return FoxgloveView{std::string(kLocationSuffix), "foxglove.LocationFix", schema, [origin, sensor_frame](const AnySample& s) {
+                        const auto& f = *static_cast<const GpsFix*>(s.payload.get());
+                        if (f.status == GpsFix::Status::kNoFix) return json();
+                        const GeodeticPosition g = to_geodetic(origin, f.position);
+                        // The map frame is east-north-up, as LocationFix's covariance is.
+                        bool any = false;
+                        bool off_diagonal = false;
+                        for (std::size_t i = 0; i < 9; ++i) {
+                          any = any || f.covariance[i] != 0.0;
+                          off_diagonal = off_diagonal || (i % 4 != 0 && f.covariance[i] != 0.0);
+                        }
+                        const int type = !any ? 0 : off_diagonal ? 3 : 2;  // UNKNOWN, KNOWN, DIAGONAL_KNOWN
+                        return json{{"timestamp", timestamp(s.stamp)},
+                                    {"frame_id", sensor_frame},
+                                    {"latitude", g.latitude_deg},
+                                    {"longitude", g.longitude_deg},
+                                    {"altitude", g.altitude_m},
+                                    {"position_covariance", f.covariance},
+                                    {"position_covariance_type", type}};
+                      }};
+}
+
 }  // namespace
+
+void GeodeticOrigin::validate() const {
+  if (!(latitude_deg > -90.0 && latitude_deg < 90.0)) {
+    throw InputError(fmt::format("geodetic origin latitude_deg {} must lie in (-90, 90)", latitude_deg));
+  }
+  if (!(longitude_deg >= -180.0 && longitude_deg <= 180.0)) {
+    throw InputError(fmt::format("geodetic origin longitude_deg {} must lie in [-180, 180]", longitude_deg));
+  }
+  if (!(radius_m > 0.0) || !std::isfinite(radius_m)) {
+    throw InputError(fmt::format("geodetic origin radius_m {} must be > 0", radius_m), std::nullopt,
+                     "Mars: 3389500, Earth: 6371000");
+  }
+  if (!std::isfinite(altitude_m)) throw InputError("geodetic origin altitude_m must be finite");
+}
+
+GeodeticPosition to_geodetic(const GeodeticOrigin& origin, const std::array<double, 3>& p_map_m) {
+  constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+  const double cos_lat = std::cos(origin.latitude_deg / kDegPerRad);
+  GeodeticPosition g;
+  g.latitude_deg = origin.latitude_deg + p_map_m[1] / origin.radius_m * kDegPerRad;
+  const double longitude = origin.longitude_deg + p_map_m[0] / (origin.radius_m * cos_lat) * kDegPerRad;
+  g.longitude_deg = longitude - 360.0 * std::floor((longitude + 180.0) / 360.0);
+  g.altitude_m = origin.altitude_m + p_map_m[2];
+  return g;
+}
+
+std::vector<FoxgloveView> foxglove_views(const AnySample& first, std::string_view component, std::string_view port,
+                                         const FoxgloveOptions& options) {
+  std::vector<FoxgloveView> views;
+  if (auto view = foxglove_view(first)) views.push_back(std::move(*view));
+  if (first.type == &payload_type<Pose3DWithCovariance>() && port == "truth") views.push_back(transforms_view(options));
+  if (first.type == &payload_type<GpsFix>()) views.push_back(location_view(options, std::string(component)));
+  return views;
+}
+
+namespace {
 
 std::optional<FoxgloveView> foxglove_view(const AnySample& first) {
   const PayloadType& type = *first.type;
   const json pose_in_frame_schema = titled("foxglove.PoseInFrame", {{"timestamp", kTime}, {"frame_id", {{"type", "string"}}}, {"pose", kPose}});
   if (&type == &payload_type<LaserScan>()) {
     if (planar(*static_cast<const LaserScan*>(first.payload.get()))) {
-      return FoxgloveView{"foxglove.LaserScan",
+      return FoxgloveView{std::string(kViewSuffix), "foxglove.LaserScan",
                           titled("foxglove.LaserScan", {{"timestamp", kTime},
                                                         {"frame_id", {{"type", "string"}}},
                                                         {"pose", kPose},
@@ -145,7 +270,7 @@ std::optional<FoxgloveView> foxglove_view(const AnySample& first) {
                                                         {"intensities", kNumbers}}),
                           laser_scan_view};
     }
-    return FoxgloveView{"foxglove.PointCloud",
+    return FoxgloveView{std::string(kViewSuffix), "foxglove.PointCloud",
                         titled("foxglove.PointCloud", {{"timestamp", kTime},
                                                        {"frame_id", {{"type", "string"}}},
                                                        {"pose", kPose},
@@ -155,7 +280,7 @@ std::optional<FoxgloveView> foxglove_view(const AnySample& first) {
                         point_cloud_view};
   }
   if (&type == &payload_type<Pose3DWithCovariance>()) {
-    return FoxgloveView{"foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
+    return FoxgloveView{std::string(kViewSuffix), "foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
                           const auto& p = *static_cast<const Pose3DWithCovariance*>(s.payload.get());
                           return pose_in_frame(s.stamp, "world",
                                                json{{"position", {{"x", p.position[0]}, {"y", p.position[1]}, {"z", p.position[2]}}},
@@ -164,19 +289,19 @@ std::optional<FoxgloveView> foxglove_view(const AnySample& first) {
                         }};
   }
   if (&type == &payload_type<Pose2DWithCovariance>()) {
-    return FoxgloveView{"foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
+    return FoxgloveView{std::string(kViewSuffix), "foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
                           const auto& p = *static_cast<const Pose2DWithCovariance*>(s.payload.get());
                           return pose_in_frame(s.stamp, "map", yaw_pose(p.pose.x, p.pose.y, 0.0, p.pose.theta));
                         }};
   }
   if (&type == &payload_type<Odometry>()) {
-    return FoxgloveView{"foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
+    return FoxgloveView{std::string(kViewSuffix), "foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
                           const auto& o = *static_cast<const Odometry*>(s.payload.get());
                           return pose_in_frame(s.stamp, "odom", yaw_pose(o.pose.x, o.pose.y, 0.0, o.pose.theta));
                         }};
   }
   if (&type == &payload_type<GpsFix>()) {
-    return FoxgloveView{"foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
+    return FoxgloveView{std::string(kViewSuffix), "foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
                           const auto& f = *static_cast<const GpsFix*>(s.payload.get());
                           return pose_in_frame(s.stamp, "map",
                                                yaw_pose(f.position[0], f.position[1], f.position[2],
@@ -184,11 +309,13 @@ std::optional<FoxgloveView> foxglove_view(const AnySample& first) {
                         }};
   }
   if (&type == &payload_type<LandmarkObservations>()) {
-    return FoxgloveView{"foxglove.SceneUpdate",
+    return FoxgloveView{std::string(kViewSuffix), "foxglove.SceneUpdate",
                         titled("foxglove.SceneUpdate", {{"deletions", {{"type", "array"}}}, {"entities", {{"type", "array"}}}}),
                         landmarks_view};
   }
   return std::nullopt;
 }
+
+}  // namespace
 
 }  // namespace vtb::record

@@ -10,6 +10,7 @@
 #include "vtb/core/suggest.hpp"
 #include "vtb/core/version.hpp"
 #include "vtb/record/foxglove.hpp"
+#include "vtb/sensors/sim/mounted.hpp"
 
 namespace vtb::record {
 
@@ -19,6 +20,11 @@ void RecordOptions::validate() const {
   if (file.empty()) throw InputError("the recording needs a file name (record: {file: run.mcap} or --record FILE)");
   if (!(chunk_s > 0.0) || chunk_s > 3600.0) throw InputError("record.chunk_s must be in (0, 3600] seconds");
   if (!(max_rate_hz >= 0.0)) throw InputError("record.max_rate_hz must be >= 0 (0 = every sample)");
+  try {
+    geodetic_origin.validate();
+  } catch (const InputError& e) {
+    throw InputError(std::string("record.geodetic_origin: ") + e.what());
+  }
 }
 
 mcap::Compression parse_compression(const std::string& name) {
@@ -33,7 +39,7 @@ RecordOptions parse_record_section(const ScenarioValue& section, const std::stri
   RecordOptions o;
   const YAML::Node& node = section.node;
   if (!node.IsMap()) throw InputError("the 'record' section must be a mapping", section.where);
-  const std::vector<std::string> keys{"file", "topics", "compression", "chunk_s", "foxglove", "max_rate_hz"};
+  const std::vector<std::string> keys{"file", "topics", "compression", "chunk_s", "foxglove", "max_rate_hz", "geodetic_origin"};
   for (auto it = node.begin(); it != node.end(); ++it) {
     const auto key = it->first.as<std::string>();
     if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
@@ -57,6 +63,27 @@ RecordOptions parse_record_section(const ScenarioValue& section, const std::stri
     if (node["chunk_s"]) o.chunk_s = node["chunk_s"].as<double>();
     if (node["foxglove"]) o.foxglove = node["foxglove"].as<bool>();
     if (node["max_rate_hz"]) o.max_rate_hz = node["max_rate_hz"].as<double>();
+    if (const YAML::Node origin = node["geodetic_origin"]) {
+      if (!origin.IsMap()) throw InputError("record.geodetic_origin must be a mapping", location_of(origin, file));
+      const std::vector<std::string> origin_keys{"latitude_deg", "longitude_deg", "altitude_m", "radius_m"};
+      for (auto it = origin.begin(); it != origin.end(); ++it) {
+        const auto key = it->first.as<std::string>();
+        if (std::find(origin_keys.begin(), origin_keys.end(), key) == origin_keys.end()) {
+          throw InputError(fmt::format("unknown key '{}' in record.geodetic_origin", key), location_of(it->first, file),
+                           suggestion_for(key, origin_keys));
+        }
+      }
+      GeodeticOrigin& g = o.geodetic_origin;
+      if (origin["latitude_deg"]) g.latitude_deg = origin["latitude_deg"].as<double>();
+      if (origin["longitude_deg"]) g.longitude_deg = origin["longitude_deg"].as<double>();
+      if (origin["altitude_m"]) g.altitude_m = origin["altitude_m"].as<double>();
+      if (origin["radius_m"]) g.radius_m = origin["radius_m"].as<double>();
+      try {
+        g.validate();
+      } catch (const InputError& e) {
+        throw e.located(location_of(origin, file));
+      }
+    }
   } catch (const YAML::Exception& e) {
     throw InputError("bad value in the record section: " + e.msg, location_of(node, file));
   }
@@ -119,6 +146,16 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
   for (const auto& [key, value] : run_metadata.items()) run[key] = value.is_string() ? value.get<std::string>() : value.dump();
   state_->writer.write_metadata("vtb.run", run);
 
+  // Foxglove: the sensors' mounts on the rover base (for foxglove.FrameTransforms) and where the
+  // map lies on the planet (for foxglove.LocationFix).
+  auto foxglove_options = std::make_shared<FoxgloveOptions>();
+  foxglove_options->origin = options.geodetic_origin;
+  for (const Component* c : board.order()) {
+    if (const auto* mounted = dynamic_cast<const sim::MountedSensor*>(c)) {
+      foxglove_options->mounts.push_back({c->name(), mounted->T_base_sensor()});
+    }
+  }
+
   std::vector<std::string> known;
   for (const Component* c : board.order()) {
     for (const auto& out : c->outputs()) {
@@ -128,16 +165,19 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
       const std::size_t id = state_->writer.add_topic(topic, out->type());
       ++state_->topics;
       std::weak_ptr<State> weak = state_;
-      struct View {
-        std::optional<FoxgloveView> view;
-        std::size_t topic = 0;
+      struct Views {
+        std::vector<FoxgloveView> views;
+        std::vector<std::size_t> topics;
         bool tried = false;
       };
-      auto view = std::make_shared<View>();
+      auto views = std::make_shared<Views>();
       const bool foxglove = options.foxglove;
+      const std::string component = c->name();
+      const std::string port = out->name();
       const TimeNs min_interval = options.max_rate_hz > 0.0 ? seconds_to_ns(1.0 / options.max_rate_hz) : 0;
       auto last = std::make_shared<TimeNs>(std::numeric_limits<TimeNs>::min());
-      out->add_tap([weak, id, topic, view, foxglove, min_interval, last](const OutputBase&, const AnySample& sample) {
+      out->add_tap([weak, id, topic, views, foxglove, foxglove_options, component, port, min_interval, last](
+                       const OutputBase&, const AnySample& sample) {
         auto s = weak.lock();
         if (!s || s->closed) return;
         if (min_interval > 0) {
@@ -147,12 +187,17 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
         s->writer.write(id, sample);
         ++s->messages;
         if (!foxglove) return;
-        if (!view->tried) {
-          view->tried = true;
-          view->view = foxglove_view(sample);
-          if (view->view) view->topic = s->writer.add_view_topic(topic + std::string(kFoxgloveSuffix), view->view->schema_name, view->view->schema);
+        if (!views->tried) {
+          views->tried = true;
+          views->views = foxglove_views(sample, component, port, *foxglove_options);
+          for (const auto& v : views->views) {
+            views->topics.push_back(s->writer.add_view_topic(topic + v.topic_suffix, v.schema_name, v.schema));
+          }
         }
-        if (view->view) s->writer.write_view(view->topic, sample.stamp, view->view->convert(sample));
+        for (std::size_t k = 0; k < views->views.size(); ++k) {
+          const json message = views->views[k].convert(sample);
+          if (!message.is_null()) s->writer.write_view(views->topics[k], sample.stamp, message);
+        }
       });
     }
   }

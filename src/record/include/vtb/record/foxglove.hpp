@@ -1,25 +1,83 @@
 #pragma once
-// Foxglove views of vtb payloads: for payload types that have a Foxglove well-known schema
-// (foxglove.LaserScan, foxglove.PointCloud, foxglove.PoseInFrame, foxglove.SceneUpdate), a
-// recording gets a view channel "<topic>/foxglove" that Foxglove shows with no configuration.
+// Foxglove views of vtb payloads: for payload types that have a Foxglove well-known schema, a
+// recording gets view channels that Foxglove shows with no configuration:
+//   "<topic>/foxglove"            foxglove.LaserScan (planar scans), foxglove.PointCloud (3D
+//                                 scans), foxglove.PoseInFrame (poses, odometry, GPS fixes),
+//                                 foxglove.SceneUpdate (landmarks);
+//   "<topic>/foxglove/transforms" foxglove.FrameTransforms from a true pose port named `truth`
+//                                 (rover.truth): world -> base_link at every sample, and the
+//                                 sensors' mounts base_link -> <sensor component> with it at the
+//                                 first sample and then at least every FoxgloveOptions::
+//                                 mount_period_ns, so that a seek anywhere finds them;
+//   "<topic>/foxglove/location"   foxglove.LocationFix from GPS fixes (vtb.GpsFix), with the
+//                                 map-frame position (x east, y north, z up) mapped to latitude /
+//                                 longitude by an equirectangular projection about a configured
+//                                 geodetic origin (GeodeticOrigin; planetocentric on a sphere).
 // Views are one-way: playback reads the vtb channel, never the view.
 
+#include <array>
 #include <functional>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "vtb/board/sample.hpp"
+#include "vtb/core/geometry.hpp"
 
 namespace vtb::record {
 
+/// Where the map frame's origin lies on the planet, for foxglove.LocationFix. The mapping is
+/// equirectangular about the origin on a sphere of radius `radius_m` (planetocentric latitude):
+///   latitude  = latitude_deg  + deg(y / radius_m)
+///   longitude = longitude_deg + deg(x / (radius_m cos(latitude_deg)))
+///   altitude  = altitude_m + z
+/// which is exact to well under a metre within tens of kilometres of the origin (a traverse),
+/// and is only a display aid: vtb itself works in the map frame.
+struct GeodeticOrigin {
+  double latitude_deg = 18.4447;    ///< default: Jezero crater, Mars (planetocentric, deg north)
+  double longitude_deg = 77.4508;   ///< default: Jezero crater, Mars (deg east)
+  double altitude_m = 0.0;          ///< altitude of the map origin [m]
+  double radius_m = 3'389'500.0;    ///< sphere radius [m]; default Mars' mean radius (Earth: 6371000)
+  /// Throws vtb::InputError: latitude in (-90, 90), longitude in [-180, 180], radius > 0.
+  void validate() const;
+};
+
+struct GeodeticPosition {
+  double latitude_deg = 0.0;
+  double longitude_deg = 0.0;  ///< wrapped to [-180, 180)
+  double altitude_m = 0.0;
+};
+
+/// The geodetic position of map-frame position `p_map_m` (x east, y north, z up).
+[[nodiscard]] GeodeticPosition to_geodetic(const GeodeticOrigin& origin, const std::array<double, 3>& p_map_m);
+
+/// A sensor's mount on the rover base: frame `child_frame` (the sensor component's name, the
+/// frame of its samples) at T_base_sensor.
+struct MountTransform {
+  std::string child_frame;
+  Isometry3 T_base_sensor = Isometry3::Identity();
+};
+
+struct FoxgloveOptions {
+  GeodeticOrigin origin;                   ///< for foxglove.LocationFix
+  std::string base_frame = "base_link";    ///< child frame of the true pose
+  std::vector<MountTransform> mounts;      ///< sensors' mounts on base_frame
+  TimeNs mount_period_ns = kNsPerSecond;   ///< mounts are repeated at least this often [ns]
+};
+
 struct FoxgloveView {
+  std::string topic_suffix;  ///< appended to the vtb topic: "/foxglove", "/foxglove/location", ...
   std::string schema_name;   ///< "foxglove.LaserScan"
   nlohmann::json schema;     ///< its JSON Schema
+  /// The view message of a sample; null = nothing to write for this sample (a GPS without fix).
+  /// May keep state (the mount schedule): one view instance per recorded topic.
   std::function<nlohmann::json(const AnySample&)> convert;
 };
 
-/// The Foxglove view for samples like `first` (its type; for laser scans, planar or 3D), if any.
-[[nodiscard]] std::optional<FoxgloveView> foxglove_view(const AnySample& first);
+/// The Foxglove views for samples like `first` (its type; for laser scans, planar or 3D)
+/// published by `component`.`port`; empty if there are none.
+[[nodiscard]] std::vector<FoxgloveView> foxglove_views(const AnySample& first, std::string_view component,
+                                                       std::string_view port, const FoxgloveOptions& options);
 
 }  // namespace vtb::record

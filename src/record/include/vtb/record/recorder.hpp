@@ -12,6 +12,11 @@
 //     foxglove: true          # add "<topic>/foxglove" view channels for Foxglove
 //     max_rate_hz: 0          # keep at most this many samples per second per topic (0 = all);
 //                             # a thinned recording is for viewing, not for bit-exact replay
+//     geodetic_origin:        # where the map origin lies, for the foxglove.LocationFix view of
+//       latitude_deg: 18.4447 #   GPS fixes (equirectangular about it on a sphere; see
+//       longitude_deg: 77.4508#   foxglove.hpp). Defaults: Jezero crater on Mars,
+//       altitude_m: 0         #   planetocentric, Mars' mean radius. For Earth data set
+//       radius_m: 3389500     #   radius_m: 6371000 and the site's latitude/longitude.
 
 #include <filesystem>
 #include <memory>
@@ -20,6 +25,7 @@
 #include <vector>
 
 #include "vtb/board/board.hpp"
+#include "vtb/record/foxglove.hpp"
 #include "vtb/record/recording.hpp"
 
 namespace vtb::record {
@@ -31,6 +37,7 @@ struct RecordOptions {
   double chunk_s = 1.0;                 ///< maximum chunk duration [s of sim time]
   bool foxglove = true;                 ///< also write Foxglove view channels
   double max_rate_hz = 0.0;             ///< per-topic sample rate limit (0 = record every sample)
+  GeodeticOrigin geodetic_origin;       ///< map origin on the planet (foxglove.LocationFix views)
   void validate() const;
 };
 
