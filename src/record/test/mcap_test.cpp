@@ -1,6 +1,7 @@
 // Contract tests of the MCAP writer, readers and recovery.
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -606,6 +607,23 @@ TEST_F(McapTest, TruncatedFileIsStreamedAndRecovered) {
   EXPECT_TRUE(stream_messages(recovered).size() == expected);
 
   EXPECT_NE(error_of([&] { (void)recover(truncated, truncated); }).find("over its input"), std::string::npos);
+}
+
+TEST(McapCrc, EqualsZlibForEveryLengthAndAlignment) {
+  std::vector<std::byte> bytes(4096 + 16);
+  std::uint32_t x = 12345;
+  for (auto& b : bytes) b = static_cast<std::byte>((x = x * 1103515245U + 12345U) >> 24);
+  for (std::size_t length = 0; length <= 3000; ++length) {
+    for (const std::size_t offset : {0, 1, 7, 13}) {
+      for (const std::uint32_t initial : {0U, 0xDEADBEEFU}) {
+        const auto part = std::span<const std::byte>(bytes).subspan(offset, length);
+        const auto expected = static_cast<std::uint32_t>(
+            ::crc32_z(initial, reinterpret_cast<const Bytef*>(part.data()), part.size()));
+        ASSERT_EQ(detail::crc32_update(initial, part), expected) << "length " << length << " offset " << offset;
+      }
+    }
+  }
+  EXPECT_EQ(detail::crc32(std::as_bytes(std::span<const char>("123456789", 9))), 0xCBF43926U);  // the check value
 }
 
 TEST_F(McapTest, Lz4AccelerationAndHighCompressionLevelsRoundTrip) {
