@@ -1,6 +1,7 @@
 // Contract tests of the MCAP writer, readers and recovery.
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -608,6 +609,40 @@ TEST_F(McapTest, TruncatedFileIsStreamedAndRecovered) {
   EXPECT_NE(error_of([&] { (void)recover(truncated, truncated); }).find("over its input"), std::string::npos);
 }
 
+TEST(McapCrc, EqualsZlibForEveryLengthAndAlignment) {
+  std::vector<std::byte> bytes(4096 + 16);
+  std::uint32_t x = 12345;
+  for (auto& b : bytes) b = static_cast<std::byte>((x = x * 1103515245U + 12345U) >> 24);
+  for (std::size_t length = 0; length <= 3000; ++length) {
+    for (const std::size_t offset : {0, 1, 7, 13}) {
+      for (const std::uint32_t initial : {0U, 0xDEADBEEFU}) {
+        const auto part = std::span<const std::byte>(bytes).subspan(offset, length);
+        const auto expected = static_cast<std::uint32_t>(
+            ::crc32_z(initial, reinterpret_cast<const Bytef*>(part.data()), part.size()));
+        ASSERT_EQ(detail::crc32_update(initial, part), expected) << "length " << length << " offset " << offset;
+      }
+    }
+  }
+  EXPECT_EQ(detail::crc32(std::as_bytes(std::span<const char>("123456789", 9))), 0xCBF43926U);  // the check value
+}
+
+TEST_F(McapTest, Lz4AccelerationAndHighCompressionLevelsRoundTrip) {
+  std::uint64_t previous_stored = 0;
+  for (const int level : {9, 0, -4, -32}) {  // LZ4-HC, default, faster, fastest
+    const auto file = path(fmt::format("lz4_{}.mcap", level));
+    WriterOptions options;
+    options.compression = Compression::kLz4;
+    options.compression_level = level;
+    const WriterSummary written = write_sample(file, 300, options);
+    EXPECT_LT(written.compressed_chunk_bytes, written.uncompressed_chunk_bytes) << level;
+    EXPECT_GE(written.compressed_chunk_bytes, previous_stored) << "faster levels are not more compact";
+    previous_stored = written.compressed_chunk_bytes;
+    const auto messages = IndexedReader::open(file).read_messages();
+    ASSERT_EQ(messages.size(), 300U);
+    for (std::uint64_t i = 0; i < messages.size(); ++i) EXPECT_EQ(messages[i].data_as_string(), payload_for(i));
+  }
+}
+
 TEST_F(McapTest, EveryTruncationPointIsHandled) {
   const auto file = path("small.mcap");
   WriterOptions options;
@@ -702,6 +737,10 @@ TEST(McapOptions, ValidateRejectsBadValues) {
   options.compression = Compression::kLz4;
   options.compression_level = 99;
   EXPECT_THROW(options.validate(), InputError);
+  options.compression_level = -kMaxLz4Acceleration - 1;
+  EXPECT_THROW(options.validate(), InputError);
+  options.compression_level = -kMaxLz4Acceleration;
+  EXPECT_NO_THROW(options.validate());
   options = {};
   options.compression_level = 1000;
   EXPECT_THROW(options.validate(), InputError);
