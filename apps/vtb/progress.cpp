@@ -8,8 +8,8 @@
 
 namespace vtb::app {
 
-Progress::Progress(std::string label, double total, std::FILE* stream)
-    : label_(std::move(label)), total_(total), stream_(stream), terminal_(isatty(fileno(stream)) != 0) {}
+Progress::Progress(std::string label, double total, std::FILE* stream, bool counts)
+    : label_(std::move(label)), total_(total), stream_(stream), terminal_(isatty(fileno(stream)) != 0), counts_(counts) {}
 
 namespace {
 std::string eta_text(double done, double total, double wall) {
@@ -26,8 +26,8 @@ void Progress::update(double done, double wall_seconds, const std::string& detai
   if (terminal_) {
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(fraction * kWidth);
-    fmt::print(stream_, "\r{} [{}{}] {:3d}%  {:.1f}/{:.1f}  {}  ETA {}\033[K", label_, std::string(filled, '#'),
-               std::string(kWidth - filled, '.'), percent, done, total_, detail,
+    fmt::print(stream_, "\r{} [{}{}] {:3d}%  {:.{}f}/{:.{}f}  {}  ETA {}\033[K", label_, std::string(filled, '#'),
+               std::string(kWidth - filled, '.'), percent, done, counts_ ? 0 : 1, total_, counts_ ? 0 : 1, detail,
                eta_text(done, total_, wall_seconds));
     std::fflush(stream_);
     return;
@@ -36,7 +36,8 @@ void Progress::update(double done, double wall_seconds, const std::string& detai
   if (percent / 10 == last_plain_percent_ / 10 && wall_seconds - last_plain_wall_ < 5.0) return;
   last_plain_percent_ = percent;
   last_plain_wall_ = wall_seconds;
-  fmt::print(stream_, "{}: {:3d}% ({:.1f} of {:.1f}) {} eta {}\n", label_, percent, done, total_, detail,
+  fmt::print(stream_, "{}: {:3d}% ({:.{}f} of {:.{}f}) {} eta {}\n", label_, percent, done, counts_ ? 0 : 1, total_,
+             counts_ ? 0 : 1, detail,
              eta_text(done, total_, wall_seconds));
   std::fflush(stream_);
 }
@@ -46,7 +47,8 @@ void Progress::finish(double done, double wall_seconds, const std::string& detai
     update(done, wall_seconds, detail);
     fmt::print(stream_, "\n");
   } else {
-    fmt::print(stream_, "{}: done ({:.1f} of {:.1f}) in {:.2f} s {}\n", label_, done, total_, wall_seconds, detail);
+    fmt::print(stream_, "{}: done ({:.{}f} of {:.{}f}) in {:.2f} s {}\n", label_, done, counts_ ? 0 : 1, total_,
+               counts_ ? 0 : 1, wall_seconds, detail);
   }
   std::fflush(stream_);
 }

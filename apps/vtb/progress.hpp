@@ -8,8 +8,9 @@ namespace vtb::app {
 
 class Progress {
  public:
-  /// `total` in the unit of update()'s `done` (seconds of sim time, runs, ...).
-  Progress(std::string label, double total, std::FILE* stream = stderr);
+  /// `total` in the unit of update()'s `done` (seconds of sim time, runs, ...); `counts`: done and
+  /// total are whole numbers (runs) and print without decimals.
+  Progress(std::string label, double total, std::FILE* stream = stderr, bool counts = false);
   /// done: how far; wall_seconds: elapsed; detail: extra text (e.g. "rtf 52x").
   void update(double done, double wall_seconds, const std::string& detail = {});
   /// Ends the bar line (terminal) or prints a final line.
@@ -20,6 +21,7 @@ class Progress {
   double total_;
   std::FILE* stream_;
   bool terminal_;
+  bool counts_;
   double last_plain_wall_ = -1e9;
   int last_plain_percent_ = -1;
 };

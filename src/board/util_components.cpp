@@ -45,14 +45,20 @@ void Counter::react(TimeNs) {
     min_ = count_ == 0 ? v : std::min(min_, v);
     max_ = count_ == 0 ? v : std::max(max_, v);
     sum_ += v;
+    sum_sq_ += v * v;
     ++count_;
   });
 }
 nlohmann::json Counter::report() const {
+  const double n = static_cast<double>(count_);
+  // No samples: the mean and rms are undefined (null in summary.json), not 0.
+  const nlohmann::json mean = count_ ? nlohmann::json(sum_ / n) : nlohmann::json(nullptr);
+  const nlohmann::json rms = count_ ? nlohmann::json(std::sqrt(sum_sq_ / n)) : nlohmann::json(nullptr);
   return {{"count", count_},
-          {"mean", count_ ? sum_ / static_cast<double>(count_) : 0.0},
+          {"mean", count_ ? sum_ / n : 0.0},
           {"min", min_},
-          {"max", max_}};
+          {"max", max_},
+          {"metrics", {{name() + ".count", count_}, {name() + ".mean", mean}, {name() + ".rms", rms}}}};
 }
 
 StopWhen::StopWhen(const ComponentContext& ctx) : Component(ctx) {}

@@ -67,7 +67,8 @@ class Sum final : public Component {
   Output<Scalar>& out_ = output<Scalar>("out", "a + b");
 };
 
-/// util.counter: counts and summarizes the samples it receives (count, mean, min, max in the report).
+/// util.counter: counts and summarizes the samples it receives (count, mean, min, max in the report;
+/// count, mean and rms also as metrics `<name>.count`, `<name>.mean`, `<name>.rms` for sweeps).
 class Counter final : public Component {
  public:
   explicit Counter(const ComponentContext& ctx);
@@ -79,6 +80,7 @@ class Counter final : public Component {
   Input<Scalar>& in_ = input<Scalar>("in", InputKind::kTrigger, "samples to count");
   std::uint64_t count_ = 0;
   double sum_ = 0.0;
+  double sum_sq_ = 0.0;
   double min_ = 0.0;
   double max_ = 0.0;
 };

@@ -1,0 +1,15 @@
+# A small example sweep (docs/sweeps.md): 2 parameters x 2 values x 2 seeds = 8 runs of the IO-board
+# demo (20 s of sim time each; the whole sweep takes seconds).
+#   vtb sweep sweeps/quick.yaml --out out/quick --jobs 2
+# The demo's counter reports the rms of the summed signal (count.rms): the set with the smaller
+# random-walk step and offset wins.
+description: IO-board demo — random-walk step size and constant offset against the rms of the summed signal
+scenario: ../scenarios/board-demo.yaml
+duration: 20            # seconds of sim time per run (the scenario's own duration is 20 too)
+seeds: [1, 2]           # every parameter set runs once per seed
+timeout: 60             # wall seconds per run before the worker is killed
+rank: {metric: count.rms, goal: min}
+parameters:
+  grid:
+    walk.sigma: [0.05, 0.2]
+    offset.value: [0.0, 1.5]
