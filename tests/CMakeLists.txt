@@ -29,3 +29,11 @@ if(TARGET real_data_import_test)
   target_compile_definitions(real_data_import_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
   add_dependencies(real_data_import_test vtb)
 endif()
+
+# `vtb sweep`: quick.yaml, failed/killed workers, resume, shards + merge, bad files, sweep.html in Chromium.
+if(TARGET vtb_experiment)
+  vtb_unit_test(sweep_e2e_test SOURCES sweep/sweep_e2e_test.cpp DEPS vtb::experiment nlohmann_json::nlohmann_json
+                LABEL integration)
+  target_compile_definitions(sweep_e2e_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+  add_dependencies(sweep_e2e_test vtb)
+endif()

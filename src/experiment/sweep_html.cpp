@@ -36,7 +36,9 @@ std::vector<double> nice_ticks(double low, double high, int target) {
   const double fraction = raw / magnitude;
   const double step = (fraction <= 1.0 ? 1.0 : fraction <= 2.0 ? 2.0 : fraction <= 5.0 ? 5.0 : 10.0) * magnitude;
   std::vector<double> ticks;
-  for (double t = std::ceil(low / step - 1e-9) * step; t <= high + step * 1e-9; t += step) {
+  const double first = std::ceil(low / step - 1e-9);
+  for (double k = first; k * step <= high + step * 1e-9; k += 1.0) {
+    const double t = k * step;
     ticks.push_back(std::abs(t) < step * 1e-9 ? 0.0 : t);
   }
   return ticks;
@@ -44,7 +46,7 @@ std::vector<double> nice_ticks(double low, double high, int target) {
 
 namespace {
 
-std::string number(double v) { return fmt::format("{:.4g}", v); }
+std::string number(double v) { return fmt::format("{:.6g}", v); }
 
 /// [low, high] padded by 5 %, or widened around a single value.
 std::pair<double, double> padded_range(double low, double high) {
@@ -241,7 +243,12 @@ std::string sweep_html(const SweepResults& results) {
   // Plots: every metric against every varied parameter.
   h += "<h2>Metrics against parameters</h2>\n<p class=\"key\">one point per finished run<span style=\"background:#3b6fb6\"></span>"
        "other sets<span style=\"background:#e8890c\"></span>the best set</p>\n<div class=\"plots\">\n";
-  for (const auto& metric : results.metric_names()) {
+  // The rank metric's plots first.
+  std::vector<std::string> plotted{results.rank_metric};
+  for (const auto& m : results.metric_names()) {
+    if (m != results.rank_metric) plotted.push_back(m);
+  }
+  for (const auto& metric : plotted) {
     for (const auto& param : results.parameters) {
       ScatterPlot plot;
       plot.title = metric + " vs " + param;
