@@ -76,15 +76,30 @@ struct SweepArgs {
   std::string shard = "0/1";
   std::optional<double> timeout_s;
   bool quiet = false;
+  bool list = false;
   std::vector<std::string> merge_dirs;
   std::string merge_out;
 };
 
 void run_sweep_command(const SweepArgs& args) {
   if (args.sweep_file.empty()) throw InputError("vtb sweep needs a SWEEP.yaml file (or: vtb sweep merge DIR... --out DIR)");
-  if (args.out.empty()) throw InputError("vtb sweep needs --out DIR");
   const SweepSpec spec = load_sweep(args.sweep_file);
   check_parameters(spec);
+  if (args.list) {
+    const Shard shard = parse_shard(args.shard);
+    std::size_t n = 0;
+    for (const auto& run : expand_runs(spec)) {
+      if (!shard.contains(run.index)) continue;
+      std::string sets;
+      for (const auto& a : spec.sets[run.set_index].assignments()) sets += " --set " + a;
+      fmt::print("{:4d} {} --seed {}{}\n", run.index, run.id, run.seed, sets);
+      ++n;
+    }
+    fmt::print("{}: {} of {} runs (shard {}), {} parameter sets x {} seeds\n", spec.path, n,
+               spec.sets.size() * spec.seeds.size(), shard.to_string(), spec.sets.size(), spec.seeds.size());
+    return;
+  }
+  if (args.out.empty()) throw InputError("vtb sweep needs --out DIR");
 
   RunnerOptions options;
   options.executable = fs::read_symlink("/proc/self/exe");
@@ -182,6 +197,7 @@ void add_sweep_command(CLI::App& app) {
   cmd->add_option("--shard", args->shard, "run the I-th of N disjoint slices, I/N (default 0/1: all)");
   cmd->add_option("--timeout", args->timeout_s, "per-run wall-time limit in seconds (overrides the file; 0 = none)");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress output");
+  cmd->add_flag("--list", args->list, "check the sweep file and list its runs (of --shard) without running them");
   CLI::App* merge = cmd->add_subcommand("merge", "merge the results of a sweep's shards");
   merge->add_option("DIR", args->merge_dirs, "sweep directories (one per shard)")->required();
   merge->add_option("--out", args->merge_out, "the merged sweep directory")->required();
