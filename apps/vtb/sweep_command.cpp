@@ -27,7 +27,8 @@ volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void on_interrupt(int) { g_interrupted = 1; }
 
 /// Every varied parameter must name a component of the base scenario and one of its parameters
-/// (checked before any worker starts, with the sweep file's line).
+/// (checked before any worker starts, with the sweep file's line); `world.<field>` changes the
+/// world section (as `vtb run --set` does) and is checked by the workers.
 void check_parameters(const SweepSpec& spec) {
   const Scenario scenario = load_scenario(spec.scenario.string());
   const Registry registry = full_registry();
@@ -38,6 +39,7 @@ void check_parameters(const SweepSpec& spec) {
     const auto dot = full.find('.');
     const std::string component = full.substr(0, dot);
     const std::string param = full.substr(dot + 1);
+    if (component == "world") continue;  // world.<field>: the world section, checked by the workers
     const ComponentSpec* c = scenario.find_component(component);
     if (c == nullptr) {
       throw InputError(fmt::format("the base scenario {} has no component '{}'", spec.scenario.string(), component),
@@ -59,7 +61,12 @@ void check_parameters(const SweepSpec& spec) {
 void print_best(const SweepResults& results) {
   const auto ranking = rank_sets(results);
   if (ranking.empty() || !ranking.front().complete || !ranking.front().mean) {
-    fmt::print("no parameter set finished all seeds with the metric '{}'\n", results.rank_metric);
+    bool reported = false;
+    for (const auto& r : results.runs) reported = reported || r.metrics.count(results.rank_metric) > 0;
+    const auto names = results.metric_names();
+    fmt::print("no parameter set finished all seeds with the metric '{}'{}\n", results.rank_metric,
+               reported || results.runs.empty() ? std::string{}
+                                                 : fmt::format(" (no run reported it; {})", suggestion_for(results.rank_metric, names)));
     return;
   }
   const auto& best = ranking.front();

@@ -26,6 +26,7 @@ SweepResults SweepResults::for_spec(const SweepSpec& spec) {
   r.rank_metric = spec.rank_metric;
   r.goal = spec.goal;
   r.fingerprint = spec.fingerprint();
+  r.base_fingerprint = spec.base_fingerprint();
   r.seeds = spec.seeds;
   r.total_runs = spec.sets.size() * spec.seeds.size();
   return r;
@@ -213,6 +214,7 @@ json to_json(const SweepResults& results) {
           {"parameters", results.parameters},
           {"rank", {{"metric", results.rank_metric}, {"goal", results.goal == Goal::kMinimize ? "min" : "max"}}},
           {"fingerprint", results.fingerprint},
+          {"base_fingerprint", results.base_fingerprint},
           {"seeds", results.seeds},
           {"total_runs", results.total_runs},
           {"shards", results.shards},
@@ -231,6 +233,7 @@ SweepResults results_from_json(const json& j, const std::string& file) {
     r.rank_metric = j.at("rank").at("metric").get<std::string>();
     r.goal = j["rank"].at("goal").get<std::string>() == "max" ? Goal::kMaximize : Goal::kMinimize;
     r.fingerprint = j.at("fingerprint").get<std::string>();
+    r.base_fingerprint = j.at("base_fingerprint").get<std::string>();
     r.seeds = j.at("seeds").get<std::vector<std::uint64_t>>();
     r.total_runs = j.at("total_runs").get<std::size_t>();
     r.shards = j.at("shards").get<std::vector<std::string>>();

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -73,6 +74,7 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   if (pid == 0) {
     // Child: only async-signal-safe calls until exec.
     ::setpgid(0, 0);
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // the sweep itself killed: its workers go too
     ::dup2(log_fd, STDOUT_FILENO);
     ::dup2(log_fd, STDERR_FILENO);
     if (null_fd >= 0) ::dup2(null_fd, STDIN_FILENO);
@@ -142,9 +144,9 @@ SweepOutcome run_sweep(const SweepSpec& spec, const RunnerOptions& options) {
   results.shards = {options.shard.to_string()};
   if (fs::exists(out / "sweep.json")) {
     const SweepResults previous = load_results(out / "sweep.json");
-    if (previous.fingerprint != results.fingerprint) {
-      throw InputError(fmt::format("{} holds the results of a different sweep ({}, fingerprint {}; this one is {})",
-                                   out.string(), previous.sweep_file, previous.fingerprint, results.fingerprint),
+    if (previous.base_fingerprint != results.base_fingerprint) {
+      throw InputError(fmt::format("{} holds runs of another base scenario or duration ({}, fingerprint {}; this sweep's is {})",
+                                   out.string(), previous.sweep_file, previous.base_fingerprint, results.base_fingerprint),
                        std::nullopt, "use another --out directory, or delete the old one");
     }
   }

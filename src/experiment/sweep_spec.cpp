@@ -209,12 +209,17 @@ void SweepSpec::validate() const {
   if (duration_s && !(*duration_s > 0.0)) throw InputError("duration must be > 0 seconds", SourceLocation{path});
 }
 
-std::string SweepSpec::fingerprint() const {
+std::string SweepSpec::base_fingerprint() const {
   std::ifstream in(scenario, std::ios::binary);
   std::stringstream content;
   content << in.rdbuf();
   std::uint64_t hash = fnv1a(content.str());
   hash = fnv1a(duration_s ? fmt::format("duration={}", *duration_s) : std::string("duration=scenario"), hash);
+  return fmt::format("{:016x}", hash);
+}
+
+std::string SweepSpec::fingerprint() const {
+  std::uint64_t hash = fnv1a(base_fingerprint());
   for (const auto& run : expand_runs(*this)) hash = fnv1a(run.id + ";", hash);
   return fmt::format("{:016x}", hash);
 }

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fcntl.h>
 
 #include <chrono>
 #include <filesystem>
@@ -235,6 +239,47 @@ TEST(SweepEndToEnd, AWorkerKilledMidSweepIsRecordedFailed) {
   }
   EXPECT_EQ(ok, 4u);
   EXPECT_FALSE(fs::exists(out / "runs" / hanging[0] / "worker.pid")) << "the pid file goes when the worker does";
+}
+
+TEST(SweepEndToEnd, InterruptKillsTheWorkersAndKeepsTheFinishedRuns) {
+  const fs::path out = scratch("sweep-interrupt", true);
+  const std::string sweep_file = source("tests/fixtures/sweep-hang.yaml");
+  const auto spec = experiment::load_sweep(sweep_file);
+  const auto runs = experiment::expand_runs(spec);
+  // Runs 0 and 1 finish at once; 2 and 3 hang (threshold 1000) with --jobs 2.
+  const pid_t sweep = ::fork();
+  if (sweep == 0) {
+    const int log = ::open((out / "sweep.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(log, STDOUT_FILENO);
+    ::dup2(log, STDERR_FILENO);
+    ::execl(VTB_EXECUTABLE, VTB_EXECUTABLE, "sweep", sweep_file.c_str(), "--out", out.c_str(), "--jobs", "2",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ASSERT_GT(sweep, 0);
+  std::vector<pid_t> workers;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (workers.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    workers.clear();
+    for (const std::size_t i : {2u, 3u}) {
+      const fs::path pid_file = out / "runs" / runs[i].id / "worker.pid";
+      if (fs::exists(pid_file) && !read_text(pid_file).empty()) workers.push_back(std::stoi(read_text(pid_file)));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(workers.size(), 2u) << read_text(out / "sweep.log");
+  ASSERT_EQ(::kill(sweep, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(sweep, &status, 0), sweep);
+  ASSERT_TRUE(WIFEXITED(status)) << read_text(out / "sweep.log");
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_NE(read_text(out / "sweep.log").find("rerun the same command to resume"), std::string::npos);
+  for (const pid_t w : workers) EXPECT_NE(::kill(w, 0), 0) << "worker " << w << " is gone";
+  const auto rows = read_csv(out / "results.csv");
+  ASSERT_EQ(rows.size(), 2u) << "the finished runs are kept, the interrupted ones are not recorded";
+  EXPECT_EQ(rows[0].at("id"), runs[0].id);
+  EXPECT_EQ(rows[1].at("id"), runs[1].id);
+  EXPECT_EQ(rows[0].at("status"), "ok");
 }
 
 TEST(SweepEndToEnd, BadSweepFilesExit2WithFileAndLine) {

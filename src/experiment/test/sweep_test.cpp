@@ -65,6 +65,16 @@ TEST(SweepSpec, RunIdsDependOnValuesAndSeedNotOnPosition) {
   EXPECT_EQ(ra[0].id, ra[0].set_id + "-s1");
 }
 
+TEST(SweepSpec, FingerprintsSeparateTheBaseFromTheSets) {
+  const SweepSpec a = parse(kBase + "seeds: [1, 2]\nparameters:\n  grid:\n    walk.sigma: [0.1, 0.2]\n");
+  const SweepSpec more = parse(kBase + "seeds: [1, 2, 3]\nparameters:\n  grid:\n    walk.sigma: [0.1, 0.2]\n");
+  const SweepSpec longer = parse(kBase + "duration: 30\nseeds: [1, 2]\nparameters:\n  grid:\n    walk.sigma: [0.1, 0.2]\n");
+  EXPECT_EQ(a.fingerprint(), parse(kBase + "seeds: [1, 2]\nparameters:\n  grid:\n    walk.sigma: [0.1, 0.2]\n").fingerprint());
+  EXPECT_NE(a.fingerprint(), more.fingerprint()) << "shards of these two do not merge";
+  EXPECT_EQ(a.base_fingerprint(), more.base_fingerprint()) << "but one resumes the other's runs";
+  EXPECT_NE(a.base_fingerprint(), longer.base_fingerprint()) << "runs of another duration are not reused";
+}
+
 TEST(SweepSpec, ListsKeepTheirOrderAndDuplicatesAreDropped) {
   const SweepSpec s = parse(kBase + "parameters:\n  grid: {walk.sigma: [0.1]}\n  list:\n    - {offset.value: 2, walk.sigma: 0.5}\n"
                                     "    - {walk.sigma: 0.1}\n");

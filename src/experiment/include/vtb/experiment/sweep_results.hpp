@@ -41,6 +41,7 @@ struct SweepResults {
   std::string rank_metric;
   Goal goal = Goal::kMinimize;
   std::string fingerprint;              ///< SweepSpec::fingerprint()
+  std::string base_fingerprint;         ///< SweepSpec::base_fingerprint()
   std::vector<std::uint64_t> seeds;     ///< each set runs once per seed
   std::size_t total_runs = 0;           ///< runs of the whole sweep (all shards)
   std::vector<std::string> shards;      ///< the shards these results come from ("0/1" unsharded)

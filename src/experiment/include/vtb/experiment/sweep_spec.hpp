@@ -43,8 +43,11 @@ struct SweepSpec {
   /// Checks the invariants the parser guarantees (throws InputError).
   void validate() const;
   /// A fingerprint of what makes two sweeps the same (scenario content, duration, sets, seeds):
-  /// resume and merge refuse a directory made by a different sweep.
+  /// merge refuses shards of different sweeps.
   [[nodiscard]] std::string fingerprint() const;
+  /// The part of the fingerprint that finished runs depend on (scenario content, duration): resume
+  /// reuses runs only when it matches, so sets and seeds may be added to a sweep and resumed.
+  [[nodiscard]] std::string base_fingerprint() const;
 };
 
 /// One run of a sweep: a parameter set with a seed.
