@@ -222,21 +222,6 @@ SweepOutcome run_sweep(const SweepSpec& spec, const RunnerOptions& options) {
       break;
     }
     bool changed = false;
-    while (running.size() < options.jobs && next < pending.size()) {
-      const RunSpec& run = pending[next++];
-      Worker w;
-      w.dir = out / "runs" / run.id;
-      fs::create_directories(w.dir);
-      fs::remove(w.dir / "summary.json", ec);  // an incomplete one from an earlier attempt
-      w.record.run = run;
-      w.record.parameters = spec.sets[run.set_index].values;
-      w.record.log = (fs::path("runs") / run.id / "log.txt").string();
-      w.started = Clock::now();
-      w.pid = spawn(worker_args(spec, options, run, w.dir), w.dir / "log.txt");
-      std::ofstream(w.dir / "worker.pid") << w.pid << "\n";
-      running.push_back(std::move(w));
-      changed = true;
-    }
     for (auto it = running.begin(); it != running.end();) {
       int status = 0;
       const pid_t r = ::waitpid(it->pid, &status, WNOHANG);
@@ -256,6 +241,21 @@ SweepOutcome run_sweep(const SweepSpec& spec, const RunnerOptions& options) {
       } else {
         ++it;
       }
+    }
+    while (running.size() < options.jobs && next < pending.size()) {
+      const RunSpec& run = pending[next++];
+      Worker w;
+      w.dir = out / "runs" / run.id;
+      fs::create_directories(w.dir);
+      fs::remove(w.dir / "summary.json", ec);  // an incomplete one from an earlier attempt
+      w.record.run = run;
+      w.record.parameters = spec.sets[run.set_index].values;
+      w.record.log = (fs::path("runs") / run.id / "log.txt").string();
+      w.started = Clock::now();
+      w.pid = spawn(worker_args(spec, options, run, w.dir), w.dir / "log.txt");
+      write_file_atomic(w.dir / "worker.pid", std::to_string(w.pid) + "\n");
+      running.push_back(std::move(w));
+      changed = true;
     }
     progress.running = running.size();
     if (changed) report();

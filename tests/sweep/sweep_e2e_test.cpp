@@ -332,7 +332,7 @@ TEST(SweepEndToEnd, SweepHtmlRendersInHeadlessChromium) {
   std::ifstream log(out / "screenshot.log");
   std::string line;
   while (std::getline(log, line)) {
-    EXPECT_EQ(line.find(":CONSOLE("), std::string::npos) << line;
+    EXPECT_EQ(line.find(":CONSOLE"), std::string::npos) << line;  // e.g. INFO:CONSOLE:1] "Uncaught ..."
     EXPECT_EQ(line.find("Failed to load resource"), std::string::npos) << line;
   }
 }
