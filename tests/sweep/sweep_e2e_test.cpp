@@ -181,8 +181,8 @@ TEST(SweepEndToEnd, CrashedAndTimedOutRunsAreRecordedAndTheSweepGoesOn) {
   EXPECT_EQ(rows[0].at("status"), "ok");
   EXPECT_EQ(rows[0].at("count.count"), "1");
   EXPECT_EQ(rows[1].at("status"), "failed");
-  EXPECT_NE(rows[1].at("reason").find("timeout after 3 s"), std::string::npos) << rows[1].at("reason");
-  EXPECT_GE(std::stod(rows[1].at("wall_time_s")), 3.0);
+  EXPECT_NE(rows[1].at("reason").find("timeout after 5 s"), std::string::npos) << rows[1].at("reason");
+  EXPECT_GE(std::stod(rows[1].at("wall_time_s")), 5.0);
   EXPECT_EQ(rows[1].at("count.count"), "");
   EXPECT_EQ(rows[2].at("status"), "failed");
   EXPECT_NE(rows[2].at("reason").find("exit status 2"), std::string::npos) << rows[2].at("reason");
