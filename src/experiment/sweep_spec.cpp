@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <numeric>
+#include <map>
 #include <random>
 #include <set>
 #include <sstream>
@@ -191,7 +192,7 @@ void read_samples(const Reader& r, const YAML::Node& node, bool latin, std::vect
 std::string ParameterSet::id() const {
   std::uint64_t hash = fnv1a("vtb.sweep.set");
   for (const auto& [name, value] : values) hash = fnv1a(name + "=" + value.dump() + ";", hash);
-  return fmt::format("p{:08x}", static_cast<std::uint32_t>(hash ^ (hash >> 32)));
+  return fmt::format("p{:012x}", (hash ^ (hash >> 48)) & 0xffffffffffffull);
 }
 
 std::vector<std::string> ParameterSet::assignments() const {
@@ -295,6 +296,7 @@ SweepSpec parse_sweep(const std::string& text, const std::filesystem::path& path
   // Put each set's values in the order of spec.parameters (ids and columns do not depend on the
   // order keys were written in one entry) and drop repeated sets.
   std::set<std::string> seen;
+  std::map<std::string, std::string> id_of;  // set id -> its assignments (collisions are errors, not merges)
   for (auto& set : sets) {
     std::vector<std::pair<std::string, json>> ordered;
     for (const auto& name : spec.parameters) {
@@ -303,7 +305,14 @@ SweepSpec parse_sweep(const std::string& text, const std::filesystem::path& path
       }
     }
     set.values = std::move(ordered);
-    if (seen.insert(set.id()).second) spec.sets.push_back(std::move(set));
+    std::string canonical;
+    for (const auto& a : set.assignments()) canonical += a + ";";
+    const auto [it, fresh] = id_of.emplace(set.id(), canonical);
+    if (!fresh && it->second != canonical) {
+      throw InputError(fmt::format("two parameter sets hash to the same id {} ({} and {})", it->first, it->second, canonical),
+                       SourceLocation{r.file}, "change one value slightly");
+    }
+    if (seen.insert(canonical).second) spec.sets.push_back(std::move(set));
   }
   spec.validate();
   return spec;

@@ -18,7 +18,7 @@ namespace vtb::experiment {
 /// One parameter set: `component.param` -> value, in the order of SweepSpec::parameters.
 struct ParameterSet {
   std::vector<std::pair<std::string, nlohmann::json>> values;
-  /// Stable id of the set ("p" + 8 hex digits of a hash of the names and values).
+  /// Stable id of the set ("p" + 12 hex digits of a hash of the names and values).
   [[nodiscard]] std::string id() const;
   /// `--set` arguments, "component.param=value".
   [[nodiscard]] std::vector<std::string> assignments() const;
