@@ -39,3 +39,11 @@ endif()
 vtb_unit_test(report_test SOURCES report/report_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
 target_compile_definitions(report_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(report_test vtb)
+
+# `vtb sweep`: quick.yaml, failed/killed workers, resume, shards + merge, bad files, sweep.html in Chromium.
+if(TARGET vtb_experiment)
+  vtb_unit_test(sweep_e2e_test SOURCES sweep/sweep_e2e_test.cpp DEPS vtb::experiment nlohmann_json::nlohmann_json
+                LABEL integration)
+  target_compile_definitions(sweep_e2e_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+  add_dependencies(sweep_e2e_test vtb)
+endif()

@@ -24,7 +24,7 @@ TEST(NiceTicks, StepsOfOneTwoFive) {
   EXPECT_NEAR(t[1] - t[0], 0.02, 1e-12);
   EXPECT_GE(t.front(), 0.013);
   EXPECT_LE(t.back(), 0.087);
-  EXPECT_TRUE(nice_ticks(1.0, 1.0).empty());
+  EXPECT_EQ(nice_ticks(1.0, 1.0), (std::vector<double>{1.0}));
   EXPECT_TRUE(nice_ticks(0.0, std::numeric_limits<double>::infinity()).empty());
 }
 

@@ -26,8 +26,9 @@ struct SvgPlotOptions {
   std::optional<double> x_min{}, x_max{}, y_min{}, y_max{};  ///< fixed range (else from the data)
 };
 
-/// Picks about `target` tick positions at 1, 2 or 5 x 10^k over [lo, hi].
-[[nodiscard]] std::vector<double> nice_ticks(double lo, double hi, int target = 6);
+/// About `target` "nice" tick values (1, 2, 5 x 10^k steps) covering [low, high]; a single value
+/// for an empty range, none for a non-finite one.
+[[nodiscard]] std::vector<double> nice_ticks(double low, double high, int target = 5);
 /// Escapes &, <, >, " and ' for XML text and attributes.
 [[nodiscard]] std::string xml_escape(std::string_view text);
 
