@@ -59,3 +59,24 @@ components:
   - name: odometry
     type: sim.odometry
     params: {rate_hz: 20}
+  # Tree detectors on both lasers (mount parameters = the laser's mounting), each scored against
+  # the truth catalogue: a trunk counts as in view when at least 3 beams of the ideal scan hit it.
+  - name: trees_front
+    type: perception.laser_tree_detector
+    params: {x_m: 2.4, z_m: 1.5}
+  - name: trees_rear
+    type: perception.laser_tree_detector
+    params: {x_m: -2.4, z_m: 1.5, yaw_rad: 3.14159265}
+  - name: score_trees_front
+    type: perception.detection_score
+    params: {classes: tree, gate_m: 1.0, min_beams: 4, detection_height_m: 1.5}
+  - name: score_trees_rear
+    type: perception.detection_score
+    params: {classes: tree, gate_m: 1.0, min_beams: 4, detection_height_m: 1.5}
+connections:
+  - laser_front.scan -> trees_front.scan
+  - laser_rear.scan -> trees_rear.scan
+  - trees_front.landmarks -> score_trees_front.detections
+  - laser_front.scan -> score_trees_front.scan
+  - trees_rear.landmarks -> score_trees_rear.detections
+  - laser_rear.scan -> score_trees_rear.scan

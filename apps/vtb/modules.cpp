@@ -1,7 +1,7 @@
 #include "modules.hpp"
 
 #include "vtb/errors/register.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/perception/register.hpp"
 #include "vtb/record/recorder.hpp"
 #include "vtb/robot/register.hpp"
 #include "vtb/sensors/types.hpp"
@@ -14,7 +14,7 @@ Registry full_registry() {
   register_robot_types(registry);
   register_sensor_types(registry);
   register_error_models(registry);
-  registry.add_payload<LandmarkObservations>();
+  register_perception_types(registry);
   record::register_record_types(registry);
   return registry;
 }

@@ -1,0 +1,303 @@
+#include "vtb/perception/detection_score.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <tuple>
+
+#include "vtb/core/error.hpp"
+#include "vtb/robot/rover_component.hpp"
+#include "vtb/world/world.hpp"
+
+namespace vtb::perception {
+
+namespace {
+
+constexpr double kGridCell_m = 5.0;
+
+std::int64_t grid_key(double x, double y) {
+  const auto ix = static_cast<std::int64_t>(std::floor(x / kGridCell_m));
+  const auto iy = static_cast<std::int64_t>(std::floor(y / kGridCell_m));
+  return (ix << 32) ^ (iy & 0xFFFFFFFFLL);
+}
+
+nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+
+std::vector<std::string> split_classes(const std::string& text) {
+  std::vector<std::string> out;
+  std::string cur;
+  auto flush = [&] {
+    const auto b = cur.find_first_not_of(" \t");
+    const auto e = cur.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(cur.substr(b, e - b + 1));
+    cur.clear();
+  };
+  for (char ch : text) {
+    if (ch == ',') {
+      flush();
+    } else {
+      cur.push_back(ch);
+    }
+  }
+  flush();
+  return out;
+}
+
+}  // namespace
+
+void DetectionScoreConfig::validate() const {
+  if (classes.empty()) throw InputError("detection_score needs at least one class in 'classes'");
+  for (const auto& c : classes) (void)world::parse_object_class(c);
+  if (!(gate_m > 0.0) || !std::isfinite(gate_m)) throw InputError(fmt::format("gate_m must be > 0 (got {})", gate_m));
+  if (min_beams < 1) throw InputError(fmt::format("min_beams must be >= 1 (got {})", min_beams));
+  if (!(min_diameter_m >= 0.0)) throw InputError("min_diameter_m must be >= 0");
+  if (!(max_range_m > 0.0)) throw InputError(fmt::format("max_range_m must be > 0 (got {})", max_range_m));
+}
+
+std::optional<double> ClassScore::precision() const {
+  const auto n = true_positives + false_positives;
+  if (n == 0) return std::nullopt;
+  return static_cast<double>(true_positives) / static_cast<double>(n);
+}
+std::optional<double> ClassScore::recall() const {
+  const auto n = true_positives + false_negatives;
+  if (n == 0) return std::nullopt;
+  return static_cast<double>(true_positives) / static_cast<double>(n);
+}
+std::optional<double> ClassScore::position_rmse_m() const {
+  if (true_positives == 0) return std::nullopt;
+  return std::sqrt(sum_sq_position_m2 / static_cast<double>(true_positives));
+}
+std::optional<double> ClassScore::diameter_rmse_m() const {
+  if (true_positives == 0) return std::nullopt;
+  return std::sqrt(sum_sq_diameter_m2 / static_cast<double>(true_positives));
+}
+
+DetectionScorer::DetectionScorer(const world::LandmarkCatalogue& catalogue, DetectionScoreConfig config)
+    : config_(std::move(config)) {
+  config_.validate();
+  std::vector<world::ObjectClass> classes;
+  for (const auto& c : config_.classes) {
+    classes.push_back(world::parse_object_class(c));
+    scores_[std::string(world::to_string(classes.back()))];
+  }
+  for (const auto& l : catalogue.landmarks()) {
+    if (std::find(classes.begin(), classes.end(), l.cls) == classes.end()) continue;
+    const std::size_t k = landmarks_.size();
+    landmarks_.push_back(l);
+    class_of_.emplace_back(world::to_string(l.cls));
+    index_of_id_[l.id] = k;
+    grid_[grid_key(l.position.x(), l.position.y())].push_back(k);
+  }
+}
+
+std::vector<std::size_t> DetectionScorer::candidates_near(const Vec2& p, double radius) const {
+  std::vector<std::size_t> out;
+  const auto reach = static_cast<std::int64_t>(std::ceil(radius / kGridCell_m));
+  const auto cx = static_cast<std::int64_t>(std::floor(p.x() / kGridCell_m));
+  const auto cy = static_cast<std::int64_t>(std::floor(p.y() / kGridCell_m));
+  for (std::int64_t ix = cx - reach; ix <= cx + reach; ++ix) {
+    for (std::int64_t iy = cy - reach; iy <= cy + reach; ++iy) {
+      const auto it = grid_.find((ix << 32) ^ (iy & 0xFFFFFFFFLL));
+      if (it == grid_.end()) continue;
+      for (std::size_t k : it->second) {
+        if ((landmarks_[k].position.head<2>() - p).norm() <= radius) out.push_back(k);
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void DetectionScorer::add_frame(const LandmarkObservations& detections, const Isometry3& T_world_robot,
+                                const LaserScan* ideal_scan) {
+  ++frames_;
+  const Vec2 robot = T_world_robot.translation().head<2>();
+
+  // Visible landmarks (indices, ascending).
+  std::vector<std::size_t> visible_list;
+  auto qualifies = [&](std::size_t k) {
+    const auto& l = landmarks_[k];
+    return l.diameter_m >= config_.min_diameter_m && (l.position.head<2>() - robot).norm() <= config_.max_range_m;
+  };
+  if (ideal_scan != nullptr) {
+    std::unordered_map<std::size_t, std::int64_t> hits;
+    for (std::uint32_t id : ideal_scan->object_id) {
+      if (id == 0) continue;
+      const auto it = index_of_id_.find(id);
+      if (it != index_of_id_.end()) ++hits[it->second];
+    }
+    for (const auto& [k, n] : hits) {
+      if (n >= config_.min_beams && qualifies(k)) visible_list.push_back(k);
+    }
+    std::sort(visible_list.begin(), visible_list.end());
+  } else {
+    for (std::size_t k : candidates_near(robot, config_.max_range_m)) {
+      if (qualifies(k)) visible_list.push_back(k);
+    }
+  }
+  auto is_visible = [&](std::size_t k) { return std::binary_search(visible_list.begin(), visible_list.end(), k); };
+
+  // Detections in the world frame.
+  struct Det {
+    Vec2 p;
+    std::string cls;
+    double diameter;
+    std::uint32_t truth_id;
+  };
+  std::vector<Det> dets;
+  for (const auto& o : detections.landmarks) {
+    if (!std::isfinite(o.x_m) || !std::isfinite(o.y_m)) {
+      ++invalid_;
+      continue;
+    }
+    if (scores_.find(o.landmark_class) == scores_.end()) {
+      ++unscored_;
+      continue;
+    }
+    const Vec3 p = T_world_robot * Vec3(o.x_m, o.y_m, config_.detection_height_m);
+    dets.push_back({p.head<2>(), o.landmark_class, o.diameter_m, o.truth_id});
+  }
+
+  // Candidate pairs within the gate, nearest first; greedy one-to-one.
+  struct Pair {
+    double d;
+    std::size_t det;
+    std::size_t lm;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t i = 0; i < dets.size(); ++i) {
+    for (std::size_t k : candidates_near(dets[i].p, config_.gate_m)) {
+      if (class_of_[k] != dets[i].cls) continue;
+      pairs.push_back({(landmarks_[k].position.head<2>() - dets[i].p).norm(), i, k});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(),
+            [](const Pair& a, const Pair& b) { return std::tie(a.d, a.det, a.lm) < std::tie(b.d, b.det, b.lm); });
+  std::vector<char> det_used(dets.size(), 0);
+  std::unordered_map<std::size_t, char> lm_used;
+  for (const Pair& p : pairs) {
+    if (det_used[p.det] != 0 || lm_used[p.lm] != 0) continue;
+    det_used[p.det] = 1;
+    lm_used[p.lm] = 1;
+    ClassScore& s = scores_[dets[p.det].cls];
+    if (is_visible(p.lm)) {
+      ++s.true_positives;
+      s.sum_sq_position_m2 += p.d * p.d;
+      const double dd = dets[p.det].diameter - landmarks_[p.lm].diameter_m;
+      s.sum_sq_diameter_m2 += dd * dd;
+      if (dets[p.det].truth_id == landmarks_[p.lm].id) ++s.truth_id_agree;
+    } else {
+      ++s.ignored;
+    }
+  }
+  for (std::size_t i = 0; i < dets.size(); ++i) {
+    if (det_used[i] == 0) ++scores_[dets[i].cls].false_positives;
+  }
+  for (std::size_t k : visible_list) {
+    if (lm_used[k] == 0) ++scores_[class_of_[k]].false_negatives;
+  }
+}
+
+nlohmann::json DetectionScorer::report(const std::string& prefix) const {
+  nlohmann::json metrics = nlohmann::json::object();
+  nlohmann::json classes = nlohmann::json::object();
+  for (const auto& [cls, s] : scores_) {
+    metrics[fmt::format("{}_precision_{}", prefix, cls)] = optional_json(s.precision());
+    metrics[fmt::format("{}_recall_{}", prefix, cls)] = optional_json(s.recall());
+    metrics[fmt::format("{}_position_rmse_{}_m", prefix, cls)] = optional_json(s.position_rmse_m());
+    metrics[fmt::format("{}_diameter_rmse_{}_m", prefix, cls)] = optional_json(s.diameter_rmse_m());
+    classes[cls] = {{"true_positives", s.true_positives},
+                    {"false_positives", s.false_positives},
+                    {"false_negatives", s.false_negatives},
+                    {"ignored", s.ignored},
+                    {"truth_id_agreement",
+                     s.true_positives > 0 ? nlohmann::json(static_cast<double>(s.truth_id_agree) /
+                                                           static_cast<double>(s.true_positives))
+                                          : nlohmann::json()}};
+  }
+  return {{"metrics", metrics},
+          {"classes", classes},
+          {"frames", frames_},
+          {"unscored_detections", unscored_},
+          {"invalid_detections", invalid_}};
+}
+
+// ---- component ----
+
+DetectionScore::DetectionScore(const ComponentContext& ctx)
+    : Component(ctx),
+      classes_(param<std::string>("classes", "tree").doc("scored classes, comma-separated (tree, rock, ...)")),
+      gate_(param<double>("gate_m", 1.0).unit("m").range(1e-6, 1e4).doc("largest detection-to-landmark distance of a match")),
+      min_beams_(param<std::int64_t>("min_beams", 3).range(1, 1000000).doc("ideal-scan beams on a landmark that make it visible")),
+      min_diameter_(param<double>("min_diameter_m", 0.0).unit("m").range(0.0, 1e4).doc("smaller landmarks are never counted as visible")),
+      max_range_(param<double>("max_range_m", 30.0).unit("m").range(1e-6, 1e6).doc("farther landmarks are never counted as visible")),
+      detection_height_(param<double>("detection_height_m", 0.0).unit("m").range(-100.0, 100.0)
+                            .doc("robot-frame height of the detections (a 2D tree detector: the laser's z_m)")),
+      prefix_(param<std::string>("prefix", "").doc("metric name prefix (default: the component name)")) {}
+
+void DetectionScore::configure() {
+  DetectionScoreConfig config;
+  config.classes = split_classes(classes_.value());
+  config.gate_m = gate_.value();
+  config.min_beams = min_beams_.value();
+  config.min_diameter_m = min_diameter_.value();
+  config.max_range_m = max_range_.value();
+  config.detection_height_m = detection_height_.value();
+  const world::World* w = resources() != nullptr ? resources()->find<const world::World>() : nullptr;
+  if (w == nullptr) {
+    throw InputError(fmt::format("{} ({}) scores against the world's truth catalogue, but there is no world", name(), type()),
+                     std::nullopt, "add a 'world' section to the scenario");
+  }
+  try {
+    scorer_.emplace(w->catalogue(), std::move(config));
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{} ({}): {}", name(), type(), e.message()), std::nullopt, e.suggestion());
+  }
+}
+
+void DetectionScore::start(TimeNs) {
+  if (!truth_.connected()) {
+    throw InputError(fmt::format("'{}' ({}) has no truth: its input 'truth' is not connected", name(), type()),
+                     std::nullopt, fmt::format("add 'rover.truth -> {}.truth' or a 'robot' section", name()));
+  }
+}
+
+void DetectionScore::react(TimeNs) {
+  for (auto& s : scan_.take()) {
+    scans_.push_back(std::move(s));
+    if (scans_.size() > 8) scans_.pop_front();
+  }
+  detections_.consume([&](const Sample<LandmarkObservations>& d) {
+    const auto truth = truth_.peek_latest();
+    if (!truth) {
+      ++frames_without_truth_;
+      return;
+    }
+    const Isometry3 pose = robot::to_isometry(truth->value());
+    const LaserScan* scan = nullptr;
+    if (scan_.connected()) {
+      for (const auto& s : scans_) {
+        if (s.stamp == d.stamp) scan = &s.value();
+      }
+      if (scan == nullptr) {
+        ++frames_without_scan_;
+        return;
+      }
+    }
+    scorer_->add_frame(d.value(), pose, scan);
+  });
+  (void)truth_.latest();  // mark read (the newest is what counts)
+}
+
+nlohmann::json DetectionScore::report() const {
+  if (!scorer_) return nlohmann::json::object();
+  nlohmann::json r = scorer_->report(prefix_.value().empty() ? name() : prefix_.value());
+  r["frames_without_truth"] = frames_without_truth_;
+  r["frames_without_scan"] = frames_without_scan_;
+  return r;
+}
+
+}  // namespace vtb::perception

@@ -1,0 +1,133 @@
+#pragma once
+// perception.detection_score: scores one detector's landmarks against the simulation truth.
+//
+// Inputs: `detections` (trigger; LandmarkObservations in the robot frame), `truth` (passive; the
+// rover's true pose, rover.truth — wired automatically by the robot section), `scan` (passive,
+// optional; the IDEAL scan of the detector's laser). The catalogue is the world's.
+//
+// Definitions, per detections sample ("frame"), for every scored class k (param `classes`):
+//  - Detections are put into the world frame with the full true pose of the base:
+//    p = horizontal part of T_world_robot·(x_m, y_m, detection_height_m). detection_height_m is
+//    the height in the robot frame at which the detector saw the landmark (a 2D tree detector:
+//    the laser's z_m; a tilted base then moves the point sideways, as it moved the laser). 0 puts
+//    detections on the base plane. Detections of classes not scored are counted and ignored.
+//  - Candidates: catalogue landmarks of class k.
+//  - Visible set V_k: candidates with diameter >= min_diameter_m, horizontal distance to the
+//    robot <= max_range_m, and — when `scan` is connected — hit by at least min_beams beams of the
+//    ideal scan with the same stamp (object_id == the landmark's id).
+//  - Matching: all (detection, candidate) pairs of class k with distance <= gate_m, in increasing
+//    distance (ties: detection order, then id), assigned greedily one-to-one.
+//  - A detection matched to a visible landmark is a true positive (TP); matched to a candidate
+//    that is not visible (too small, too far, not enough beams) it is ignored (neither TP nor FP);
+//    unmatched it is a false positive (FP). A visible landmark without a detection is a false
+//    negative (FN).
+//  Over the run: precision_k = TP/(TP+FP), recall_k = TP/(TP+FN) (null while undefined: no
+//  detections / no visible landmarks), position_rmse_k = sqrt(mean over TPs of the horizontal
+//  distance² between detection and landmark), diameter_rmse_k = sqrt(mean over TPs of
+//  (detected − true diameter)²), truth_id_agreement_k = fraction of TPs whose truth_id equals the
+//  matched landmark's id (a check of the matching, not used by it).
+// report(): {"metrics": {"<prefix>_precision_<k>", "<prefix>_recall_<k>",
+// "<prefix>_position_rmse_<k>_m", "<prefix>_diameter_rmse_<k>_m"}, "classes": {k: counts...},
+// "frames", ...}; prefix defaults to the component name.
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "vtb/board/component.hpp"
+#include "vtb/board/types.hpp"
+#include "vtb/core/geometry.hpp"
+#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/types.hpp"
+#include "vtb/world/landmarks.hpp"
+
+namespace vtb::perception {
+
+struct DetectionScoreConfig {
+  std::vector<std::string> classes{"tree"};  // scored landmark classes (world class names)
+  double gate_m = 1.0;            // largest detection-to-landmark distance of a match
+  std::int64_t min_beams = 3;     // ideal-scan beams that make a landmark visible
+  double min_diameter_m = 0.0;    // smaller landmarks are never "visible"
+  double max_range_m = 30.0;      // farther landmarks are never "visible"
+  double detection_height_m = 0.0;  // robot-frame z of the detections (see above)
+  void validate() const;
+};
+
+/// Running counts of one class.
+struct ClassScore {
+  std::uint64_t true_positives = 0;
+  std::uint64_t false_positives = 0;
+  std::uint64_t false_negatives = 0;
+  std::uint64_t ignored = 0;  // matched to a landmark that is not visible
+  std::uint64_t truth_id_agree = 0;
+  double sum_sq_position_m2 = 0.0;
+  double sum_sq_diameter_m2 = 0.0;
+  [[nodiscard]] std::optional<double> precision() const;
+  [[nodiscard]] std::optional<double> recall() const;
+  [[nodiscard]] std::optional<double> position_rmse_m() const;
+  [[nodiscard]] std::optional<double> diameter_rmse_m() const;
+};
+
+/// The scoring itself, without the board (tests).
+class DetectionScorer {
+ public:
+  DetectionScorer(const world::LandmarkCatalogue& catalogue, DetectionScoreConfig config);
+
+  /// Scores one frame. `T_world_robot`: the true pose of the base. `ideal_scan`: nullptr =
+  /// visibility by size and range only.
+  void add_frame(const LandmarkObservations& detections, const Isometry3& T_world_robot, const LaserScan* ideal_scan);
+
+  [[nodiscard]] const std::map<std::string, ClassScore>& scores() const { return scores_; }
+  [[nodiscard]] std::uint64_t frames() const { return frames_; }
+  [[nodiscard]] std::uint64_t unscored_detections() const { return unscored_; }
+  [[nodiscard]] std::uint64_t invalid_detections() const { return invalid_; }
+  /// {"metrics": {...}, "classes": {...}, "frames": n, ...} with metric names "<prefix>_...".
+  [[nodiscard]] nlohmann::json report(const std::string& prefix) const;
+
+ private:
+  [[nodiscard]] std::vector<std::size_t> candidates_near(const Vec2& p, double radius) const;
+
+  DetectionScoreConfig config_;
+  std::vector<world::Landmark> landmarks_;              // of the scored classes
+  std::vector<std::string> class_of_;                   // class name per landmark
+  std::unordered_map<std::uint32_t, std::size_t> index_of_id_;
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> grid_;  // 5 m cells
+  std::map<std::string, ClassScore> scores_;
+  std::uint64_t frames_ = 0;
+  std::uint64_t unscored_ = 0;
+  std::uint64_t invalid_ = 0;
+};
+
+class DetectionScore final : public Component {
+ public:
+  explicit DetectionScore(const ComponentContext& ctx);
+  void configure() override;
+  void start(TimeNs start_time) override;
+  void react(TimeNs now) override;
+  [[nodiscard]] nlohmann::json report() const override;
+
+ private:
+  Input<LandmarkObservations>& detections_ =
+      input<LandmarkObservations>("detections", InputKind::kTrigger, "a detector's landmarks in the robot frame");
+  Input<Pose3DWithCovariance>& truth_ = input<Pose3DWithCovariance>(
+      "truth", InputKind::kPassive, "true pose of the rover base (connect rover.truth; the robot section does it)", 1024);
+  Input<LaserScan>& scan_ = input<LaserScan>(
+      "scan", InputKind::kPassive, "optional: the ideal scan the detections came from (decides what was in view)", 16);
+  Param<std::string>& classes_;
+  Param<double>& gate_;
+  Param<std::int64_t>& min_beams_;
+  Param<double>& min_diameter_;
+  Param<double>& max_range_;
+  Param<double>& detection_height_;
+  Param<std::string>& prefix_;
+  std::optional<DetectionScorer> scorer_;
+  std::deque<Sample<LaserScan>> scans_;
+  std::uint64_t frames_without_truth_ = 0;
+  std::uint64_t frames_without_scan_ = 0;
+};
+
+}  // namespace vtb::perception

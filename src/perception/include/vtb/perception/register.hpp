@@ -1,0 +1,11 @@
+#pragma once
+// Registration of the perception module: the LandmarkObservations payload and the components
+// perception.laser_tree_detector, perception.laser_rock_detector and perception.detection_score.
+
+namespace vtb {
+
+class Registry;
+
+void register_perception_types(Registry& registry);
+
+}  // namespace vtb

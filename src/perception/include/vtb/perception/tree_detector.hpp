@@ -1,0 +1,111 @@
+#pragma once
+// perception.laser_tree_detector: tree trunks in a 2D laser scan.
+//
+//  1. Segmentation: beams in scan order; a segment ends where the distance between consecutive
+//     points exceeds jump_m + jump_per_m · range (the threshold grows with range, as the beam
+//     spacing does), or after more than max_gap_beams beams without a return.
+//  2. Candidates: segments with at least min_points points, within max_range_m, whose chord (first
+//     to last point) is no longer than max_diameter_m.
+//  3. Circle fit (circle_fit.hpp): algebraic start, geometric Gauss–Newton refinement, the centre
+//     kept on the far side of the points (the laser sees only the near arc).
+//  4. Rejection: diameter outside [min_diameter_m, max_diameter_m], RMS residual above
+//     max_rms_residual_m, arc (the points' angular extent seen from the fitted centre) below
+//     min_arc_rad, a centre nearer the sensor than the points (concave), radius σ above
+//     max_radius_sigma_m.
+//  5. Output: the trunk centre in the robot (base) frame from the mount pose (x forward, y left,
+//     the z of the centre dropped), class "tree", diameter 2r, covariance = fit covariance of the
+//     centre (σ² from the residuals, floored by noise_floor_m) rotated into the robot frame, plus
+//     min_sigma_m² on the diagonal. truth_id = the most frequent non-zero object_id among the
+//     segment's beams (0 if none) — for scoring only, never used to detect.
+// NaN, negative and infinite ranges are treated as beams without a return.
+
+#include <cstdint>
+#include <vector>
+
+#include "vtb/board/component.hpp"
+#include "vtb/core/geometry.hpp"
+#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/types.hpp"
+
+namespace vtb::perception {
+
+struct TreeDetectorConfig {
+  double jump_m = 0.10;            // segmentation: fixed part of the break distance (m)
+  double jump_per_m = 0.03;        // segmentation: break distance growth per metre of range (m/m)
+  std::int64_t max_gap_beams = 1;  // beams without return tolerated inside a segment
+  std::int64_t min_points = 4;     // fewer points: not a candidate
+  double max_range_m = 30.0;       // segments whose mean range is beyond are ignored
+  double min_diameter_m = 0.08;    // accepted trunk diameters
+  double max_diameter_m = 1.0;
+  double max_rms_residual_m = 0.02;  // circle fit RMS orthogonal residual
+  double min_arc_rad = 0.6;        // angular extent of the points seen from the fitted centre
+  double max_radius_sigma_m = 0.1; // reject fits whose radius is this uncertain (1σ)
+  double noise_floor_m = 0.01;     // lower bound of the residual σ used in the covariance
+  double min_sigma_m = 0.02;       // added (squared) to the position covariance diagonal
+  /// Throws InputError naming the field.
+  void validate() const;
+};
+
+struct TreeDetectorStats {
+  std::uint64_t scans = 0;
+  std::uint64_t segments = 0;
+  std::uint64_t candidates = 0;
+  std::uint64_t detections = 0;
+  std::uint64_t rejected_diameter = 0;
+  std::uint64_t rejected_residual = 0;
+  std::uint64_t rejected_arc = 0;
+  std::uint64_t rejected_fit = 0;  // degenerate, concave or poorly determined fits
+  std::uint64_t invalid_ranges = 0;  // NaN or negative ranges (treated as no return)
+};
+
+/// A segment of consecutive returns: indices into the scan.
+struct ScanSegment {
+  std::vector<std::size_t> beams;
+};
+
+/// Step 1 alone (tests): segments of a scan, points from range, azimuth and elevation.
+[[nodiscard]] std::vector<ScanSegment> segment_scan(const LaserScan& scan, const TreeDetectorConfig& config,
+                                                    TreeDetectorStats* stats = nullptr);
+
+/// The whole detector on one scan. `T_robot_sensor` is the laser's mount pose on the base.
+[[nodiscard]] LandmarkObservations detect_trees(const LaserScan& scan, const Isometry3& T_robot_sensor,
+                                                const TreeDetectorConfig& config, TreeDetectorStats* stats = nullptr);
+
+/// The majority non-zero object_id of some beams (0 if none); ties go to the smaller id.
+[[nodiscard]] std::uint32_t majority_object_id(const LaserScan& scan, const std::vector<std::size_t>& beams);
+
+class LaserTreeDetector final : public Component {
+ public:
+  explicit LaserTreeDetector(const ComponentContext& ctx);
+  void configure() override;
+  void react(TimeNs now) override;
+  [[nodiscard]] nlohmann::json report() const override;
+
+ private:
+  Input<LaserScan>& scan_ = input<LaserScan>("scan", InputKind::kTrigger, "2D laser scan in the sensor frame");
+  Output<LandmarkObservations>& landmarks_ =
+      output<LandmarkObservations>("landmarks", "detected trunks in the robot frame (class tree)", "base");
+  Param<double>& x_;
+  Param<double>& y_;
+  Param<double>& z_;
+  Param<double>& roll_;
+  Param<double>& pitch_;
+  Param<double>& yaw_;
+  Param<double>& jump_;
+  Param<double>& jump_per_m_;
+  Param<std::int64_t>& max_gap_;
+  Param<std::int64_t>& min_points_;
+  Param<double>& max_range_;
+  Param<double>& min_diameter_;
+  Param<double>& max_diameter_;
+  Param<double>& max_residual_;
+  Param<double>& min_arc_;
+  Param<double>& max_radius_sigma_;
+  Param<double>& noise_floor_;
+  Param<double>& min_sigma_;
+  TreeDetectorConfig config_;
+  Isometry3 T_robot_sensor_ = Isometry3::Identity();
+  TreeDetectorStats stats_;
+};
+
+}  // namespace vtb::perception
