@@ -74,7 +74,18 @@ components:
   - name: inclinometer
     type: sim.inclinometer
     params: {rate_hz: 10, z_m: 0.4}
+  # Rock detector on the 3D lidar (mount = the lidar's), scored against the truth catalogue: a rock
+  # counts as in view when it is at least 0.3 m across, within 20 m and hit by 4 ideal beams.
+  - name: rocks_lidar
+    type: perception.laser_rock_detector
+    params: {z_m: 1.6, max_range_m: 20}
+  - name: score_rocks_lidar
+    type: perception.detection_score
+    params: {classes: rock, gate_m: 1.0, min_beams: 4, min_diameter_m: 0.3, max_range_m: 20}
 connections:
+  - lidar.scan -> rocks_lidar.scan
+  - rocks_lidar.landmarks -> score_rocks_lidar.detections
+  - lidar.scan -> score_rocks_lidar.scan
   - laser_front.scan -> laser_reflect.in
   - laser_reflect.out -> laser_noise.in
   - laser_noise.out -> laser_dropout.in

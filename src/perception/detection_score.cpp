@@ -123,14 +123,19 @@ void DetectionScorer::add_frame(const LandmarkObservations& detections, const Is
     return l.diameter_m >= config_.min_diameter_m && (l.position.head<2>() - robot).norm() <= config_.max_range_m;
   };
   if (ideal_scan != nullptr) {
-    std::unordered_map<std::size_t, std::int64_t> hits;
+    ids_.clear();
     for (std::uint32_t id : ideal_scan->object_id) {
-      if (id == 0) continue;
-      const auto it = index_of_id_.find(id);
-      if (it != index_of_id_.end()) ++hits[it->second];
+      if (id != 0) ids_.push_back(id);
     }
-    for (const auto& [k, n] : hits) {
-      if (n >= config_.min_beams && qualifies(k)) visible_list.push_back(k);
+    std::sort(ids_.begin(), ids_.end());
+    for (std::size_t a = 0; a < ids_.size();) {
+      std::size_t b = a;
+      while (b < ids_.size() && ids_[b] == ids_[a]) ++b;
+      if (static_cast<std::int64_t>(b - a) >= config_.min_beams) {
+        const auto it = index_of_id_.find(ids_[a]);
+        if (it != index_of_id_.end() && qualifies(it->second)) visible_list.push_back(it->second);
+      }
+      a = b;
     }
     std::sort(visible_list.begin(), visible_list.end());
   } else {

@@ -5,7 +5,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 
 #include "vtb/core/error.hpp"
 #include "vtb/perception/tree_detector.hpp"
@@ -19,43 +18,62 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw InputError(what);
 }
 
-using CellKey = std::int64_t;
-
-CellKey cell_key(std::int64_t ix, std::int64_t iy) { return (ix << 32) ^ (iy & 0xFFFFFFFFLL); }
-
-std::int64_t cell_index(double v, double cell) { return static_cast<std::int64_t>(std::floor(v / cell)); }
+// A dense square grid of cells around the sensor (points lie within max_range_m of it).
+struct Grid {
+  Vec2 origin = Vec2::Zero();  // corner of cell (0, 0)
+  double cell = 1.0;
+  std::int64_t n = 0;          // cells per side
+  Grid(const Vec2& centre, double half_width, double cell_m)
+      : origin(centre - Vec2(half_width, half_width)),
+        cell(cell_m),
+        n(static_cast<std::int64_t>(std::ceil(2.0 * half_width / cell_m)) + 1) {}
+  [[nodiscard]] std::int64_t ix(double x) const {
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x - origin.x()) / cell)), 0, n - 1);
+  }
+  [[nodiscard]] std::int64_t iy(double y) const {
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((y - origin.y()) / cell)), 0, n - 1);
+  }
+  [[nodiscard]] std::size_t index(std::int64_t x, std::int64_t y) const { return static_cast<std::size_t>(x + n * y); }
+  [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(n * n); }
+  [[nodiscard]] Vec2 centre(std::int64_t x, std::int64_t y) const {
+    return origin + Vec2((static_cast<double>(x) + 0.5) * cell, (static_cast<double>(y) + 0.5) * cell);
+  }
+};
 
 struct GroundCell {
+  bool occupied = false;
   double z_min = 0.0;
   Vec2 xy_min = Vec2::Zero();  // where the lowest point lies
   bool fitted = false;
   Eigen::Vector3d plane = Eigen::Vector3d::Zero();  // z = a + b (x - cx) + c (y - cy), about the cell centre
-  Vec2 centre = Vec2::Zero();
 };
 
 // The local plane for one cell from the minima of the cells around it.
-Eigen::Vector3d fit_local_plane(const std::unordered_map<CellKey, GroundCell>& cells, std::int64_t ix, std::int64_t iy,
-                                const Vec2& centre, const RockDetectorConfig& config) {
+Eigen::Vector3d fit_local_plane(const Grid& grid, const std::vector<GroundCell>& cells, std::int64_t ix,
+                                std::int64_t iy, const RockDetectorConfig& config) {
   const auto reach = static_cast<std::int64_t>(std::ceil(config.ground_radius_m / config.ground_cell_m));
+  const Vec2 centre = grid.centre(ix, iy);
   struct Sample {
     double dx, dy, z;
   };
-  std::vector<Sample> samples;
+  thread_local std::vector<Sample> samples;
+  samples.clear();
   const double r2 = config.ground_radius_m * config.ground_radius_m;
-  for (std::int64_t jx = ix - reach; jx <= ix + reach; ++jx) {
-    for (std::int64_t jy = iy - reach; jy <= iy + reach; ++jy) {
-      const auto it = cells.find(cell_key(jx, jy));
-      if (it == cells.end()) continue;
-      const Vec2 d = it->second.xy_min - centre;
+  for (std::int64_t jy = std::max<std::int64_t>(0, iy - reach); jy <= std::min(grid.n - 1, iy + reach); ++jy) {
+    for (std::int64_t jx = std::max<std::int64_t>(0, ix - reach); jx <= std::min(grid.n - 1, ix + reach); ++jx) {
+      const GroundCell& c = cells[grid.index(jx, jy)];
+      if (!c.occupied) continue;
+      const Vec2 d = c.xy_min - centre;
       if (d.squaredNorm() > r2) continue;
-      samples.push_back({d.x(), d.y(), it->second.z_min});
+      samples.push_back({d.x(), d.y(), c.z_min});
     }
   }
   Eigen::Vector3d plane(0.0, 0.0, 0.0);
   if (samples.empty()) return plane;
   // Prior on the slopes: as if there were samples pulling b and c to zero at ±0.5 m.
   constexpr double kSlopePrior_m2 = 0.25;
-  std::vector<char> use(samples.size(), 1);
+  thread_local std::vector<char> use;
+  use.assign(samples.size(), 1);
   const auto iterations = std::max<std::int64_t>(1, config.ground_iterations);
   for (std::int64_t it = 0; it <= iterations; ++it) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -78,7 +96,7 @@ Eigen::Vector3d fit_local_plane(const std::unordered_map<CellKey, GroundCell>& c
     for (std::size_t k = 0; k < samples.size(); ++k) {
       const double res = samples[k].z - (plane[0] + plane[1] * samples[k].dx + plane[2] * samples[k].dy);
       use[k] = res < 0.05 ? 1 : 0;
-      kept += use[k];
+      kept += static_cast<std::size_t>(use[k]);
     }
     if (kept < 3) std::fill(use.begin(), use.end(), 1);
   }
@@ -143,31 +161,28 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
       first_layer_beams > 1 ? static_cast<double>(az_max - az_min) / static_cast<double>(first_layer_beams - 1) : 0.0;
 
   // 2. Ground: lowest point per cell, then a local plane per cell.
-  std::unordered_map<CellKey, GroundCell> cells;
-  std::vector<CellKey> key_of(points.size());
+  const Vec2 sensor_xy = sensor_robot.head<2>();
+  const Grid ground_grid(sensor_xy, config.max_range_m, config.ground_cell_m);
+  std::vector<GroundCell> cells(ground_grid.size());
+  std::vector<std::size_t> cell_of(points.size());
   for (std::size_t k = 0; k < points.size(); ++k) {
-    const std::int64_t ix = cell_index(points[k].x(), config.ground_cell_m);
-    const std::int64_t iy = cell_index(points[k].y(), config.ground_cell_m);
-    key_of[k] = cell_key(ix, iy);
-    auto [it, inserted] = cells.try_emplace(key_of[k]);
-    if (inserted || points[k].z() < it->second.z_min) {
-      it->second.z_min = points[k].z();
-      it->second.xy_min = points[k].head<2>();
-    }
-    if (inserted) {
-      it->second.centre = Vec2((static_cast<double>(ix) + 0.5) * config.ground_cell_m,
-                               (static_cast<double>(iy) + 0.5) * config.ground_cell_m);
+    cell_of[k] = ground_grid.index(ground_grid.ix(points[k].x()), ground_grid.iy(points[k].y()));
+    GroundCell& c = cells[cell_of[k]];
+    if (!c.occupied || points[k].z() < c.z_min) {
+      c.occupied = true;
+      c.z_min = points[k].z();
+      c.xy_min = points[k].head<2>();
     }
   }
   auto ground_at = [&](std::size_t k) {
-    GroundCell& cell = cells.at(key_of[k]);
+    const auto ix = ground_grid.ix(points[k].x());
+    const auto iy = ground_grid.iy(points[k].y());
+    GroundCell& cell = cells[cell_of[k]];
     if (!cell.fitted) {
-      const std::int64_t ix = cell_index(cell.centre.x(), config.ground_cell_m);
-      const std::int64_t iy = cell_index(cell.centre.y(), config.ground_cell_m);
-      cell.plane = fit_local_plane(cells, ix, iy, cell.centre, config);
+      cell.plane = fit_local_plane(ground_grid, cells, ix, iy, config);
       cell.fitted = true;
     }
-    const Vec2 d = points[k].head<2>() - cell.centre;
+    const Vec2 d = points[k].head<2>() - ground_grid.centre(ix, iy);
     return cell.plane[0] + cell.plane[1] * d.x() + cell.plane[2] * d.y();
   };
 
@@ -181,34 +196,41 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
   st.obstacle_points += obstacle.size();
 
   // 4. Clusters on an 8-connected grid, grown from the points in beam order (deterministic).
-  std::unordered_map<CellKey, std::vector<std::size_t>> occupied;
-  std::vector<CellKey> obstacle_key(obstacle.size());
-  for (std::size_t m = 0; m < obstacle.size(); ++m) {
+  const Grid cluster_grid(sensor_xy, config.max_range_m, config.cluster_cell_m);
+  std::vector<std::int32_t> head(cluster_grid.size(), -1);  // first obstacle point per cell (linked list)
+  std::vector<std::int32_t> next(obstacle.size(), -1);
+  std::vector<std::size_t> obstacle_cell(obstacle.size());
+  for (std::size_t m = obstacle.size(); m-- > 0;) {
     const Vec3& p = points[obstacle[m]];
-    obstacle_key[m] = cell_key(cell_index(p.x(), config.cluster_cell_m), cell_index(p.y(), config.cluster_cell_m));
-    occupied[obstacle_key[m]].push_back(obstacle[m]);
+    obstacle_cell[m] = cluster_grid.index(cluster_grid.ix(p.x()), cluster_grid.iy(p.y()));
+    next[m] = head[obstacle_cell[m]];
+    head[obstacle_cell[m]] = static_cast<std::int32_t>(m);
   }
-  std::unordered_map<CellKey, bool> visited;
+  std::vector<char> visited(cluster_grid.size(), 0);
+  std::vector<std::size_t> members;
+  std::vector<std::size_t> stack;
   for (std::size_t m = 0; m < obstacle.size(); ++m) {
-    if (visited[obstacle_key[m]]) continue;
-    std::vector<std::size_t> members;
-    std::vector<std::pair<std::int64_t, std::int64_t>> stack;
-    const Vec3& p0 = points[obstacle[m]];
-    stack.emplace_back(cell_index(p0.x(), config.cluster_cell_m), cell_index(p0.y(), config.cluster_cell_m));
-    visited[obstacle_key[m]] = true;
+    if (visited[obstacle_cell[m]] != 0) continue;
+    members.clear();
+    stack.assign(1, obstacle_cell[m]);
+    visited[obstacle_cell[m]] = 1;
     while (!stack.empty()) {
-      const auto [cx, cy] = stack.back();
+      const std::size_t c = stack.back();
       stack.pop_back();
-      const auto& in_cell = occupied.at(cell_key(cx, cy));
-      members.insert(members.end(), in_cell.begin(), in_cell.end());
-      for (std::int64_t dx = -1; dx <= 1; ++dx) {
-        for (std::int64_t dy = -1; dy <= 1; ++dy) {
-          const CellKey k = cell_key(cx + dx, cy + dy);
-          if (occupied.find(k) == occupied.end()) continue;
-          bool& seen = visited[k];
-          if (seen) continue;
-          seen = true;
-          stack.emplace_back(cx + dx, cy + dy);
+      for (std::int32_t q = head[c]; q >= 0; q = next[static_cast<std::size_t>(q)]) {
+        members.push_back(obstacle[static_cast<std::size_t>(q)]);
+      }
+      const auto cx = static_cast<std::int64_t>(c) % cluster_grid.n;
+      const auto cy = static_cast<std::int64_t>(c) / cluster_grid.n;
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        for (std::int64_t dx = -1; dx <= 1; ++dx) {
+          const std::int64_t x = cx + dx;
+          const std::int64_t y = cy + dy;
+          if (x < 0 || y < 0 || x >= cluster_grid.n || y >= cluster_grid.n) continue;
+          const std::size_t k = cluster_grid.index(x, y);
+          if (head[k] < 0 || visited[k] != 0) continue;
+          visited[k] = 1;
+          stack.push_back(k);
         }
       }
     }

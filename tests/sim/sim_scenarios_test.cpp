@@ -91,6 +91,26 @@ TEST(SimScenarios, ForestRunsEverySensorAtItsRate) {
   EXPECT_GT(c["laser_front"]["report"]["returns"].get<double>(), 0.0);
 }
 
+// The tree detectors on both forest lasers, scored against the truth catalogue (a trunk counts as
+// in view with >= 4 ideal beams on it). Measured over 10 s (seed 7): precision 1.0 / 1.0, recall
+// 0.996 / 0.998 (front / rear), position RMSE 0.1 mm, diameter RMSE 5 mm; over 60 s: precision
+// 0.9998, recall 0.996 / 0.994. The thresholds leave a margin for changes in the world generator.
+TEST(SimScenarios, ForestTreeDetectorsFindTheTrunksInView) {
+  const auto s = run_summary("scenarios/forest.yaml", 10.0, "forest-trees");
+  ASSERT_TRUE(s.contains("metrics"));
+  const auto& m = s["metrics"];
+  for (const std::string side : {"front", "rear"}) {
+    const std::string p = "score_trees_" + side + "_";
+    ASSERT_TRUE(m.contains(p + "precision_tree") && m[p + "precision_tree"].is_number()) << m.dump();
+    EXPECT_GT(m[p + "precision_tree"].get<double>(), 0.97) << side;
+    EXPECT_GT(m[p + "recall_tree"].get<double>(), 0.95) << side;
+    EXPECT_LT(m[p + "position_rmse_tree_m"].get<double>(), 0.02) << side;
+    EXPECT_LT(m[p + "diameter_rmse_tree_m"].get<double>(), 0.02) << side;
+    const auto& counts = s["components"]["score_trees_" + side]["report"]["classes"]["tree"];
+    EXPECT_GT(counts["true_positives"].get<int>(), 1000) << side;  // ~50 trunks per scan, 101 scans
+  }
+}
+
 TEST(SimScenarios, SameSeedSameTruth) {
   const auto a = run_summary("scenarios/mars-traverse.yaml", 1.0, "mars-a");
   const auto b = run_summary("scenarios/mars-traverse.yaml", 1.0, "mars-b");

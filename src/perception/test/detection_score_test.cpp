@@ -1,0 +1,143 @@
+// The detection scorer on hand-made frames: precision, recall and errors computed by hand.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "vtb/board/resources.hpp"
+#include "vtb/core/error.hpp"
+#include "vtb/perception/detection_score.hpp"
+
+namespace vtb::perception {
+namespace {
+
+world::Landmark lm(std::uint32_t id, world::ObjectClass cls, double x, double y, double d) {
+  world::Landmark l;
+  l.id = id;
+  l.cls = cls;
+  l.position = Vec3(x, y, 0.0);
+  l.diameter_m = d;
+  return l;
+}
+
+LandmarkObservation det(const std::string& cls, double x, double y, double d, std::uint32_t truth_id = 0) {
+  LandmarkObservation o;
+  o.landmark_class = cls;
+  o.x_m = x;
+  o.y_m = y;
+  o.diameter_m = d;
+  o.truth_id = truth_id;
+  return o;
+}
+
+Isometry3 planar(double x, double y, double yaw) {
+  Isometry3 T = Isometry3::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+  T.translation() = Vec3(x, y, 0.0);
+  return T;
+}
+
+world::LandmarkCatalogue catalogue() {
+  using C = world::ObjectClass;
+  return world::LandmarkCatalogue({lm(1, C::tree, 10.0, 5.0, 0.3), lm(2, C::tree, 10.0, 8.0, 0.4),
+                                   lm(3, C::tree, 14.0, 5.0, 0.2), lm(4, C::tree, 10.0, 40.0, 0.3),
+                                   lm(5, C::rock, 12.0, 5.0, 1.0), lm(6, C::tree, 8.0, 5.0, 0.05)});
+}
+
+TEST(DetectionScorer, HandMadeFrame) {
+  DetectionScoreConfig config;  // trees, gate 1 m, max range 30 m, no size limit
+  config.min_diameter_m = 0.1;  // tree 6 (5 cm) is never visible
+  DetectionScorer scorer(catalogue(), config);
+  // The robot at (10, 0) looking north (+y): robot x = world +y, robot y = world −x.
+  LandmarkObservations obs;
+  obs.landmarks = {
+      det("tree", 5.1, 0.0, 0.32, 1),   // tree 1 at 0.1 m: TP, position error 0.1, diameter error 0.02
+      det("tree", 5.0, 0.3, 0.30, 1),   // also near tree 1 (0.3 m) but 1 is taken; tree 2 is 3.0 m away: FP
+      det("tree", 8.0, -0.2, 0.36, 99), // tree 2 at 0.2 m, wrong truth_id: TP (position decides)
+      det("tree", 5.0, 2.0, 0.05, 6),   // tree 6 at 0: matched, but not visible (too small): ignored
+      det("tree", 20.0, 0.0, 0.3, 4),   // truth_id says 4, but it is 20 m from tree 4: FP
+      det("rock", 5.0, -2.0, 1.0),      // not a scored class
+      det("tree", std::numeric_limits<double>::quiet_NaN(), 0.0, 0.3),  // invalid: skipped
+  };
+  scorer.add_frame(obs, planar(10.0, 0.0, M_PI / 2.0), nullptr);
+  // Visible: trees 1, 2, 3 (within 30 m, >= 0.1 m); tree 4 is 40 m away, tree 6 too small.
+  const ClassScore& s = scorer.scores().at("tree");
+  EXPECT_EQ(s.true_positives, 2u);
+  EXPECT_EQ(s.false_positives, 2u);
+  EXPECT_EQ(s.false_negatives, 1u);  // tree 3
+  EXPECT_EQ(s.ignored, 1u);
+  EXPECT_EQ(s.truth_id_agree, 1u);
+  EXPECT_DOUBLE_EQ(*s.precision(), 0.5);
+  EXPECT_DOUBLE_EQ(*s.recall(), 2.0 / 3.0);
+  EXPECT_NEAR(*s.position_rmse_m(), std::sqrt((0.1 * 0.1 + 0.2 * 0.2) / 2.0), 1e-9);
+  EXPECT_NEAR(*s.diameter_rmse_m(), std::sqrt((0.02 * 0.02 + 0.04 * 0.04) / 2.0), 1e-9);
+  EXPECT_EQ(scorer.unscored_detections(), 1u);
+  EXPECT_EQ(scorer.invalid_detections(), 1u);
+
+  // A second frame without detections: the three visible trees are misses.
+  scorer.add_frame({}, planar(10.0, 0.0, M_PI / 2.0), nullptr);
+  EXPECT_EQ(s.false_negatives, 4u);
+  EXPECT_DOUBLE_EQ(*s.recall(), 2.0 / 6.0);
+  EXPECT_DOUBLE_EQ(*s.precision(), 0.5);
+
+  const auto r = scorer.report("det");
+  EXPECT_DOUBLE_EQ(r["metrics"]["det_precision_tree"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(r["metrics"]["det_recall_tree"].get<double>(), 2.0 / 6.0);
+  EXPECT_TRUE(r["metrics"].contains("det_position_rmse_tree_m"));
+  EXPECT_TRUE(r["metrics"].contains("det_diameter_rmse_tree_m"));
+  EXPECT_EQ(r["classes"]["tree"]["false_negatives"], 4);
+  EXPECT_EQ(r["frames"], 2);
+}
+
+TEST(DetectionScorer, IdealScanDecidesVisibility) {
+  DetectionScoreConfig config;
+  config.classes = {"tree", "rock"};
+  config.min_beams = 3;
+  DetectionScorer scorer(catalogue(), config);
+  LaserScan scan;
+  scan.resize(10);
+  scan.object_id = {1, 1, 1, 2, 2, 0, 5, 5, 5, 5};  // tree 1: 3 beams, tree 2: 2 beams, rock 5: 4 beams
+  LandmarkObservations obs;
+  obs.landmarks = {det("tree", 5.0, 0.0, 0.3), det("tree", 8.0, 0.0, 0.4), det("rock", 5.0, -2.1, 0.9)};
+  scorer.add_frame(obs, planar(10.0, 0.0, M_PI / 2.0), &scan);
+  const ClassScore& t = scorer.scores().at("tree");
+  const ClassScore& r = scorer.scores().at("rock");
+  EXPECT_EQ(t.true_positives, 1u);  // tree 1
+  EXPECT_EQ(t.ignored, 1u);         // tree 2: found, but only 2 beams hit it
+  EXPECT_EQ(t.false_negatives, 0u); // tree 3 was not in the scan
+  EXPECT_EQ(r.true_positives, 1u);
+  EXPECT_NEAR(*r.position_rmse_m(), 0.1, 1e-9);
+  // A rock detection near a tree is not a tree: class matters.
+  LandmarkObservations wrong;
+  wrong.landmarks = {det("rock", 5.0, 0.0, 0.3)};
+  scorer.add_frame(wrong, planar(10.0, 0.0, M_PI / 2.0), &scan);
+  EXPECT_EQ(r.false_positives, 1u);
+  EXPECT_EQ(r.false_negatives, 1u);
+  EXPECT_EQ(t.false_negatives, 1u);
+}
+
+TEST(DetectionScorer, UndefinedValuesAreNull) {
+  DetectionScorer scorer(catalogue(), DetectionScoreConfig{});
+  const auto r = scorer.report("x");
+  EXPECT_TRUE(r["metrics"]["x_precision_tree"].is_null());
+  EXPECT_TRUE(r["metrics"]["x_recall_tree"].is_null());
+}
+
+TEST(DetectionScorer, BadConfigIsAnInputError) {
+  DetectionScoreConfig c;
+  c.classes = {"tree", "boulder"};
+  EXPECT_THROW(DetectionScorer(catalogue(), c), InputError);
+  c = {};
+  c.classes = {};
+  EXPECT_THROW(c.validate(), InputError);
+  c = {};
+  c.gate_m = 0.0;
+  EXPECT_THROW(c.validate(), InputError);
+  // Without a world the component cannot score.
+  DetectionScore d(ComponentContext{"score", "perception.detection_score", 1, nullptr});
+  EXPECT_THROW(d.configure(), InputError);
+}
+
+}  // namespace
+}  // namespace vtb::perception

@@ -100,6 +100,7 @@ class DetectionScorer {
   std::uint64_t frames_ = 0;
   std::uint64_t unscored_ = 0;
   std::uint64_t invalid_ = 0;
+  std::vector<std::uint32_t> ids_;  // scratch
 };
 
 class DetectionScore final : public Component {
