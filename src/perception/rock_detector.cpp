@@ -135,7 +135,9 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
   std::vector<std::size_t> beam_of;
   points.reserve(n);
   beam_of.reserve(n);
-  const double max_r2 = config.max_range_m * config.max_range_m;
+  // Points up to ground_radius_m beyond max_range_m still support the ground estimate.
+  const double ground_range_m = config.max_range_m + config.ground_radius_m;
+  const double max_r2 = ground_range_m * ground_range_m;
   float az_min = 0.0F;
   float az_max = 0.0F;
   std::size_t first_layer_beams = 0;
@@ -156,13 +158,12 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
     points.push_back(p);
     beam_of.push_back(i);
   }
-  st.points += points.size();
   const double az_step =
       first_layer_beams > 1 ? static_cast<double>(az_max - az_min) / static_cast<double>(first_layer_beams - 1) : 0.0;
 
   // 2. Ground: lowest point per cell, then a local plane per cell.
   const Vec2 sensor_xy = sensor_robot.head<2>();
-  const Grid ground_grid(sensor_xy, config.max_range_m, config.ground_cell_m);
+  const Grid ground_grid(sensor_xy, ground_range_m, config.ground_cell_m);
   std::vector<GroundCell> cells(ground_grid.size());
   std::vector<std::size_t> cell_of(points.size());
   for (std::size_t k = 0; k < points.size(); ++k) {
@@ -186,17 +187,20 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
     return cell.plane[0] + cell.plane[1] * d.x() + cell.plane[2] * d.y();
   };
 
-  // 3. Obstacle points.
+  // 3. Obstacle points (within max_range_m).
+  const double detect_r2 = config.max_range_m * config.max_range_m;
   std::vector<std::size_t> obstacle;
   std::vector<double> height_of(points.size(), 0.0);
   for (std::size_t k = 0; k < points.size(); ++k) {
+    if ((points[k].head<2>() - sensor_xy).squaredNorm() > detect_r2) continue;
     height_of[k] = points[k].z() - ground_at(k);
     if (height_of[k] > config.above_ground_m) obstacle.push_back(k);
   }
+  st.points += points.size();
   st.obstacle_points += obstacle.size();
 
   // 4. Clusters on an 8-connected grid, grown from the points in beam order (deterministic).
-  const Grid cluster_grid(sensor_xy, config.max_range_m, config.cluster_cell_m);
+  const Grid cluster_grid(sensor_xy, config.max_range_m + config.cluster_cell_m, config.cluster_cell_m);
   std::vector<std::int32_t> head(cluster_grid.size(), -1);  // first obstacle point per cell (linked list)
   std::vector<std::int32_t> next(obstacle.size(), -1);
   std::vector<std::size_t> obstacle_cell(obstacle.size());

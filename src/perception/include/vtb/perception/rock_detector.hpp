@@ -2,8 +2,9 @@
 // perception.laser_rock_detector: rocks in a 3D scan (a spinning lidar) or a tilted 2D scan.
 //
 //  1. Points: every beam with a return, into the robot (base) frame by the full mount pose
-//     (x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad — set to the laser's mounting); points farther
-//     than max_range_m (horizontally) are dropped.
+//     (x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad — set to the laser's mounting). Rocks are
+//     looked for within max_range_m (horizontally); points up to ground_radius_m farther still
+//     support the ground estimate, so a rock at the range limit has ground around it.
 //  2. Ground: the lowest point of every ground_cell_m cell; for each cell, a local plane
 //     z = a + b·dx + c·dy fitted by least squares to the cell minima within ground_radius_m,
 //     refitted ground_iterations times on the minima no higher than 5 cm above the previous plane
@@ -35,7 +36,7 @@
 namespace vtb::perception {
 
 struct RockDetectorConfig {
-  double max_range_m = 25.0;       // points farther (horizontally, from the base) are dropped
+  double max_range_m = 25.0;       // rocks farther (horizontally, from the laser) are not looked for
   double ground_cell_m = 0.5;      // cell of the lowest-point grid
   double ground_radius_m = 2.0;    // neighbourhood of the local ground plane fit
   std::int64_t ground_iterations = 3;  // lower-envelope refits
