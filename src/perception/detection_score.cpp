@@ -9,6 +9,7 @@
 
 #include "vtb/core/error.hpp"
 #include "vtb/robot/rover_component.hpp"
+#include "vtb/sensors/sim/mounted.hpp"
 #include "vtb/world/world.hpp"
 
 namespace vtb::perception {
@@ -124,8 +125,22 @@ void DetectionScorer::add_frame(const LandmarkObservations& detections, const Is
   };
   if (ideal_scan != nullptr) {
     ids_.clear();
-    for (std::uint32_t id : ideal_scan->object_id) {
-      if (id != 0) ids_.push_back(id);
+    const bool by_height = config_.min_hit_height_m > 0.0;
+    const Isometry3 T_world_sensor = T_world_robot * config_.T_robot_sensor;
+    const std::size_t n = std::min(ideal_scan->object_id.size(), ideal_scan->range_m.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t id = ideal_scan->object_id[i];
+      if (id == 0) continue;
+      if (by_height) {
+        const auto it = index_of_id_.find(id);
+        if (it == index_of_id_.end() || !ideal_scan->has_return(i) || ideal_scan->azimuth_rad.size() <= i ||
+            ideal_scan->elevation_rad.size() <= i) {
+          continue;
+        }
+        const Vec3 p = T_world_sensor * ideal_scan->point(i);
+        if (p.z() - landmarks_[it->second].position.z() < config_.min_hit_height_m) continue;
+      }
+      ids_.push_back(id);
     }
     std::sort(ids_.begin(), ids_.end());
     for (std::size_t a = 0; a < ids_.size();) {
@@ -241,6 +256,14 @@ DetectionScore::DetectionScore(const ComponentContext& ctx)
       max_range_(param<double>("max_range_m", 30.0).unit("m").range(1e-6, 1e6).doc("farther landmarks are never counted as visible")),
       detection_height_(param<double>("detection_height_m", 0.0).unit("m").range(-100.0, 100.0)
                             .doc("robot-frame height of the detections (a 2D tree detector: the laser's z_m)")),
+      min_hit_height_(param<double>("min_hit_height_m", 0.0).unit("m").range(0.0, 100.0)
+                          .doc("only ideal-scan hits this high above the landmark's base count for visibility (0: all)")),
+      sensor_x_(param<double>("sensor_x_m", 0.0).unit("m").range(-100.0, 100.0).doc("scan mount, forward (set to the laser's mounting; for min_hit_height_m)")),
+      sensor_y_(param<double>("sensor_y_m", 0.0).unit("m").range(-100.0, 100.0).doc("scan mount, left")),
+      sensor_z_(param<double>("sensor_z_m", 0.0).unit("m").range(-100.0, 100.0).doc("scan mount, up")),
+      sensor_roll_(param<double>("sensor_roll_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("scan mount roll")),
+      sensor_pitch_(param<double>("sensor_pitch_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("scan mount pitch")),
+      sensor_yaw_(param<double>("sensor_yaw_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("scan mount yaw")),
       prefix_(param<std::string>("prefix", "").doc("metric name prefix (default: the component name)")) {}
 
 void DetectionScore::configure() {
@@ -251,6 +274,9 @@ void DetectionScore::configure() {
   config.min_diameter_m = min_diameter_.value();
   config.max_range_m = max_range_.value();
   config.detection_height_m = detection_height_.value();
+  config.min_hit_height_m = min_hit_height_.value();
+  config.T_robot_sensor = sim::mount_transform(sensor_x_.value(), sensor_y_.value(), sensor_z_.value(),
+                                               sensor_roll_.value(), sensor_pitch_.value(), sensor_yaw_.value());
   const world::World* w = resources() != nullptr ? resources()->find<const world::World>() : nullptr;
   if (w == nullptr) {
     throw InputError(fmt::format("{} ({}) scores against the world's truth catalogue, but there is no world", name(), type()),

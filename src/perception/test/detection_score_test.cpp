@@ -117,6 +117,33 @@ TEST(DetectionScorer, IdealScanDecidesVisibility) {
   EXPECT_EQ(t.false_negatives, 1u);
 }
 
+TEST(DetectionScorer, HitsAtTheFootOfARockDoNotMakeItVisible) {
+  DetectionScoreConfig config;
+  config.classes = {"rock"};
+  config.min_beams = 3;
+  config.min_hit_height_m = 0.1;
+  config.T_robot_sensor.translation() = Vec3(0.0, 0.0, 1.0);  // the laser 1 m above the base
+  DetectionScorer scorer(catalogue(), config);
+  // Beams straight ahead, 5 m long: hit heights 1 + 5 sin(el) above the rock's base (z = 0).
+  auto beam_scan = [](int high, int low) {
+    LaserScan s;
+    s.resize(static_cast<std::size_t>(high + low));
+    for (int i = 0; i < high + low; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      s.range_m[k] = 5.0F;
+      s.elevation_rad[k] = static_cast<float>(std::asin(((i < high ? 0.3 : 0.05) - 1.0) / 5.0));
+      s.object_id[k] = 5;
+    }
+    return s;
+  };
+  const LaserScan foot = beam_scan(2, 6);  // 8 beams on rock 5, only 2 of them 0.1 m up
+  scorer.add_frame({}, planar(10.0, 0.0, M_PI / 2.0), &foot);
+  EXPECT_EQ(scorer.scores().at("rock").false_negatives, 0u);
+  const LaserScan face = beam_scan(3, 0);
+  scorer.add_frame({}, planar(10.0, 0.0, M_PI / 2.0), &face);
+  EXPECT_EQ(scorer.scores().at("rock").false_negatives, 1u);
+}
+
 TEST(DetectionScorer, UndefinedValuesAreNull) {
   DetectionScorer scorer(catalogue(), DetectionScoreConfig{});
   const auto r = scorer.report("x");

@@ -14,7 +14,11 @@
 //  - Candidates: catalogue landmarks of class k.
 //  - Visible set V_k: candidates with diameter >= min_diameter_m, horizontal distance to the
 //    robot <= max_range_m, and — when `scan` is connected — hit by at least min_beams beams of the
-//    ideal scan with the same stamp (object_id == the landmark's id).
+//    ideal scan with the same stamp (object_id == the landmark's id). With min_hit_height_m > 0,
+//    only beams that hit the landmark at least that high above its catalogue position (rocks:
+//    the ground under the centre) count; the hit points are placed in the world with the truth
+//    pose and the sensor_* mount parameters (set them to the laser's mounting). A rock whose only
+//    hits are at its foot cannot be told from the ground, so it is not counted as in view.
 //  - Matching: all (detection, candidate) pairs of class k with distance <= gate_m, in increasing
 //    distance (ties: detection order, then id), assigned greedily one-to-one.
 //  - A detection matched to a visible landmark is a true positive (TP); matched to a candidate
@@ -54,6 +58,8 @@ struct DetectionScoreConfig {
   double min_diameter_m = 0.0;    // smaller landmarks are never "visible"
   double max_range_m = 30.0;      // farther landmarks are never "visible"
   double detection_height_m = 0.0;  // robot-frame z of the detections (see above)
+  double min_hit_height_m = 0.0;    // beams count for visibility only this high on the landmark
+  Isometry3 T_robot_sensor = Isometry3::Identity();  // the scan's mount (for min_hit_height_m)
   void validate() const;
 };
 
@@ -124,6 +130,13 @@ class DetectionScore final : public Component {
   Param<double>& min_diameter_;
   Param<double>& max_range_;
   Param<double>& detection_height_;
+  Param<double>& min_hit_height_;
+  Param<double>& sensor_x_;
+  Param<double>& sensor_y_;
+  Param<double>& sensor_z_;
+  Param<double>& sensor_roll_;
+  Param<double>& sensor_pitch_;
+  Param<double>& sensor_yaw_;
   Param<std::string>& prefix_;
   std::optional<DetectionScorer> scorer_;
   std::deque<Sample<LaserScan>> scans_;
