@@ -105,7 +105,7 @@ CircleFit fit_circle(const std::vector<Vec2>& points, double noise_floor_m, cons
       r = r_new;
       L = L_new;
       lambda = std::max(lambda * 0.1, 1e-9);
-      if (delta.norm() < 1e-10 * (1.0 + r)) break;
+      if (delta.norm() < 1e-9) break;  // metres: far below any range noise
     } else {
       lambda *= 10.0;
       if (lambda > 1e6) break;
