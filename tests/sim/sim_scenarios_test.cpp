@@ -111,6 +111,21 @@ TEST(SimScenarios, ForestTreeDetectorsFindTheTrunksInView) {
   }
 }
 
+// The rock detector on the Mars lidar, scored against the catalogue (rocks >= 0.3 m within 20 m
+// with >= 4 ideal hits >= 0.1 m above their base). Measured over 20 s (seed 42): precision 0.989,
+// recall 0.55, position RMSE 0.10 m, diameter RMSE 0.19 m; over the whole traverse: 0.981, 0.575,
+// 0.12 m, 0.20 m.
+TEST(SimScenarios, MarsRockDetectorIsPreciseAndFindsHalfTheRocksInView) {
+  const auto s = run_summary("scenarios/mars-traverse.yaml", 20.0, "mars-rocks");
+  const auto& m = s["metrics"];
+  ASSERT_TRUE(m.contains("score_rocks_lidar_precision_rock") && m["score_rocks_lidar_precision_rock"].is_number())
+      << m.dump();
+  EXPECT_GT(m["score_rocks_lidar_precision_rock"].get<double>(), 0.95);
+  EXPECT_GT(m["score_rocks_lidar_recall_rock"].get<double>(), 0.45);
+  EXPECT_LT(m["score_rocks_lidar_position_rmse_rock_m"].get<double>(), 0.2);
+  EXPECT_LT(m["score_rocks_lidar_diameter_rmse_rock_m"].get<double>(), 0.3);
+}
+
 TEST(SimScenarios, SameSeedSameTruth) {
   const auto a = run_summary("scenarios/mars-traverse.yaml", 1.0, "mars-a");
   const auto b = run_summary("scenarios/mars-traverse.yaml", 1.0, "mars-b");
