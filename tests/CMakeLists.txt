@@ -29,3 +29,12 @@ if(TARGET real_data_import_test)
   target_compile_definitions(real_data_import_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
   add_dependencies(real_data_import_test vtb)
 endif()
+
+# MRCLAM through the board (vtb import + vtb replay with scenarios/mrclam*.yaml) against the Vicon
+# truth; skipped without the data. Test names start with "Mrclam." (left out by the ASan preset).
+vtb_unit_test(mrclam_replay_test SOURCES data/mrclam_replay_test.cpp
+              DEPS vtb::record vtb::localization fmt::fmt LABEL integration)
+if(TARGET mrclam_replay_test)
+  target_compile_definitions(mrclam_replay_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+  add_dependencies(mrclam_replay_test vtb)
+endif()

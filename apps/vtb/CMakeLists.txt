@@ -1,5 +1,5 @@
 add_executable(vtb main.cpp commands.cpp run_scenario.cpp progress.cpp modules.cpp world_command.cpp log_command.cpp import_command.cpp fit_noise_command.cpp plot_scan_command.cpp)
-target_link_libraries(vtb PRIVATE vtb::board vtb::world vtb::robot vtb::sensors vtb::errors vtb::perception vtb::record)
+target_link_libraries(vtb PRIVATE vtb::board vtb::world vtb::robot vtb::sensors vtb::errors vtb::perception vtb::localization vtb::record)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_link_libraries(vtb PRIVATE ${OpenCV_LIBS})
 target_include_directories(vtb SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

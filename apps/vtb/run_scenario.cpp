@@ -12,6 +12,7 @@
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"
 #include "vtb/errors/register.hpp"
+#include "vtb/record/map_section.hpp"
 #include "vtb/record/playback.hpp"
 #include "vtb/record/recorder.hpp"
 
@@ -95,6 +96,9 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
   Scenario scenario = prepare_scenario(options);
   Resources resources;
   resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));  // for playback
+  if (!options.replay_path.empty()) {
+    resources.put(std::make_shared<const record::ReplaySource>(record::ReplaySource{options.replay_path}));  // map.attachment
+  }
   apply_sections(registry, scenario, resources);
 
   SchedulerOptions sched;

@@ -44,7 +44,7 @@ const SectionHandler* Registry::find_section(std::string_view section) const {
 
 void apply_sections(const Registry& registry, Scenario& scenario, Resources& resources) {
   const std::pair<const char*, ScenarioValue*> sections[] = {
-      {"world", &scenario.world}, {"robot", &scenario.robot}, {"record", &scenario.record}};
+      {"world", &scenario.world}, {"map", &scenario.map}, {"robot", &scenario.robot}, {"record", &scenario.record}};
   for (const auto& [name, value] : sections) {
     if (!value->node.IsDefined() || value->node.IsNull()) continue;
     const SectionHandler* handler = registry.find_section(name);

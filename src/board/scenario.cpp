@@ -18,7 +18,8 @@ namespace vtb {
 namespace {
 
 const std::vector<std::string> kTopLevelKeys{"seed",      "duration",   "description", "realtime_factor", "components",
-                                             "connections", "schedule", "world",       "robot",           "record"};
+                                             "connections", "schedule", "world",       "map",             "robot",
+                                             "record"};
 const std::vector<std::string> kComponentKeys{"name", "type", "params"};
 
 struct Parser {
@@ -282,10 +283,11 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     }
   }
 
-  for (const char* section : {"world", "robot", "record"}) {
+  for (const char* section : {"world", "map", "robot", "record"}) {
     if (const auto node = root[section]) {
       ScenarioValue v{node, p.at(node)};
       if (std::string_view(section) == "world") scenario.world = v;
+      if (std::string_view(section) == "map") scenario.map = v;
       if (std::string_view(section) == "robot") scenario.robot = v;
       if (std::string_view(section) == "record") scenario.record = v;
     }

@@ -1,9 +1,10 @@
 # vtb_localization: landmark maps (CSV / GeoJSON), a per-class spatial index, resampling, the
-# Visual GPS particle filter. Components that wrap it for the IO-board come later.
+# Visual GPS particle filter, and its IO-board component (localization.visual_gps).
 
 vtb_module(localization
   SOURCES landmark_map.cpp landmark_index.cpp resampling.cpp likelihood.cpp particle_filter.cpp
-  DEPS vtb::core TBB::tbb Eigen3::Eigen
+          visual_gps_component.cpp
+  DEPS vtb::core vtb::board vtb::sensors vtb::perception TBB::tbb Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json fmt::fmt)
 
 # MRCLAM (UTIAS multi-robot dataset) reader and evaluation, shared by the development tool and
@@ -21,5 +22,5 @@ vtb_warnings(mrclam_eval)
 
 vtb_unit_test(localization_test
   SOURCES test/landmark_map_test.cpp test/landmark_index_test.cpp test/resampling_test.cpp
-          test/particle_filter_test.cpp test/mrclam_test.cpp
+          test/particle_filter_test.cpp test/mrclam_test.cpp test/visual_gps_component_test.cpp
   DEPS vtb::localization vtb_localization_mrclam TBB::tbb)

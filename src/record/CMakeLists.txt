@@ -15,14 +15,17 @@ target_link_libraries(vtb_mcap PUBLIC vtb::core PRIVATE fmt::fmt PkgConfig::ZSTD
 vtb_warnings(vtb_mcap)
 
 vtb_module(record
-  SOURCES recording.cpp recorder.cpp playback.cpp foxglove.cpp
+  SOURCES recording.cpp recorder.cpp playback.cpp foxglove.cpp map_section.cpp
           fit_noise.cpp importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp
           importers/victoria_park.cpp
-  DEPS vtb::core vtb::mcap vtb::board vtb::sensors vtb::perception
+  DEPS vtb::core vtb::mcap vtb::board vtb::sensors vtb::perception vtb::localization
   PRIVATE_DEPS fmt::fmt BZip2::BZip2)
 
 vtb_unit_test(mcap_test
   SOURCES test/mcap_test.cpp
+  DEPS vtb::record)
+vtb_unit_test(map_section_test
+  SOURCES test/map_section_test.cpp
   DEPS vtb::record)
 vtb_unit_test(importers_test
   SOURCES test/importers_test.cpp test/fit_noise_test.cpp

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "vtb/core/error.hpp"
+#include "vtb/record/map_section.hpp"
 #include "vtb/record/recorder.hpp"
 
 namespace vtb::record {
@@ -143,6 +144,7 @@ void register_record_types(Registry& registry) {
   registry.add_component<Playback>("playback.mcap",
                                    "Plays a vtb recording (MCAP): one output per recorded topic (port name = topic), "
                                    "samples published at their recorded times; a virtual sensor.");
+  registry.add_section("map", handle_map_section);
   registry.add_section("record", [](const ScenarioValue& section, Scenario& scenario, Resources& resources) {
     resources.put(std::make_shared<RecordOptions>(parse_record_section(section, scenario.path)));
   });

@@ -77,8 +77,8 @@ class Registry {
 /// Adds the board's built-in payload types and the util.* components.
 void register_board_types(Registry& registry);
 
-/// Runs the section handlers for the scenario's `world`, `robot` and `record` sections (in that
-/// order); a present section without a registered handler is an error.
+/// Runs the section handlers for the scenario's `world`, `map`, `robot` and `record` sections (in
+/// that order); a present section without a registered handler is an error.
 void apply_sections(const Registry& registry, Scenario& scenario, Resources& resources);
 
 }  // namespace vtb

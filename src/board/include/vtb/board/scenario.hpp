@@ -79,8 +79,9 @@ struct Scenario {
   std::vector<ConnectionSpec> connections;
   std::vector<ScheduledChange> schedule;
   std::vector<ParamAssignment> overrides;  ///< from --set, applied after the file's params
-  /// Sections owned by other modules (world, robot, record); null when absent.
+  /// Sections owned by other modules (world, map, robot, record); null when absent.
   ScenarioValue world;
+  ScenarioValue map;  ///< the global landmark map (localization)
   ScenarioValue robot;
   ScenarioValue record;
 

@@ -1,0 +1,233 @@
+#pragma once
+// localization.visual_gps: the Visual GPS particle filter as an IO-board component.
+//
+//   landmarks (trigger)  vtb.LandmarkObservations, robot frame: one filter update per local map
+//   odometry  (trigger)  vtb.Odometry: the commanded v / omega of each sample is held until the
+//                        next sample (at most `odometry_hold_s`, then the robot is taken as stopped)
+//                        and applied `odometry_delay_s` after its stamp; the held commands are
+//                        integrated along arcs into increments of at most `max_predict_step_s`
+//                        (the motion model of tools/mrclam.cpp, which gives the MRCLAM results).
+//                        Before each update the prediction is brought up to the local map's time.
+//   gps, compass (passive, optional): initialization around a prior (`init: gps`) and jump
+//                        detection (estimates farther than `jump_sigma` from the latest fix).
+//
+//   fix        vtb.GpsFix, frame "map": kEstimate while tracking, kNoFix before; after every update
+//              (and at odometry rate with `publish_on_odometry`).
+//   statistics vtb.FilterStatistics after every update.
+//
+// The global map is the run's shared LandmarkMap resource (the scenario's `map:` section).
+// With `use_identity` the observation's identity selects the map landmark of that id (each map
+// landmark becomes its own class, as mrclam_eval does for known identities); otherwise the
+// observation's class (after `class_map`) is matched against the map's classes anonymously.
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "vtb/board/component.hpp"
+#include "vtb/board/payload.hpp"
+#include "vtb/localization/landmark_map.hpp"
+#include "vtb/localization/particle_filter.hpp"
+#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/types.hpp"
+
+namespace vtb {
+
+class Registry;
+
+/// What the Visual GPS filter did in its latest update (payload "vtb.FilterStatistics").
+/// update_time_s is wall time (the only field that is not reproducible).
+struct FilterStatistics {
+  std::string mode;                        ///< "uninitialized", "global_search", "tracking"
+  std::uint64_t particle_count = 0;
+  double ess = 0.0;                        ///< effective sample size after weighting
+  double spread_xy_m = 0.0;                ///< position spread of the particles
+  double spread_heading_rad = 0.0;
+  std::uint64_t global_iterations = 0;     ///< global-search iterations so far
+  std::uint64_t matched_landmarks = 0;     ///< observations of this update explained better than clutter
+  std::uint64_t observations_used = 0;     ///< in this update
+  std::uint64_t observations_skipped = 0;  ///< in this update: non-finite, unknown class / identity, ignored
+  double update_time_s = 0.0;              ///< wall time of this update
+  std::uint64_t updates = 0;               ///< updates so far
+  std::uint64_t kidnaps = 0;               ///< re-initializations so far (kidnap + ambiguity switches)
+  std::uint64_t jumps = 0;                 ///< estimates inconsistent with GPS / compass so far
+  friend bool operator==(const FilterStatistics&, const FilterStatistics&) = default;
+};
+
+template <>
+struct PayloadTraits<FilterStatistics> {
+  static constexpr std::string_view name = "vtb.FilterStatistics";
+  static nlohmann::json to_json(const FilterStatistics& v);
+  static FilterStatistics from_json(const nlohmann::json& j);
+  static nlohmann::json schema();
+};
+
+}  // namespace vtb
+
+namespace vtb::localization {
+
+class VisualGpsComponent final : public Component {
+ public:
+  explicit VisualGpsComponent(const ComponentContext& context);
+
+  void configure() override;
+  void start(TimeNs start_time) override;
+  void react(TimeNs now) override;
+  [[nodiscard]] nlohmann::json report() const override;
+
+  /// The filter (after configure()); for tests.
+  [[nodiscard]] const ParticleFilter* filter() const { return filter_.get(); }
+
+ private:
+  struct Command {
+    double t_s;  // effective time (stamp + delay), seconds since the origin
+    double v_mps, omega_radps;
+  };
+
+  [[nodiscard]] double seconds(TimeNs t) const { return static_cast<double>(t - origin_ns_) * 1e-9; }
+  void on_odometry(const Sample<Odometry>& sample);
+  void on_landmarks(const Sample<LandmarkObservations>& sample);
+  void advance_to(double t_s);
+  void flush_prediction();
+  bool try_initialize();
+  void publish_fix(TimeNs stamp, const Pose2* pending_increment);
+  void check_jump(const PoseEstimate& e);
+  [[nodiscard]] ParticleFilterOptions filter_options() const;
+
+  // --- ports
+  Input<LandmarkObservations>& landmarks_in_ =
+      input<LandmarkObservations>("landmarks", InputKind::kTrigger, "local landmark map (robot frame): one update each");
+  Input<Odometry>& odometry_in_ =
+      input<Odometry>("odometry", InputKind::kTrigger, "odometry: commanded v / omega held until the next sample", 256);
+  Input<GpsFix>& gps_in_ = input<GpsFix>("gps", InputKind::kPassive, "optional GPS: prior (init: gps) and jump check");
+  Input<CompassHeading>& compass_in_ =
+      input<CompassHeading>("compass", InputKind::kPassive, "optional compass: prior heading and jump check");
+  Output<GpsFix>& fix_out_ = output<GpsFix>("fix", "pose estimate as a virtual GPS fix (kEstimate while tracking)", "map");
+  Output<::vtb::FilterStatistics>& stats_out_ = output<::vtb::FilterStatistics>("statistics", "filter statistics after each update");
+
+  // --- parameters (defaults: ParticleFilterOptions{} unless stated)
+  Param<std::int64_t>& global_particles_;
+  Param<std::int64_t>& tracking_particles_;
+  Param<double>& clutter_probability_;
+  Param<double>& clutter_density_;
+  Param<double>& gate_sigma_;
+  Param<double>& wide_weight_;
+  Param<double>& wide_inflation_;
+  Param<double>& map_size_sigma_fraction_;
+  Param<double>& size_sigma_min_;
+  Param<double>& index_cell_size_;
+  Param<double>& forward_var_per_m_;
+  Param<double>& forward_var_per_rad_;
+  Param<double>& lateral_var_per_m_;
+  Param<double>& heading_var_per_rad_;
+  Param<double>& heading_var_per_m_;
+  Param<double>& xy_var_per_s_;
+  Param<double>& heading_var_per_s_;
+  Param<bool>& estimate_omega_scale_;
+  Param<double>& omega_scale_mean_;
+  Param<double>& omega_scale_sigma_;
+  Param<double>& omega_scale_walk_;
+  Param<double>& threshold_start_;
+  Param<double>& threshold_end_;
+  Param<double>& threshold_decay_;
+  Param<double>& regenerate_spread_fraction_;
+  Param<double>& regenerate_xy_min_;
+  Param<double>& regenerate_xy_max_;
+  Param<double>& regenerate_heading_min_;
+  Param<double>& regenerate_heading_max_;
+  Param<double>& convergence_xy_;
+  Param<double>& convergence_heading_;
+  Param<std::int64_t>& min_global_iterations_;
+  Param<std::string>& resampling_;
+  Param<double>& resample_ess_fraction_;
+  Param<double>& roughening_xy_;
+  Param<double>& roughening_heading_;
+  Param<bool>& kidnap_detection_;
+  Param<double>& quality_fast_rate_;
+  Param<double>& quality_slow_rate_;
+  Param<double>& kidnap_min_quality_;
+  Param<double>& kidnap_drop_;
+  Param<std::int64_t>& kidnap_patience_;
+  Param<double>& reinit_sigma_xy_;
+  Param<bool>& range_bias_;
+  Param<double>& range_bias_gain_;
+  Param<double>& range_bias_max_;
+  Param<double>& range_bias_max_spread_;
+  Param<double>& range_bias_max_residual_;
+  Param<double>& range_bias_min_ratio_;
+  Param<bool>& ambiguity_check_;
+  Param<double>& ambiguity_switch_margin_;
+  Param<double>& ambiguity_tolerance_;
+  Param<double>& ambiguity_min_fraction_;
+  Param<double>& ambiguity_forgetting_;
+  // initialization
+  Param<std::string>& init_;
+  Param<std::vector<double>>& area_;
+  Param<double>& area_margin_;
+  Param<double>& prior_sigma_xy_;
+  Param<double>& prior_sigma_heading_;
+  // observations
+  Param<bool>& use_identity_;
+  Param<std::string>& class_map_;
+  Param<std::string>& ignore_classes_;
+  Param<std::int64_t>& min_observations_;
+  Param<double>& sigma_range_;
+  Param<double>& sigma_range_per_m_;
+  Param<double>& sigma_bearing_;
+  Param<double>& map_sigma_min_;
+  // motion
+  Param<double>& odometry_delay_;
+  Param<double>& max_predict_step_;
+  Param<double>& odometry_hold_;
+  // output
+  Param<bool>& publish_on_odometry_;
+  Param<double>& jump_sigma_;
+
+  // --- state
+  LandmarkMap map_;  // the global map as the filter sees it (per-identity classes with use_identity)
+  std::unordered_map<std::string, std::string> class_map_table_;
+  std::vector<std::string> ignored_classes_;
+  std::unique_ptr<ParticleFilter> filter_;
+  AreaOfInterest area_of_interest_;
+  bool initialized_ = false;
+
+  TimeNs origin_ns_ = 0;
+  bool odometry_started_ = false;
+  std::deque<Command> commands_;
+  double t_cur_s_ = 0.0;     // prediction is complete up to here
+  double v_mps_ = 0.0, omega_radps_ = 0.0;
+  double command_t_s_ = 0.0;  // effective time of the command in force
+  bool command_held_ = false;
+  Pose2 pending_;             // increment since the last predict, robot frame at that time
+  double pending_dt_s_ = 0.0;
+
+  // counters
+  std::uint64_t updates_ = 0;
+  std::uint64_t odometry_samples_ = 0;
+  std::uint64_t odometry_nonfinite_ = 0;
+  std::uint64_t hold_expired_ = 0;
+  std::uint64_t local_maps_ = 0;
+  std::uint64_t local_maps_too_small_ = 0;
+  std::uint64_t local_maps_before_odometry_ = 0;
+  std::uint64_t local_maps_waiting_for_prior_ = 0;
+  std::uint64_t observations_nonfinite_ = 0;
+  std::uint64_t observations_unknown_ = 0;
+  std::uint64_t observations_ignored_ = 0;
+  std::uint64_t observations_used_ = 0;
+  std::uint64_t jumps_ = 0;
+  std::uint64_t jump_checks_ = 0;
+  std::uint64_t fixes_ = 0;
+  std::uint64_t nonfinite_estimates_ = 0;
+  std::optional<double> first_input_s_;       // first odometry (or local map) time
+  std::optional<double> convergence_time_s_;  // since first_input_s_
+  std::string init_used_;
+};
+
+/// Adds localization.visual_gps and the vtb.FilterStatistics payload.
+void register_localization_types(Registry& registry);
+
+}  // namespace vtb::localization

@@ -1,0 +1,287 @@
+// localization.visual_gps on a synthetic board: a fixed map of trees, a fake odometry source (the
+// true commands of a circular drive) and a fake detector (the trees within range of the true pose,
+// with noise from its own seeded stream). Convergence from a uniform initialization and tracking
+// accuracy, identical outputs with 1 and 2 TBB threads, NaN observations counted, bad parameters.
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vtb/board/board.hpp"
+#include "vtb/board/registry.hpp"
+#include "vtb/board/scenario.hpp"
+#include "vtb/board/scheduler.hpp"
+#include "vtb/core/error.hpp"
+#include "vtb/core/random.hpp"
+#include "vtb/localization/visual_gps_component.hpp"
+
+namespace vtb::localization {
+namespace {
+
+// The true motion: a circle from (20, 20, 0) with v = 0.5 m/s, omega = 0.05 rad/s from t = 0.
+constexpr double kV = 0.5, kW = 0.05;
+Pose2 truth_at(double t) {
+  const double th0 = 0.0, x0 = 20.0, y0 = 20.0;
+  return {x0 + kV / kW * (std::sin(th0 + kW * t) - std::sin(th0)), y0 - kV / kW * (std::cos(th0 + kW * t) - std::cos(th0)),
+          wrap_angle(th0 + kW * t)};
+}
+
+std::shared_ptr<const LandmarkMap> tree_map() {
+  auto map = std::make_shared<LandmarkMap>();
+  RandomStream rng(7);
+  for (std::uint32_t id = 1; id <= 60; ++id) map->add(id, "tree", rng.uniform(0.0, 40.0), rng.uniform(0.0, 40.0), 0.0, 0.0, 0.0, 0.05);
+  return map;
+}
+
+class FakeOdometry final : public Component {
+ public:
+  explicit FakeOdometry(const ComponentContext& ctx) : Component(ctx) { periodic(20.0); }
+  void tick(TimeNs now) override {
+    Odometry o;
+    o.linear_velocity_mps = kV;
+    o.angular_velocity_radps = kW;
+    out.publish(now, o);
+  }
+  Output<Odometry>& out = output<Odometry>("out", "true commands");
+};
+
+class FakeDetector final : public Component {
+ public:
+  explicit FakeDetector(const ComponentContext& ctx) : Component(ctx) { periodic(2.0); }
+  void tick(TimeNs now) override {
+    const LandmarkMap* map = resources()->find<LandmarkMap>();
+    const Pose2 pose = truth_at(ns_to_seconds(now));
+    const Pose2 inv = pose.inverse();
+    LandmarkObservations z;
+    for (const Landmark& l : map->landmarks()) {
+      const Vec2 p = inv * Vec2(l.x, l.y);
+      if (p.norm() > 8.0) continue;
+      ::vtb::LandmarkObservation o;
+      o.landmark_class = "trunk";  // mapped to the map's "tree" by class_map
+      o.x_m = p.x() + rng().normal(0.0, 0.05);
+      o.y_m = p.y() + rng().normal(0.0, 0.05);
+      o.range_m = std::hypot(o.x_m, o.y_m);
+      o.bearing_rad = std::atan2(o.y_m, o.x_m);
+      o.covariance = {0.04, 0.0, 0.0, 0.04};  // reported 0.2 m (a wider basin for the global search)
+      o.identity = l.id;
+      z.landmarks.push_back(o);
+    }
+    for (std::int64_t k = 0; k < *nan_count; ++k) {
+      ::vtb::LandmarkObservation o;
+      o.landmark_class = "trunk";
+      o.x_m = std::nan("");
+      o.y_m = 1.0;
+      o.covariance = {0.0025, 0.0, 0.0, 0.0025};
+      z.landmarks.push_back(o);
+    }
+    ::vtb::LandmarkObservation robot;  // another robot: ignored
+    robot.landmark_class = "robot";
+    robot.x_m = 2.0;
+    robot.covariance = {0.01, 0.0, 0.0, 0.01};
+    z.landmarks.push_back(robot);
+    out.publish(now, std::move(z));
+  }
+  Output<LandmarkObservations>& out = output<LandmarkObservations>("out", "trees in range");
+  Param<std::int64_t>& nan_count = param("nan_count", 0).doc("NaN observations added to each local map");
+};
+
+template <Payload T>
+class Sink final : public Component {
+ public:
+  explicit Sink(const ComponentContext& ctx) : Component(ctx) {}
+  void react(TimeNs) override {
+    in.consume([&](const Sample<T>& s) { samples.push_back(s); });
+  }
+  Input<T>& in = input<T>("in", InputKind::kTrigger, "anything", 64);
+  std::vector<Sample<T>> samples;
+};
+
+const Registry& registry() {
+  static const Registry r = [] {
+    Registry reg;
+    register_board_types(reg);
+    reg.add_payload<Odometry>();
+    reg.add_payload<GpsFix>();
+    reg.add_payload<CompassHeading>();
+    reg.add_payload<LandmarkObservations>();
+    register_localization_types(reg);
+    reg.add_component<FakeOdometry>("test.odometry", "");
+    reg.add_component<FakeDetector>("test.detector", "");
+    reg.add_component<Sink<GpsFix>>("test.fix_sink", "");
+    reg.add_component<Sink<::vtb::FilterStatistics>>("test.stats_sink", "");
+    return reg;
+  }();
+  return r;
+}
+
+std::string scenario_text(const std::string& vgps_params, int nan_count = 0, double duration = 40.0) {
+  return "seed: 3\nduration: " + std::to_string(duration) +
+         "\ncomponents:\n"
+         "  - {name: odo, type: test.odometry}\n"
+         "  - {name: det, type: test.detector, params: {nan_count: " + std::to_string(nan_count) + "}}\n"
+         "  - name: vgps\n    type: localization.visual_gps\n    params: {global_particles: 20000, tracking_particles: 800, area: [14, 26, 14, 26], "
+         "class_map: \"trunk=tree\", ignore_classes: robot, min_global_iterations: 10, threshold_end: 12" + (vgps_params.empty() ? "" : ", " + vgps_params) + "}\n"
+         "  - {name: fixes, type: test.fix_sink}\n"
+         "  - {name: stats, type: test.stats_sink}\n"
+         "connections:\n"
+         "  - odo.out -> vgps.odometry\n"
+         "  - det.out -> vgps.landmarks\n"
+         "  - vgps.fix -> fixes.in\n"
+         "  - vgps.statistics -> stats.in\n";
+}
+
+struct RunResult {
+  std::vector<Sample<GpsFix>> fixes;
+  std::vector<Sample<::vtb::FilterStatistics>> stats;
+  nlohmann::json report;
+};
+
+RunResult run(const std::string& vgps_params, int nan_count = 0, double duration = 40.0) {
+  Resources resources;
+  resources.put(tree_map());
+  const Scenario s = parse_scenario(scenario_text(vgps_params, nan_count, duration), "test.yaml");
+  Board board(s, registry(), &resources);
+  SchedulerOptions o;
+  o.duration = seconds_to_ns(duration);
+  Scheduler(board, o).run();
+  RunResult r;
+  r.fixes = static_cast<Sink<GpsFix>&>(board.get("fixes")).samples;
+  r.stats = static_cast<Sink<::vtb::FilterStatistics>&>(board.get("stats")).samples;
+  r.report = board.get("vgps").report();
+  return r;
+}
+
+TEST(VisualGpsComponent, ConvergesFromUniformInitAndTracks) {
+  const RunResult r = run("");
+  ASSERT_FALSE(r.fixes.empty());
+  std::optional<double> converged_at;
+  double max_error = 0.0, max_heading_error = 0.0;
+  std::size_t tracked = 0;
+  for (const auto& s : r.fixes) {
+    const GpsFix& f = *s.payload;
+    for (double v : f.position) ASSERT_TRUE(std::isfinite(v));
+    for (double v : f.covariance) ASSERT_TRUE(std::isfinite(v));
+    EXPECT_TRUE(f.has_heading);
+    EXPECT_EQ(s.frame.name(), "map");
+    if (f.status != GpsFix::Status::kEstimate) {
+      EXPECT_FALSE(converged_at.has_value()) << "lost track at " << ns_to_seconds(s.stamp);
+      continue;
+    }
+    const double t = ns_to_seconds(s.stamp);
+    if (!converged_at) converged_at = t;
+    const Pose2 g = truth_at(t);
+    max_error = std::max(max_error, std::hypot(f.position[0] - g.x, f.position[1] - g.y));
+    max_heading_error = std::max(max_heading_error, std::abs(wrap_angle(f.heading_rad - g.theta)));
+    EXPECT_GT(f.covariance[0], 0.0);
+    EXPECT_GT(f.heading_variance_rad2, 0.0);
+    ++tracked;
+  }
+  ASSERT_TRUE(converged_at.has_value());
+  // Converges within 10 s (20 local maps of ~10 trees); tracks within 0.3 m / 0.1 rad (detector
+  // noise 5 cm, exact odometry). Measured: converged at 5.5 s, max error 0.09 m / 0.03 rad.
+  EXPECT_LT(*converged_at, 10.0);
+  EXPECT_LT(max_error, 0.3);
+  EXPECT_LT(max_heading_error, 0.1);
+  EXPECT_GT(tracked, 50u);
+  RecordProperty("converged_at_s", std::to_string(*converged_at));
+  RecordProperty("max_error_m", std::to_string(max_error));
+  RecordProperty("max_heading_error_rad", std::to_string(max_heading_error));
+  // The statistics follow every update; the report counts the ignored robot sightings.
+  ASSERT_EQ(r.stats.size(), r.fixes.size());
+  EXPECT_EQ(r.stats.back().payload->mode, "tracking");
+  EXPECT_EQ(r.stats.back().payload->particle_count, 800u);
+  EXPECT_GT(r.stats.back().payload->matched_landmarks, 0u);
+  EXPECT_EQ(r.report["observations_ignored"].get<std::uint64_t>(), r.fixes.size());
+  EXPECT_EQ(r.report["observations_nonfinite"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(r.report["kidnaps"].get<std::uint64_t>(), 0u);
+}
+
+TEST(VisualGpsComponent, IdentityModeUsesTheObservationsIdentity) {
+  const RunResult r = run("use_identity: true", 0, 20.0);
+  ASSERT_FALSE(r.fixes.empty());
+  const auto& last = r.fixes.back();
+  ASSERT_EQ(last.payload->status, GpsFix::Status::kEstimate);
+  const Pose2 g = truth_at(ns_to_seconds(last.stamp));
+  EXPECT_LT(std::hypot(last.payload->position[0] - g.x, last.payload->position[1] - g.y), 0.2);
+  EXPECT_EQ(r.report["observations_unknown"].get<std::uint64_t>(), 0u);
+}
+
+TEST(VisualGpsComponent, SameOutputsWithOneAndTwoThreads) {
+  RunResult one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = run("", 0, 15.0);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = run("", 0, 15.0);
+  }
+  ASSERT_EQ(one.fixes.size(), two.fixes.size());
+  ASSERT_FALSE(one.fixes.empty());
+  for (std::size_t i = 0; i < one.fixes.size(); ++i) {
+    EXPECT_EQ(one.fixes[i].stamp, two.fixes[i].stamp);
+    EXPECT_EQ(*one.fixes[i].payload, *two.fixes[i].payload) << "fix " << i;  // bit-identical doubles
+  }
+  ASSERT_EQ(one.stats.size(), two.stats.size());
+  for (std::size_t i = 0; i < one.stats.size(); ++i) {
+    auto a = *one.stats[i].payload, b = *two.stats[i].payload;
+    a.update_time_s = b.update_time_s = 0.0;  // wall time
+    EXPECT_EQ(a, b) << "statistics " << i;
+  }
+}
+
+TEST(VisualGpsComponent, NanObservationsAreCountedAndSkipped) {
+  const RunResult r = run("", 2, 20.0);
+  ASSERT_FALSE(r.fixes.empty());
+  // Two per local map, every local map (40 in 20 s at 2 Hz, the one at t = 0 included).
+  EXPECT_EQ(r.report["observations_nonfinite"].get<std::uint64_t>(), 2 * r.report["local_maps"].get<std::uint64_t>());
+  EXPECT_GE(r.report["local_maps"].get<std::uint64_t>(), 40u);
+  for (const auto& s : r.fixes) {
+    for (double v : s.payload->position) EXPECT_TRUE(std::isfinite(v));
+  }
+  EXPECT_EQ(r.fixes.back().payload->status, GpsFix::Status::kEstimate);
+  EXPECT_GE(r.stats.back().payload->observations_skipped, 3u);  // 2 NaN + the robot
+}
+
+TEST(VisualGpsComponent, BadParametersAreInputErrors) {
+  EXPECT_THROW(run("global_particles: 0", 0, 1.0), InputError);
+  EXPECT_THROW(run("tracking_particles: 0", 0, 1.0), InputError);
+  EXPECT_THROW(run("resampling: bogus", 0, 1.0), InputError);
+  EXPECT_THROW(run("init: everywhere", 0, 1.0), InputError);
+  EXPECT_THROW(run("area: [1, 2, 3]", 0, 1.0), InputError);
+  EXPECT_THROW(run("area: [5, 1, 0, 10]", 0, 1.0), InputError);
+  EXPECT_THROW(run("threshold_start: 5, threshold_end: 10", 0, 1.0), InputError);
+  EXPECT_THROW(run("class_map: \"trunk\"", 0, 1.0), InputError);
+  EXPECT_THROW(run("class_map: \"trunk=bush\"", 0, 1.0), InputError);  // the map has no bush
+  EXPECT_THROW(run("init: gps", 0, 1.0), InputError);                 // gps input not connected
+  // No map resource.
+  const Scenario s = parse_scenario(scenario_text(""), "test.yaml");
+  Resources empty;
+  EXPECT_THROW(Board(s, registry(), &empty), InputError);
+  try {
+    Board b(s, registry(), &empty);
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("map"), std::string::npos) << e.what();
+  }
+}
+
+TEST(VisualGpsComponent, FilterStatisticsRoundTripsThroughJson) {
+  ::vtb::FilterStatistics s;
+  s.mode = "tracking";
+  s.particle_count = 3000;
+  s.ess = 1234.5;
+  s.spread_xy_m = 0.04;
+  s.kidnaps = 2;
+  s.jumps = 1;
+  using Traits = PayloadTraits<::vtb::FilterStatistics>;
+  EXPECT_EQ(Traits::from_json(Traits::to_json(s)), s);
+  EXPECT_THROW((void)Traits::from_json(nlohmann::json{{"mode", 3}}), InputError);
+}
+
+}  // namespace
+}  // namespace vtb::localization

@@ -1,0 +1,130 @@
+#include "vtb/record/map_section.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string_view>
+
+#include "vtb/core/error.hpp"
+#include "vtb/core/suggest.hpp"
+#include "vtb/localization/landmark_map.hpp"
+#include "vtb/record/mcap_reader.hpp"
+
+namespace vtb::record {
+
+using localization::LandmarkMap;
+
+namespace {
+
+struct MapContext {
+  const Scenario& scenario;
+  Resources& resources;
+};
+
+using MapSource = std::function<LandmarkMap(const YAML::Node& value, const SourceLocation& where, MapContext& ctx)>;
+
+std::string scalar(const YAML::Node& value, const SourceLocation& where, std::string_view key) {
+  if (!value.IsScalar() || value.Scalar().empty()) {
+    throw InputError(fmt::format("map.{} must be a non-empty string", key), where);
+  }
+  return value.Scalar();
+}
+
+bool ends_with(std::string_view s, std::string_view suffix) {
+  return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
+}
+
+LandmarkMap from_file(const YAML::Node& value, const SourceLocation& where, MapContext& ctx) {
+  std::filesystem::path path = scalar(value, where, "file");
+  if (path.is_relative()) path = std::filesystem::path(ctx.scenario.path).parent_path() / path;
+  if (!std::filesystem::exists(path)) {
+    throw InputError(fmt::format("map file {} does not exist", path.string()), where,
+                     "paths are relative to the scenario file");
+  }
+  return LandmarkMap::read(path);  // errors name the map file and line
+}
+
+LandmarkMap from_attachment(const YAML::Node& value, const SourceLocation& where, MapContext& ctx) {
+  const std::string name = scalar(value, where, "attachment");
+  const auto* replay = ctx.resources.find<ReplaySource>();
+  if (replay == nullptr || replay->path.empty()) {
+    throw InputError(fmt::format("map.attachment '{}' needs a recording to read it from", name), where,
+                     "run the scenario with `vtb replay RECORDING.mcap --scenario ...`, or use map.file");
+  }
+  std::string text;
+  try {
+    text = read_attachment_text(replay->path, name);
+  } catch (const InputError& e) {
+    throw e.located(where);
+  }
+  const std::string source = replay->path + ":" + name;
+  if (ends_with(name, ".geojson") || ends_with(name, ".json")) return LandmarkMap::from_geojson(text, source);
+  if (ends_with(name, ".csv")) return LandmarkMap::from_csv(text, source);
+  throw InputError(fmt::format("map.attachment '{}': cannot tell the format from the name", name), where,
+                   "attachments named *.csv, *.geojson or *.json are read");
+}
+
+// The map sources by key; `from_world` will be one more.
+const std::vector<std::pair<std::string, MapSource>>& map_sources() {
+  static const std::vector<std::pair<std::string, MapSource>> sources{{"file", from_file},
+                                                                      {"attachment", from_attachment}};
+  return sources;
+}
+
+}  // namespace
+
+std::string read_attachment_text(const std::string& recording, const std::string& name) {
+  auto reader = mcap::IndexedReader::open(recording);
+  std::string names;
+  for (const auto& index : reader.summary().attachments) {
+    if (index.name == name) {
+      const auto attachment = reader.read_attachment(index);
+      return std::string(reinterpret_cast<const char*>(attachment.data.data()), attachment.data.size());
+    }
+    names += (names.empty() ? "" : ", ") + index.name;
+  }
+  throw InputError(fmt::format("{} has no attachment '{}'", recording, name), std::nullopt,
+                   names.empty() ? std::string("the recording has no attachments") : "attachments there: " + names);
+}
+
+void handle_map_section(const ScenarioValue& section, Scenario& scenario, Resources& resources) {
+  const YAML::Node& node = section.node;
+  if (!node.IsMap()) {
+    throw InputError("the 'map' section must be a mapping, e.g. `map: {file: map.csv}`", section.where);
+  }
+  std::vector<std::string> keys;
+  for (const auto& [key, source] : map_sources()) keys.push_back(key);
+  const YAML::Node* chosen_value = nullptr;
+  const MapSource* chosen = nullptr;
+  SourceLocation chosen_where;
+  std::string chosen_key;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    const SourceLocation where = location_of(it->first, scenario.path);
+    const auto found = std::find_if(map_sources().begin(), map_sources().end(),
+                                    [&](const auto& entry) { return entry.first == key; });
+    if (found == map_sources().end()) {
+      throw InputError(fmt::format("unknown key '{}' in the map section", key), where, suggestion_for(key, keys));
+    }
+    if (chosen != nullptr) {
+      throw InputError(fmt::format("the map section has both '{}' and '{}'", chosen_key, key), where,
+                       "give exactly one map source");
+    }
+    chosen = &found->second;
+    chosen_value = &it->second;
+    chosen_where = location_of(it->second, scenario.path);
+    chosen_key = key;
+  }
+  if (chosen == nullptr) {
+    throw InputError("the map section names no map", section.where, "give one of: file, attachment");
+  }
+  MapContext ctx{scenario, resources};
+  LandmarkMap map = (*chosen)(*chosen_value, chosen_where, ctx);
+  if (map.empty()) throw InputError("the map has no landmarks", chosen_where);
+  resources.put(std::make_shared<const LandmarkMap>(std::move(map)));
+}
+
+}  // namespace vtb::record
