@@ -145,11 +145,13 @@ TEST(Mrclam, ReplayRobot1KnownIdentities) {
   const Score s = replay(1, "mrclam.yaml");
   ASSERT_TRUE(s.converged);
   // mrclam_eval robot 1, identities known (seed 1, errors every 0.1 s and at every update):
-  // RMSE 0.094 m, converged at 17.4 s. The replay scores the fixes (one per update) with the
-  // component's own seed; measured 0.10 m, converged at 17.4 s.
-  EXPECT_LT(s.convergence_time_s, 60.0);
-  EXPECT_LT(s.rmse_m, 0.15);
-  EXPECT_LT(s.median_m, 0.10);
+  // RMSE 0.162 m, median 0.102 m, converged at 5.4 s. Through the board (the component's own
+  // seed, errors at the fixes = one per update) measured RMSE 0.138 m, median 0.096 m, converged
+  // at 5.4 s. Margin: mrclam_eval's RMSE + 0.05 m (a broken chain - wrong frame, no prediction,
+  // wrong identities - gives metres).
+  EXPECT_LT(s.convergence_time_s, 30.0);
+  EXPECT_LT(s.rmse_m, 0.162 + 0.05);
+  EXPECT_LT(s.median_m, 0.102 + 0.05);
   EXPECT_GT(s.samples, 500u);
   RecordProperty("rmse_m", std::to_string(s.rmse_m));
   RecordProperty("convergence_time_s", std::to_string(s.convergence_time_s));

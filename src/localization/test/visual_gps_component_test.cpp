@@ -90,6 +90,22 @@ class FakeDetector final : public Component {
   Param<std::int64_t>& nan_count = param("nan_count", 0).doc("NaN observations added to each local map");
 };
 
+// GPS at 1 Hz: the true position + `offset_m` in x, sigma 1 m.
+class FakeGps final : public Component {
+ public:
+  explicit FakeGps(const ComponentContext& ctx) : Component(ctx) { periodic(1.0); }
+  void tick(TimeNs now) override {
+    const Pose2 p = truth_at(ns_to_seconds(now));
+    GpsFix f;
+    f.status = GpsFix::Status::kFix;
+    f.position = {p.x + *offset_m, p.y, 0.0};
+    f.covariance = {1.0, 0, 0, 0, 1.0, 0, 0, 0, 4.0};
+    out.publish(now, f);
+  }
+  Output<GpsFix>& out = output<GpsFix>("out", "GPS");
+  Param<double>& offset_m = param<double>("offset_m", 0.0).doc("x offset of the fixes");
+};
+
 template <Payload T>
 class Sink final : public Component {
  public:
@@ -113,15 +129,19 @@ const Registry& registry() {
     reg.add_component<FakeOdometry>("test.odometry", "");
     reg.add_component<FakeDetector>("test.detector", "");
     reg.add_component<Sink<GpsFix>>("test.fix_sink", "");
+    reg.add_component<FakeGps>("test.gps", "");
     reg.add_component<Sink<::vtb::FilterStatistics>>("test.stats_sink", "");
     return reg;
   }();
   return r;
 }
 
-std::string scenario_text(const std::string& vgps_params, int nan_count = 0, double duration = 40.0) {
+std::string scenario_text(const std::string& vgps_params, int nan_count = 0, double duration = 40.0,
+                          std::optional<double> gps_offset_m = std::nullopt) {
   return "seed: 3\nduration: " + std::to_string(duration) +
-         "\ncomponents:\n"
+         "\ncomponents:\n" +
+         (gps_offset_m ? "  - {name: gps, type: test.gps, params: {offset_m: " + std::to_string(*gps_offset_m) + "}}\n"
+                       : std::string()) +
          "  - {name: odo, type: test.odometry}\n"
          "  - {name: det, type: test.detector, params: {nan_count: " + std::to_string(nan_count) + "}}\n"
          "  - name: vgps\n    type: localization.visual_gps\n    params: {global_particles: 20000, tracking_particles: 800, area: [14, 26, 14, 26], "
@@ -132,7 +152,7 @@ std::string scenario_text(const std::string& vgps_params, int nan_count = 0, dou
          "  - odo.out -> vgps.odometry\n"
          "  - det.out -> vgps.landmarks\n"
          "  - vgps.fix -> fixes.in\n"
-         "  - vgps.statistics -> stats.in\n";
+         "  - vgps.statistics -> stats.in\n" + (gps_offset_m ? "  - gps.out -> vgps.gps\n" : "");
 }
 
 struct RunResult {
@@ -141,10 +161,11 @@ struct RunResult {
   nlohmann::json report;
 };
 
-RunResult run(const std::string& vgps_params, int nan_count = 0, double duration = 40.0) {
+RunResult run(const std::string& vgps_params, int nan_count = 0, double duration = 40.0,
+              std::optional<double> gps_offset_m = std::nullopt) {
   Resources resources;
   resources.put(tree_map());
-  const Scenario s = parse_scenario(scenario_text(vgps_params, nan_count, duration), "test.yaml");
+  const Scenario s = parse_scenario(scenario_text(vgps_params, nan_count, duration, gps_offset_m), "test.yaml");
   Board board(s, registry(), &resources);
   SchedulerOptions o;
   o.duration = seconds_to_ns(duration);
@@ -209,6 +230,24 @@ TEST(VisualGpsComponent, IdentityModeUsesTheObservationsIdentity) {
   const Pose2 g = truth_at(ns_to_seconds(last.stamp));
   EXPECT_LT(std::hypot(last.payload->position[0] - g.x, last.payload->position[1] - g.y), 0.2);
   EXPECT_EQ(r.report["observations_unknown"].get<std::uint64_t>(), 0u);
+}
+
+TEST(VisualGpsComponent, GpsPriorAndJumpDetection) {
+  // init: gps around the first fix (sigma 1 m, heading unknown): converges, no jumps.
+  const RunResult prior = run("init: gps, area: [], jump_sigma: 5", 0, 20.0, 0.0);
+  EXPECT_EQ(prior.report["init"], "gps");
+  ASSERT_FALSE(prior.fixes.empty());
+  const auto& last = prior.fixes.back();
+  ASSERT_EQ(last.payload->status, GpsFix::Status::kEstimate);
+  const Pose2 g = truth_at(ns_to_seconds(last.stamp));
+  EXPECT_LT(std::hypot(last.payload->position[0] - g.x, last.payload->position[1] - g.y), 0.3);
+  EXPECT_GT(prior.report["jump_checks"].get<std::uint64_t>(), 10u);
+  EXPECT_EQ(prior.report["jumps"].get<std::uint64_t>(), 0u);
+  // GPS 10 m off (10 sigma) while the filter tracks the landmarks: every checked fix is a jump.
+  const RunResult off = run("jump_sigma: 5", 0, 20.0, 10.0);
+  EXPECT_GT(off.report["jumps"].get<std::uint64_t>(), 10u);
+  EXPECT_EQ(off.report["jumps"], off.report["jump_checks"]);
+  EXPECT_EQ(off.stats.back().payload->jumps, off.report["jumps"].get<std::uint64_t>());
 }
 
 TEST(VisualGpsComponent, SameOutputsWithOneAndTwoThreads) {
