@@ -39,3 +39,12 @@ endif()
 vtb_unit_test(report_test SOURCES report/report_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
 target_compile_definitions(report_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(report_test vtb)
+
+# MRCLAM through the board (vtb import + vtb replay with scenarios/mrclam*.yaml) against the Vicon
+# truth; skipped without the data. Test names start with "Mrclam." (left out by the ASan preset).
+vtb_unit_test(mrclam_replay_test SOURCES data/mrclam_replay_test.cpp
+              DEPS vtb::record vtb::localization fmt::fmt LABEL integration)
+if(TARGET mrclam_replay_test)
+  target_compile_definitions(mrclam_replay_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+  add_dependencies(mrclam_replay_test vtb)
+endif()
