@@ -1,5 +1,7 @@
-# The default scenario: a rover traverse over procedural Mars terrain; the 2D laser, odometry and
-# IMU pass through error models (`vtb run --ideal` switches them all off).
+# The default scenario: a rover traverse over procedural Mars terrain; the 2D laser, lidar, odometry
+# and IMU pass through error models (`vtb run --ideal` switches them all off); rocks detected in the
+# lidar scans are matched by the Visual GPS against an orbital rock map (rocks of 0.5 m and more,
+# 0.5 m position error), starting from the traverse's last known pose (2 m, 0.1 rad).
 # 256 m x 256 m at 0.25 m (craters, Golombek-Rapp rocks), a 360 m lawnmower traverse at 0.5 m/s,
 # 2D and 3D laser, wheel odometry, IMU, sun sensor and inclinometer.
 #   vtb run scenarios/mars-traverse.yaml                  # the whole traverse (~12 min of sim time)
@@ -19,6 +21,11 @@ world:
     hills: {count: 3}
     craters: {density_per_m2: 2.0e-3, min_diameter_m: 1.0, max_diameter_m: 40}
     rocks: {k: 0.06, min_diameter_m: 0.1, max_diameter_m: 3.0}
+# The orbital map: rocks at least 0.5 m across (HiRISE resolves them), 0.5 m position error,
+# 10 % missed, 2 % false, 15 % size error.
+map:
+  from_world: {classes: [rock], sigma_m: 0.5, min_size_m_per_class: {rock: 0.5}, omission_rate: 0.1,
+               commission_rate: 0.02, size_error: 0.15}
 robot:
   name: rover
   rate_hz: 100                 # physics rate: the truth and wheel encoders are published at it
@@ -77,6 +84,9 @@ components:
   # Rock detector on the 3D lidar (mount = the lidar's), scored against the truth catalogue: a rock
   # counts as in view when it is at least 0.3 m across, within 20 m and hit by 4 ideal beams at
   # least 0.1 m above its base (hits at its foot cannot be told from the ground).
+  - name: lidar_noise
+    type: error.range_noise
+    params: {sigma_m: 0.02, sigma_per_m: 0.0005}
   - name: rocks_lidar
     type: perception.laser_rock_detector
     params: {z_m: 1.6, max_range_m: 20}
@@ -84,8 +94,20 @@ components:
     type: perception.detection_score
     params: {classes: rock, gate_m: 1.0, min_beams: 4, min_diameter_m: 0.3, max_range_m: 20,
              min_hit_height_m: 0.1, sensor_z_m: 1.6}
+  # The Visual GPS on the detected rocks; odometry carries the pose between them.
+  - name: visual_gps
+    type: localization.visual_gps
+    params: {init: pose, initial_pose: [-80, -40, 0], prior_sigma_xy_m: 2.0, prior_sigma_heading_rad: 0.1,
+             global_particles: 20000, tracking_particles: 2000}
+  - name: metrics
+    type: experiment.localization_metrics
 connections:
-  - lidar.scan -> rocks_lidar.scan
+  - lidar.scan -> lidar_noise.in
+  - lidar_noise.out -> rocks_lidar.scan
+  - rocks_lidar.landmarks -> visual_gps.landmarks
+  - odometry_error.out -> visual_gps.odometry
+  - visual_gps.fix -> metrics.estimate
+  - rover.truth -> metrics.truth
   - rocks_lidar.landmarks -> score_rocks_lidar.detections
   - lidar.scan -> score_rocks_lidar.scan
   - laser_front.scan -> laser_reflect.in

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "vtb/board/registry.hpp"
 #include "vtb/board/types.hpp"
@@ -303,8 +304,13 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context)
                                 .range(1e-6, 1.0)
                                 .doc("forgetting factor of the alternatives' evidence per local map")),
       init_(param<std::string>("init", "uniform")
-                .one_of({"uniform", "gps"})
-                .doc("uniform over `area`; gps: around the first GPS fix (+ compass heading) when connected")),
+                .one_of({"uniform", "compass", "gps", "pose"})
+                .doc("uniform over `area` (x, y, heading); compass: uniform over `area` in x, y with the heading "
+                     "within 3 sigma of the first compass reading; gps: around the first GPS fix (+ compass heading); "
+                     "pose: around `initial_pose` (e.g. the last known position of a traverse)")),
+      initial_pose_(param<std::vector<double>>("initial_pose", std::vector<double>{})
+                        .doc("init: pose — [x_m, y_m, heading_rad] in the map frame, with prior_sigma_xy_m and "
+                             "prior_sigma_heading_rad")),
       area_(param<std::vector<double>>("area", std::vector<double>{})
                 .unit("m")
                 .doc("global-init area [x_min, x_max, y_min, y_max] in the map frame; empty = map bounding box + "
@@ -493,15 +499,50 @@ void VisualGpsComponent::start(TimeNs start_time) {
     throw InputError(fmt::format("{} '{}': init: gps needs the `gps` input connected", type(), name()), std::nullopt,
                      "connect a GPS fix to .gps, or use init: uniform");
   }
+  if (*init_ == "compass" && !compass_in_.connected()) {
+    throw InputError(fmt::format("{} '{}': init: compass needs the `compass` input connected", type(), name()),
+                     std::nullopt, "connect a compass heading to .compass, or use init: uniform");
+  }
   if (*init_ == "uniform") {
     filter_->initialize_uniform(area_of_interest_);
     initialized_ = true;
     init_used_ = "uniform";
   }
+  if (*init_ == "pose") {
+    const auto& p = initial_pose_.value();
+    if (p.size() != 3 || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
+      throw InputError(fmt::format("{} '{}': init: pose needs initial_pose: [x_m, y_m, heading_rad]", type(), name()));
+    }
+    PosePrior prior;
+    prior.pose = Pose2{p[0], p[1], p[2]};
+    prior.sigma_xy_m = *prior_sigma_xy_ > 0.0 ? *prior_sigma_xy_ : 1.0;
+    prior.sigma_heading_rad = *prior_sigma_heading_ > 0.0 ? *prior_sigma_heading_ : 0.1;
+    filter_->initialize_around(prior);
+    initialized_ = true;
+    init_used_ = "pose";
+  }
 }
 
 bool VisualGpsComponent::try_initialize() {
   if (initialized_) return true;
+  if (*init_ == "compass") {
+    // Position unknown over the whole area, heading from the compass: the search space shrinks by
+    // 2 pi / (6 sigma) without any position prior.
+    const auto c = compass_in_.peek_latest();
+    if (!c || !std::isfinite(c->payload->heading_rad)) return false;
+    const double var = c->payload->variance_rad2;
+    const double sigma = *prior_sigma_heading_ > 0.0 ? *prior_sigma_heading_
+                         : (std::isfinite(var) && var > 0.0)  ? std::sqrt(var)
+                                                              : 0.1;
+    AreaOfInterest area = area_of_interest_;
+    const double half = std::min(3.0 * sigma, std::numbers::pi);
+    area.heading_min_rad = c->payload->heading_rad - half;
+    area.heading_max_rad = c->payload->heading_rad + half;
+    filter_->initialize_uniform(area);
+    initialized_ = true;
+    init_used_ = "uniform+compass";
+    return true;
+  }
   const auto gps = gps_in_.peek_latest();
   if (!gps || gps->payload->status == GpsFix::Status::kNoFix) return false;
   const GpsFix& f = *gps->payload;

@@ -3,6 +3,7 @@
 #include "vtb/board/registry.hpp"
 #include "vtb/perception/detection_score.hpp"
 #include "vtb/perception/landmarks.hpp"
+#include "vtb/perception/merge_landmarks.hpp"
 #include "vtb/perception/rock_detector.hpp"
 #include "vtb/perception/tree_detector.hpp"
 
@@ -21,6 +22,10 @@ void register_perception_types(Registry& registry) {
       "Rocks in a 3D or tilted 2D laser scan: points into the robot frame by the full mount pose, a local ground "
       "plane per cell from the lowest points (lower envelope), points above it clustered on a grid, PCA ellipse "
       "footprint, diameter, height and centre, rejection by size.");
+  registry.add_component<perception::MergeLandmarks>(
+      "perception.merge_landmarks",
+      "One local landmark map from several detectors: all detections published on inputs a-d in one instant, "
+      "as one sample stamped with that instant (robot frame).");
   registry.add_component<perception::DetectionScore>(
       "perception.detection_score",
       "Scores a detector against the simulation truth: detections matched one-to-one to the nearest catalogue "

@@ -18,7 +18,7 @@ vtb_module(record
   SOURCES recording.cpp recorder.cpp playback.cpp foxglove.cpp map_section.cpp
           fit_noise.cpp importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp
           importers/victoria_park.cpp
-  DEPS vtb::core vtb::mcap vtb::board vtb::sensors vtb::perception vtb::localization
+  DEPS vtb::core vtb::mcap vtb::board vtb::sensors vtb::perception vtb::localization vtb::world
   PRIVATE_DEPS fmt::fmt BZip2::BZip2)
 
 vtb_unit_test(mcap_test

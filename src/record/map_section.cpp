@@ -10,7 +10,10 @@
 
 #include "vtb/core/error.hpp"
 #include "vtb/core/suggest.hpp"
+#include "vtb/core/random.hpp"
 #include "vtb/localization/landmark_map.hpp"
+#include "vtb/localization/map_from_world.hpp"
+#include "vtb/world/world.hpp"
 #include "vtb/record/mcap_reader.hpp"
 
 namespace vtb::record {
@@ -67,10 +70,29 @@ LandmarkMap from_attachment(const YAML::Node& value, const SourceLocation& where
                    "attachments named *.csv, *.geojson or *.json are read");
 }
 
-// The map sources by key; `from_world` will be one more.
+/// The "remote sensing" map made from the world's truth catalogue with map errors
+/// (localization::map_from_world; the same block `vtb map from-world` reads).
+LandmarkMap from_world(const YAML::Node& value, const SourceLocation& where, MapContext& ctx) {
+  const auto* world = ctx.resources.find<world::World>();
+  if (world == nullptr) {
+    throw InputError("map.from_world needs a world", where, "add a `world:` section to the scenario");
+  }
+  localization::MapFromWorldConfig config;
+  bool seed_given = false;
+  if (value.IsMap()) {
+    localization::read_map_from_world_config(value, ctx.scenario.path, "map.from_world", config);
+    seed_given = value["seed"].IsDefined();
+  } else if (!value.IsNull()) {
+    throw InputError("map.from_world must be a mapping of map error settings (or empty for the defaults)", where);
+  }
+  if (!seed_given) config.seed = derive_seed(ctx.scenario.seed, "map.from_world");
+  return localization::map_from_world(*world, config).map;
+}
+
+// The map sources by key.
 const std::vector<std::pair<std::string, MapSource>>& map_sources() {
-  static const std::vector<std::pair<std::string, MapSource>> sources{{"file", from_file},
-                                                                      {"attachment", from_attachment}};
+  static const std::vector<std::pair<std::string, MapSource>> sources{
+      {"file", from_file}, {"attachment", from_attachment}, {"from_world", from_world}};
   return sources;
 }
 
@@ -119,7 +141,7 @@ void handle_map_section(const ScenarioValue& section, Scenario& scenario, Resour
     chosen_key = key;
   }
   if (chosen == nullptr) {
-    throw InputError("the map section names no map", section.where, "give one of: file, attachment");
+    throw InputError("the map section names no map", section.where, "give one of: file, attachment, from_world");
   }
   MapContext ctx{scenario, resources};
   LandmarkMap map = (*chosen)(*chosen_value, chosen_where, ctx);

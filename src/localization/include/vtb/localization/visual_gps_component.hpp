@@ -166,6 +166,7 @@ class VisualGpsComponent final : public Component {
   Param<double>& ambiguity_forgetting_;
   // initialization
   Param<std::string>& init_;
+  Param<std::vector<double>>& initial_pose_;
   Param<std::vector<double>>& area_;
   Param<double>& area_margin_;
   Param<double>& prior_sigma_xy_;

@@ -8,8 +8,12 @@
 //   map:
 //     attachment: map.csv      # an attachment of the recording being replayed (`vtb replay`)
 //
-// Exactly one source key. (A `from_world:` source, the remote-sensing map made from the world's
-// truth catalogue, plugs in as one more entry of map_sources() below.)
+//   map:
+//     from_world: {sigma_m: 0.5, omission_rate: 0.05}   # the world's truth catalogue with map
+//                                                        # errors (localization/map_from_world.hpp)
+//
+// Exactly one source key. from_world's seed defaults to derive_seed(scenario seed, "map.from_world"),
+// as in `vtb map from-world`, so the file that command writes is the map the run uses.
 // The handler lives in vtb_record because reading an attachment needs the MCAP reader, and
 // vtb_record comes after vtb_localization in the module order.
 
