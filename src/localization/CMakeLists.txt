@@ -3,6 +3,7 @@
 
 vtb_module(localization
   SOURCES landmark_map.cpp landmark_index.cpp resampling.cpp likelihood.cpp particle_filter.cpp
+          odometry_input.cpp
   DEPS vtb::core TBB::tbb Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json fmt::fmt)
 
@@ -21,5 +22,5 @@ vtb_warnings(mrclam_eval)
 
 vtb_unit_test(localization_test
   SOURCES test/landmark_map_test.cpp test/landmark_index_test.cpp test/resampling_test.cpp
-          test/particle_filter_test.cpp test/mrclam_test.cpp
+          test/particle_filter_test.cpp test/odometry_input_test.cpp test/mrclam_test.cpp
   DEPS vtb::localization vtb_localization_mrclam TBB::tbb)

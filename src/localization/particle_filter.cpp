@@ -101,6 +101,18 @@ void ParticleFilterOptions::validate() const {
   positive("range_bias.max_spread_m", range_bias.max_spread_m);
   positive("range_bias.max_residual_m", range_bias.max_residual_m);
   positive("range_bias.min_ratio", range_bias.min_ratio);
+  const OmegaCalibrationOptions& oc = omega_calibration;
+  positive("omega_calibration.min_turn_rad", oc.min_turn_rad);
+  positive("omega_calibration.max_interval_s", oc.max_interval_s);
+  positive("omega_calibration.max_heading_spread_rad", oc.max_heading_spread_rad);
+  positive("omega_calibration.measurement_sigma_rad", oc.measurement_sigma_rad);
+  positive("omega_calibration.prior_scale_sigma", oc.prior_scale_sigma);
+  positive("omega_calibration.prior_bias_sigma_radps", oc.prior_bias_sigma_radps);
+  if (!(oc.forgetting > 0.0 && oc.forgetting <= 1.0))
+    throw bad_option("omega_calibration.forgetting", oc.forgetting, "in (0, 1]");
+  positive("omega_calibration.max_innovation_rad", oc.max_innovation_rad);
+  positive("omega_calibration.max_scale_change", oc.max_scale_change);
+  positive("omega_calibration.max_abs_bias_radps", oc.max_abs_bias_radps);
 }
 
 std::string FilterStatistics::brief() const {
@@ -119,6 +131,51 @@ ParticleFilter::ParticleFilter(const LandmarkMap& map, ParticleFilterOptions opt
       motion_seed_(derive_seed(options_.seed, "motion")) {
   if (options_.ambiguity.check) find_self_similarities(map);
   alternative_evidence_.assign(self_similar_.size(), 0.0);
+  omega_cal_scale_ = options_.omega_scale_mean;
+  omega_cal_bias_ = 0.0;
+  const OmegaCalibrationOptions& oc = options_.omega_calibration;
+  omega_cal_p_[0] = oc.prior_scale_sigma * oc.prior_scale_sigma;
+  omega_cal_p_[1] = 0.0;
+  omega_cal_p_[2] = oc.prior_bias_sigma_radps * oc.prior_bias_sigma_radps;
+}
+
+void ParticleFilter::calibrate_omega(bool restart) {
+  const OmegaCalibrationOptions& o = options_.omega_calibration;
+  if (restart || mode_ != FilterMode::tracking) {
+    omega_anchor_valid_ = false;
+    return;
+  }
+  if (!(stats_.spread_heading_rad < o.max_heading_spread_rad)) return;
+  const double heading = estimate_.pose.theta;
+  if (omega_anchor_valid_ && std::abs(omega_acc_turn_) < o.min_turn_rad && omega_acc_time_ < o.max_interval_s) return;
+  if (omega_anchor_valid_) {
+    // Heading change = scale * turn + bias * time (+ noise): one Kalman / RLS step.
+    const double h0 = omega_acc_turn_, h1 = omega_acc_time_;
+    const double predicted = omega_cal_scale_ * h0 + omega_cal_bias_ * h1;
+    const double innovation = wrap_angle(wrap_angle(heading - omega_anchor_heading_) - predicted);
+    if (std::abs(innovation) < o.max_innovation_rad) {
+      double& pss = omega_cal_p_[0];
+      double& psb = omega_cal_p_[1];
+      double& pbb = omega_cal_p_[2];
+      pss /= o.forgetting;
+      psb /= o.forgetting;
+      pbb /= o.forgetting;
+      const double ph0 = pss * h0 + psb * h1, ph1 = psb * h0 + pbb * h1;
+      const double var = h0 * ph0 + h1 * ph1 + o.measurement_sigma_rad * o.measurement_sigma_rad;
+      const double k0 = ph0 / var, k1 = ph1 / var;
+      omega_cal_scale_ = std::clamp(omega_cal_scale_ + k0 * innovation, options_.omega_scale_mean - o.max_scale_change,
+                                    options_.omega_scale_mean + o.max_scale_change);
+      omega_cal_bias_ = std::clamp(omega_cal_bias_ + k1 * innovation, -o.max_abs_bias_radps, o.max_abs_bias_radps);
+      pss -= k0 * ph0;
+      psb -= k0 * ph1;
+      pbb -= k1 * ph1;
+      ++stats_.omega_calibration_samples;
+    }
+  }
+  omega_anchor_valid_ = true;
+  omega_anchor_heading_ = heading;
+  omega_acc_turn_ = 0.0;
+  omega_acc_time_ = 0.0;
 }
 
 void ParticleFilter::find_self_similarities(const LandmarkMap& map) {
@@ -278,6 +335,7 @@ void ParticleFilter::initialize_uniform(const AreaOfInterest& a) {
   global_iteration_ = 0;
   quality_initialized_ = false;
   low_quality_run_ = 0;
+  omega_anchor_valid_ = false;
   refresh_statistics();
 }
 
@@ -304,6 +362,7 @@ void ParticleFilter::initialize_around(const PosePrior& prior) {
   global_iteration_ = 0;
   quality_initialized_ = false;
   low_quality_run_ = 0;
+  omega_anchor_valid_ = false;
   refresh_statistics();
 }
 
@@ -322,8 +381,8 @@ void ParticleFilter::predict(double v_mps, double omega_radps, double dt_s) {
   predict(Pose2{chord * std::cos(half), chord * std::sin(half), dtheta}, dt_s);
 }
 
-void ParticleFilter::predict(const Pose2& delta, double dt_s) {
-  if (!std::isfinite(delta.x) || !std::isfinite(delta.y) || !std::isfinite(delta.theta) || !std::isfinite(dt_s)) {
+void ParticleFilter::predict(const Pose2& delta_in, double dt_s) {
+  if (!std::isfinite(delta_in.x) || !std::isfinite(delta_in.y) || !std::isfinite(delta_in.theta) || !std::isfinite(dt_s)) {
     ++stats_.skipped_predictions;
     return;
   }
@@ -335,6 +394,21 @@ void ParticleFilter::predict(const Pose2& delta, double dt_s) {
   const std::size_t blocks = (n + kMotionBlock - 1) / kMotionBlock;
   const MotionNoise& q = options_.motion;
   const bool scale = options_.estimate_omega_scale;
+  // Turn-rate calibration: the calibrated turn replaces the raw one (the chord turns by half the
+  // difference); per-particle scales then act relative to omega_scale_mean.
+  Pose2 delta = delta_in;
+  double scale_norm = 1.0;
+  if (options_.omega_calibration.estimate) {
+    if (omega_anchor_valid_) {
+      omega_acc_turn_ += delta_in.theta;
+      omega_acc_time_ += dt_s;
+    }
+    const double turn = omega_cal_scale_ * delta_in.theta + omega_cal_bias_ * dt_s;
+    const double extra = 0.5 * (turn - delta_in.theta);
+    const double ce = std::cos(extra), se = std::sin(extra);
+    delta = Pose2{ce * delta_in.x - se * delta_in.y, se * delta_in.x + ce * delta_in.y, turn};
+    scale_norm = 1.0 / options_.omega_scale_mean;
+  }
   const double walk = options_.omega_scale_walk_per_sqrt_s * std::sqrt(dt_s);
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, blocks, 1),
@@ -343,7 +417,7 @@ void ParticleFilter::predict(const Pose2& delta, double dt_s) {
           RandomStream rng(block_seed(motion_seed_, step, b));
           const std::size_t end = std::min(n, (b + 1) * kMotionBlock);
           for (std::size_t i = b * kMotionBlock; i < end; ++i) {
-            const double s = omega_scale_[i];
+            const double s = omega_scale_[i] * scale_norm;
             const double dtheta = delta.theta * s;
             // A scaled turn also turns the chord by half the extra rotation.
             const double extra = 0.5 * (s - 1.0) * delta.theta;
@@ -366,7 +440,7 @@ void ParticleFilter::predict(const Pose2& delta, double dt_s) {
             x_[i] += c * mx - sn * my;
             y_[i] += sn * mx + c * my;
             theta_[i] = wrap_angle(theta_[i] + dtheta + nh);
-            if (scale && walk > 0.0) omega_scale_[i] = std::clamp(s + walk * rng.normal(), 0.5, 1.5);
+            if (scale && walk > 0.0) omega_scale_[i] = std::clamp(omega_scale_[i] + walk * rng.normal(), 0.5, 1.5);
           }
         }
       },
@@ -434,6 +508,7 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
   }
 
   refresh_statistics();
+  if (options_.omega_calibration.estimate && !z.empty()) calibrate_omega(report.converged || report.kidnapped);
   if (!z.empty() && options_.range_bias.estimate && mode_ == FilterMode::tracking && !report.converged &&
       !report.kidnapped)
     learn_range_bias(z);
@@ -656,6 +731,10 @@ PoseEstimate ParticleFilter::estimate() const {
   e.pose = Pose2{mx, my, wrap_angle(heading)};
   e.covariance = cov;
   e.omega_scale = ms;
+  if (options_.omega_calibration.estimate) {
+    e.omega_scale = ms / options_.omega_scale_mean * omega_cal_scale_;
+    e.omega_bias_radps = omega_cal_bias_;
+  }
   return e;
 }
 

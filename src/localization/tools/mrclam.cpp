@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "vtb/core/error.hpp"
+#include "vtb/localization/odometry_input.hpp"
 
 namespace vtb::localization::mrclam {
 namespace {
@@ -162,17 +163,13 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
   const double t_end = std::min(odo.back().t, t_start + options.duration_s);
   filter.initialize_uniform(arena);
 
-  // Odometry integration: the command of a record holds until the next record (gaps included).
+  // Odometry: each record's command holds until the next (gaps included), delayed by the
+  // commands' lead (the library's OdometryInput; the same as a board component uses).
+  OdometryInputOptions odometry_options;
+  odometry_options.command_delay_s = options.odometry_delay_s;
+  odometry_options.max_step_s = options.max_predict_step_s;
+  OdometryInput odometry(odometry_options);
   std::size_t next_odo = 0;
-  const double delay = options.odometry_delay_s;
-  double v = 0.0, w = 0.0, t_cur = t_start;
-  Pose2 pending;  // increment since the last predict, robot frame at that time
-  double pending_dt = 0.0;
-  auto flush = [&] {
-    if (pending_dt > 0.0) filter.predict(pending, pending_dt);
-    pending = Pose2{};
-    pending_dt = 0.0;
-  };
   std::vector<double> errors;
   std::vector<double> heading_errors;
   bool converged = false;
@@ -197,27 +194,14 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
       last_observations = 0;
     }
   };
+  // Feeds the odometry records up to t (those that take effect by then) and moves the filter to t,
+  // recording the estimate after every full integration step.
   auto advance_to = [&](double t) {
-    while (t_cur < t) {
-      while (next_odo < odo.size() && odo[next_odo].t + delay <= t_cur) {
-        v = odo[next_odo].v;
-        w = odo[next_odo].omega;
-        ++next_odo;
-      }
-      const double change =
-          next_odo < odo.size() ? odo[next_odo].t + delay : std::numeric_limits<double>::infinity();
-      const double t_next = std::min({t, change, t_cur + options.max_predict_step_s - pending_dt});
-      const double dt = t_next - t_cur;
-      const double half = 0.5 * w * dt;
-      const double chord = std::abs(half) > 1e-12 ? v * dt * std::sin(half) / half : v * dt;
-      pending = pending * Pose2{chord * std::cos(half), chord * std::sin(half), w * dt};
-      pending_dt += dt;
-      t_cur = t_next;
-      if (pending_dt >= options.max_predict_step_s - 1e-6) {
-        flush();
-        record(t_cur);
-      }
+    while (next_odo < odo.size() && odo[next_odo].t <= t) {
+      odometry.add(odo[next_odo].t, odo[next_odo].v, odo[next_odo].omega);
+      ++next_odo;
     }
+    odometry.advance_to(t, filter, record);
   };
 
   std::size_t m = 0;
@@ -244,7 +228,6 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
     if (t < t_start) continue;
     advance_to(t);
     if (local.empty()) continue;
-    flush();
     const auto report = filter.update(local);
     last_observations = local.size();
     if (trace.is_open() && converged) {
@@ -268,7 +251,6 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
     record(t);
   }
   advance_to(t_end);
-  flush();
 
   result.samples = errors.size();
   if (!errors.empty()) {

@@ -313,11 +313,19 @@ void set_option(mrclam::EvalOptions& o, const std::string& assignment) {
       {"range_bias_residual", &f.range_bias.max_residual_m}, {"range_bias_ratio", &f.range_bias.min_ratio},
       {"ambiguity_tolerance", &f.ambiguity.match_tolerance_m}, {"ambiguity_fraction", &f.ambiguity.min_matched_fraction},
       {"ambiguity_margin", &f.ambiguity.switch_margin}, {"ambiguity_forgetting", &f.ambiguity.forgetting},
+      {"omega_cal_turn", &f.omega_calibration.min_turn_rad}, {"omega_cal_interval", &f.omega_calibration.max_interval_s},
+      {"omega_cal_spread", &f.omega_calibration.max_heading_spread_rad},
+      {"omega_cal_sigma", &f.omega_calibration.measurement_sigma_rad},
+      {"omega_cal_prior_scale", &f.omega_calibration.prior_scale_sigma},
+      {"omega_cal_prior_bias", &f.omega_calibration.prior_bias_sigma_radps},
+      {"omega_cal_forgetting", &f.omega_calibration.forgetting},
       {"ambiguity_grid_m", &f.ambiguity.grid_step_m}, {"ambiguity_grid_rad", &f.ambiguity.grid_step_rad}};
   if (name == "ambiguity") {
     f.ambiguity.check = v != 0.0;
   } else if (name == "range_bias") {
     f.range_bias.estimate = v != 0.0;
+  } else if (name == "omega_calibration") {
+    f.omega_calibration.estimate = v != 0.0;
   } else if (name == "estimate_omega_scale") {
     f.estimate_omega_scale = v != 0.0;
   } else if (name == "kidnap_detection") {

@@ -105,6 +105,25 @@ struct AmbiguityOptions {
   double reinit_sigma_heading_rad = 0.2;
 };
 
+/// Online calibration of the odometry's turn rate, omega_true = scale * omega + bias: recursive
+/// least squares (with forgetting) of the filter's own heading change between two confident
+/// tracking updates against the odometry turn integrated over the same interval. Uses only the
+/// odometry and the filter's estimates; never ground truth. The calibrated rate then drives the
+/// motion model (a per-particle scale, if estimated too, acts relative to it).
+struct OmegaCalibrationOptions {
+  bool estimate = false;
+  double min_turn_rad = 1.0;              ///< a sample spans at least this |odometry turn| ... , > 0
+  double max_interval_s = 20.0;           ///< ... or this long, whichever comes first [s], > 0
+  double max_heading_spread_rad = 0.05;   ///< samples start and end only below this spread, > 0
+  double measurement_sigma_rad = 0.06;    ///< heading-change noise of one sample, > 0
+  double prior_scale_sigma = 0.05;        ///< prior 1-sigma of the scale (mean omega_scale_mean), > 0
+  double prior_bias_sigma_radps = 0.003;  ///< prior 1-sigma of the bias (mean 0) [rad/s], > 0
+  double forgetting = 0.995;              ///< information kept per sample, in (0, 1]
+  double max_innovation_rad = 0.4;        ///< samples further off the prediction are skipped, > 0
+  double max_scale_change = 0.2;          ///< clamp of |scale - omega_scale_mean|, > 0
+  double max_abs_bias_radps = 0.02;       ///< clamp of |bias| [rad/s], > 0
+};
+
 struct ParticleFilterOptions {
   // --- Particles
   std::size_t global_particle_count = 20000;  ///< particles during global search, > 0
@@ -124,6 +143,7 @@ struct ParticleFilterOptions {
   double omega_scale_mean = 1.0;             ///< initial mean of the scale, > 0
   double omega_scale_sigma = 0.03;           ///< initial spread of the scale, >= 0
   double omega_scale_walk_per_sqrt_s = 0.001;  ///< random walk of the scale [1/sqrt(s)], >= 0
+  OmegaCalibrationOptions omega_calibration;   ///< see OmegaCalibrationOptions
 
   // --- Global search
   /// Evaluation threshold as a log-weight margin below the best particle: particles further
@@ -171,7 +191,8 @@ struct ParticleFilterOptions {
 struct PoseEstimate {
   Pose2 pose;
   Mat3 covariance = Mat3::Identity();
-  double omega_scale = 1.0;  ///< weighted mean angular-rate scale
+  double omega_scale = 1.0;  ///< weighted mean angular-rate scale (calibrated scale included)
+  double omega_bias_radps = 0.0;  ///< calibrated angular-rate bias (OmegaCalibrationOptions)
   FilterMode mode = FilterMode::uninitialized;
 };
 
@@ -207,6 +228,7 @@ struct FilterStatistics {
   std::size_t convergences = 0;
   std::size_t kidnaps = 0;
   std::size_t mode_switches = 0;  ///< re-initializations around a self-similar alternative
+  std::size_t omega_calibration_samples = 0;  ///< used by the turn-rate calibration
   std::size_t observations_used = 0;
   std::size_t observations_nonfinite = 0;
   std::size_t observations_unknown_class = 0;
@@ -271,6 +293,7 @@ class ParticleFilter {
   void refresh_statistics();
   std::vector<double> normalized_weights() const;
   void learn_range_bias(const PreparedObservations& z);
+  void calibrate_omega(bool restart);
   void find_self_similarities(const LandmarkMap& map);
   /// Index of the alternative that now wins (and should replace the estimate), or none.
   std::optional<std::size_t> check_alternatives(const PreparedObservations& z, const Pose2& prior_pose);
@@ -292,6 +315,12 @@ class ParticleFilter {
   double last_predictive_ = 0.0;               // log p(z | belief) of the last weighting
   std::vector<std::size_t> range_bias_count_;  // sightings used per landmark
   bool quality_initialized_ = false;
+  // Turn-rate calibration (OmegaCalibrationOptions): estimate (scale, bias), its covariance, and
+  // the odometry turn / time integrated since the anchor heading.
+  double omega_cal_scale_ = 1.0, omega_cal_bias_ = 0.0;
+  double omega_cal_p_[3] = {0.0, 0.0, 0.0};  // covariance ss, sb, bb
+  bool omega_anchor_valid_ = false;
+  double omega_anchor_heading_ = 0.0, omega_acc_turn_ = 0.0, omega_acc_time_ = 0.0;
   PoseEstimate estimate_;
   FilterStatistics stats_;
 };
