@@ -40,6 +40,11 @@ LandmarkLikelihood::LandmarkLikelihood(const LandmarkMap& map, LikelihoodOptions
   const double floor = options_.clutter_probability * options_.clutter_density_per_m2;
   log_floor_ = std::log(floor);
   match_scale_ = (1.0 - options_.clutter_probability) / (2.0 * std::numbers::pi * floor);
+  inv_k2_ = 1.0 / (options_.wide_inflation * options_.wide_inflation);
+  size_frac2_ = options_.map_size_sigma_fraction * options_.map_size_sigma_fraction;
+  size_min2_ = options_.size_sigma_min_m * options_.size_sigma_min_m;
+  const double reach = options_.gate_sigma * (options_.wide_weight > 0.0 ? options_.wide_inflation : 1.0);
+  m2_cutoff_ = reach * reach;
 }
 
 PreparedObservations LandmarkLikelihood::prepare(std::span<const LandmarkObservation> local_map) const {
@@ -103,11 +108,10 @@ double LandmarkLikelihood::best_ratio(const PreparedObservations::Item& o, doubl
                                       double s, std::uint32_t* best_index) const {
   const double r2 = o.gate_radius_m * o.gate_radius_m;
   const double wide_w = options_.wide_weight;
-  const double inv_k2 = 1.0 / (options_.wide_inflation * options_.wide_inflation);
-  const double size_frac2 = options_.map_size_sigma_fraction * options_.map_size_sigma_fraction;
-  const double size_min2 = options_.size_sigma_min_m * options_.size_sigma_min_m;
-  const double reach = options_.gate_sigma * (wide_w > 0.0 ? options_.wide_inflation : 1.0);
-  const double m2_cutoff = reach * reach;
+  const double inv_k2 = inv_k2_;
+  const double size_frac2 = size_frac2_;
+  const double size_min2 = size_min2_;
+  const double m2_cutoff = m2_cutoff_;
   double best = 0.0;
   index_.for_each_near(o.class_id, mx, my, o.gate_radius_m, [&](const LandmarkIndex::Entry& e) {
     const double dx = e.x - mx;

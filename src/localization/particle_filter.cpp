@@ -128,7 +128,8 @@ ParticleFilter::ParticleFilter(const LandmarkMap& map, ParticleFilterOptions opt
     : options_(validated(options, map)),
       likelihood_(map, options_.likelihood, options_.index_cell_size_m),
       rng_(derive_seed(options_.seed, "particle_filter")),
-      motion_seed_(derive_seed(options_.seed, "motion")) {
+      motion_seed_(derive_seed(options_.seed, "motion")),
+      shadow_rng_(derive_seed(options_.seed, "ambiguity_shadows")) {
   if (options_.ambiguity.check) find_self_similarities(map);
   alternative_evidence_.assign(self_similar_.size(), 0.0);
   omega_cal_scale_ = options_.omega_scale_mean;
@@ -284,6 +285,60 @@ std::optional<std::size_t> ParticleFilter::check_alternatives(const PreparedObse
   const AmbiguityOptions& o = options_.ambiguity;
   std::optional<std::size_t> winner;
   double winner_evidence = o.switch_margin;
+  if (o.shadow_particles > 0) {
+    shadows_.resize(self_similar_.size());
+    for (std::size_t h = 0; h < self_similar_.size(); ++h) {
+      Shadow& sh = shadows_[h];
+      if (sh.x.empty()) {  // spawn around the transformed estimate
+        const Pose2 alt = self_similar_[h] * prior;
+        const std::size_t n = o.shadow_particles;
+        sh.x.resize(n);
+        sh.y.resize(n);
+        sh.theta.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          sh.x[i] = alt.x + o.reinit_sigma_xy_m * shadow_rng_.normal();
+          sh.y[i] = alt.y + o.reinit_sigma_xy_m * shadow_rng_.normal();
+          sh.theta[i] = wrap_angle(alt.theta + o.reinit_sigma_heading_rad * shadow_rng_.normal());
+        }
+        sh.log_weight.assign(n, 0.0);
+        alternative_evidence_[h] = 0.0;
+      }
+      const std::size_t n = sh.x.size();
+      sh.log_likelihood.resize(n);
+      likelihood_.log_likelihoods(z, sh.x, sh.y, sh.theta, sh.log_likelihood);
+      const double prior_norm = log_sum_exp(sh.log_weight);
+      double best = -kInf;
+      for (std::size_t i = 0; i < n; ++i) {
+        sh.log_weight[i] += sh.log_likelihood[i];
+        best = std::max(best, sh.log_weight[i]);
+      }
+      const double alt_predictive = log_sum_exp(sh.log_weight) - prior_norm;
+      for (auto& w : sh.log_weight) w -= best;
+      alternative_evidence_[h] = o.forgetting * alternative_evidence_[h] + (alt_predictive - last_predictive_);
+      if (effective_sample_size_from_log(sh.log_weight) < 0.5 * static_cast<double>(n)) {
+        std::vector<double> w(n);
+        const double lse = log_sum_exp(sh.log_weight);
+        for (std::size_t i = 0; i < n; ++i) w[i] = std::exp(sh.log_weight[i] - lse);
+        const auto parents = resample(w, n, ResamplingScheme::systematic, shadow_rng_);
+        Shadow next;
+        next.x.resize(n);
+        next.y.resize(n);
+        next.theta.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          next.x[i] = sh.x[parents[i]] + options_.roughening_sigma_xy_m * shadow_rng_.normal();
+          next.y[i] = sh.y[parents[i]] + options_.roughening_sigma_xy_m * shadow_rng_.normal();
+          next.theta[i] = wrap_angle(sh.theta[parents[i]] + options_.roughening_sigma_heading_rad * shadow_rng_.normal());
+        }
+        next.log_weight.assign(n, 0.0);
+        sh = std::move(next);
+      }
+      if (alternative_evidence_[h] > winner_evidence) {
+        winner_evidence = alternative_evidence_[h];
+        winner = h;
+      }
+    }
+    return winner;
+  }
   for (std::size_t h = 0; h < self_similar_.size(); ++h) {
     const Pose2 alt = self_similar_[h] * prior;
     std::vector<double> ll;
@@ -331,6 +386,7 @@ void ParticleFilter::initialize_uniform(const AreaOfInterest& a) {
   }
   area_ = a;
   alternative_evidence_.assign(self_similar_.size(), 0.0);
+  shadows_.assign(self_similar_.size(), Shadow{});
   mode_ = FilterMode::global_search;
   global_iteration_ = 0;
   quality_initialized_ = false;
@@ -358,6 +414,7 @@ void ParticleFilter::initialize_around(const PosePrior& prior) {
   }
   area_.reset();
   alternative_evidence_.assign(self_similar_.size(), 0.0);
+  shadows_.assign(self_similar_.size(), Shadow{});
   mode_ = FilterMode::global_search;
   global_iteration_ = 0;
   quality_initialized_ = false;
@@ -409,6 +466,7 @@ void ParticleFilter::predict(const Pose2& delta_in, double dt_s) {
     delta = Pose2{ce * delta_in.x - se * delta_in.y, se * delta_in.x + ce * delta_in.y, turn};
     scale_norm = 1.0 / options_.omega_scale_mean;
   }
+  if (!shadows_.empty()) move_shadows(delta, dt_s);
   const double walk = options_.omega_scale_walk_per_sqrt_s * std::sqrt(dt_s);
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, blocks, 1),
@@ -447,6 +505,42 @@ void ParticleFilter::predict(const Pose2& delta_in, double dt_s) {
       tbb::simple_partitioner());
 }
 
+void ParticleFilter::move_shadows(const Pose2& delta, double dt_s) {
+  const MotionNoise& q = options_.motion;
+  const double dist = std::hypot(delta.x, delta.y);
+  const double turn = std::abs(delta.theta);
+  const double sf = std::sqrt(q.forward_var_per_m * dist + q.forward_var_per_rad * turn + q.xy_var_per_s * dt_s);
+  const double sl = std::sqrt(q.lateral_var_per_m * dist + q.xy_var_per_s * dt_s);
+  const double sh = std::sqrt(q.heading_var_per_rad * turn + q.heading_var_per_m * dist + q.heading_var_per_s * dt_s);
+  const double ux = dist > 1e-12 ? delta.x / dist : 1.0;
+  const double uy = dist > 1e-12 ? delta.y / dist : 0.0;
+  for (Shadow& s : shadows_) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      const double nf = sf * shadow_rng_.normal();
+      const double nl = sl * shadow_rng_.normal();
+      const double mx = delta.x + nf * ux - nl * uy;
+      const double my = delta.y + nf * uy + nl * ux;
+      const double c = std::cos(s.theta[i]), sn = std::sin(s.theta[i]);
+      s.x[i] += c * mx - sn * my;
+      s.y[i] += sn * mx + c * my;
+      s.theta[i] = wrap_angle(s.theta[i] + delta.theta + sh * shadow_rng_.normal());
+    }
+  }
+}
+
+Pose2 ParticleFilter::shadow_mean(const Shadow& s) const {
+  const double lse = log_sum_exp(s.log_weight);
+  double mx = 0, my = 0, sc = 0, ss = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    const double w = std::exp(s.log_weight[i] - lse);
+    mx += w * s.x[i];
+    my += w * s.y[i];
+    sc += w * std::cos(s.theta[i]);
+    ss += w * std::sin(s.theta[i]);
+  }
+  return Pose2{mx, my, std::atan2(ss, sc)};
+}
+
 // --- Update -----------------------------------------------------------------------------------------
 
 UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_map) {
@@ -474,7 +568,9 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
     // new global search around it.
     if (check_alternatives_now) {
       if (const auto h = check_alternatives(z, prior_pose)) {
-        const Pose2 alt = self_similar_[*h] * prior_pose;
+        const Pose2 alt = options_.ambiguity.shadow_particles > 0 && *h < shadows_.size() && !shadows_[*h].x.empty()
+                              ? shadow_mean(shadows_[*h])
+                              : self_similar_[*h] * prior_pose;
         const auto area = area_;  // a later kidnap still searches the whole area
         initialize_around(PosePrior{alt, options_.ambiguity.reinit_sigma_xy_m, options_.ambiguity.reinit_sigma_heading_rad});
         area_ = area;

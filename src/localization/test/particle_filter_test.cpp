@@ -349,3 +349,48 @@ TEST(LandmarkLikelihood, RangeBiasShiftsTheMatchAlongTheLineOfSight) {
   EXPECT_EQ(m->landmark, 0u);
   EXPECT_THROW(lik.set_range_bias({0.1}), InputError);
 }
+
+TEST(ParticleFilter, ShadowCloudsMoveTheFilterOffAMirroredPose) {
+  // The point-symmetric map above; the filter starts (confidently) on the mirrored pose. The one
+  // off-symmetry landmark makes the true pose explain the sightings better, and the tracked
+  // alternative cloud (AmbiguityOptions::shadow_particles) must win and move the filter there.
+  LandmarkMap map;
+  map.intern_class("tube");
+  const std::vector<std::pair<double, double>> pts = {{1, 1}, {9, 5}, {2, 5}, {8, 1}, {4, 0}, {6, 6}, {5, 2.5}};
+  std::uint32_t id = 1;
+  for (auto [x, y] : pts) map.add(Landmark{id++, 0, x, y, 0.0, 0.0, 0.0, 0.02});
+  ParticleFilterOptions o;
+  o.global_particle_count = 2000;
+  o.tracking_particle_count = 1000;
+  o.seed = 4;
+  o.ambiguity.check = true;
+  o.ambiguity.shadow_particles = 300;
+  o.kidnap_detection = false;
+  ParticleFilter filter(map, o);
+  ASSERT_EQ(filter.self_similarities().size(), 1u);
+  Pose2 truth{3.0, 3.0, 0.0};
+  filter.initialize_around(PosePrior{filter.self_similarities()[0] * truth, 0.05, 0.02});
+  RandomStream rng(8);
+  for (int k = 0; k < 60; ++k) {  // turning on the spot, a local map every 0.5 s
+    for (int s = 0; s < 5; ++s) {
+      truth = truth * Pose2{0.0, 0.0, 0.02};
+      filter.predict(0.0, 0.2, 0.1);
+    }
+    LocalLandmarkMap local;
+    const Pose2 inv = truth.inverse();
+    for (auto [x, y] : pts) {
+      const Vec2 p = inv * Vec2(x, y);
+      const double b = std::atan2(p.y(), p.x());
+      if (std::abs(b) > 1.0) continue;
+      local.push_back(LandmarkObservation::from_range_bearing(0, p.norm() + 0.05 * rng.normal(), b + 0.01 * rng.normal(),
+                                                              0.05, 0.01));
+    }
+    (void)filter.update(local);
+  }
+  EXPECT_GE(filter.statistics().mode_switches, 1u);
+  const auto e = filter.estimate();
+  EXPECT_EQ(e.mode, FilterMode::tracking);
+  // Stated tolerance: back on the true pose within 0.2 m and 0.1 rad.
+  EXPECT_LT(std::hypot(e.pose.x - truth.x, e.pose.y - truth.y), 0.2) << filter.statistics().brief();
+  EXPECT_LT(std::abs(wrap_angle(e.pose.theta - truth.theta)), 0.1);
+}

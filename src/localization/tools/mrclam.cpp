@@ -125,6 +125,9 @@ EvalOptions tuned_options() {
   // Margin 8 nats chosen on seeds 1-3 (robots that locked onto the mirror switch back).
   f.ambiguity.check = true;
   f.ambiguity.switch_margin = 8.0;
+  // Each mirrored alternative is a tracked cloud of 300 particles (scored as fairly as the main
+  // one); with the grid, robot 1 stayed on the mirror for the whole first 300 s on seeds 1-2.
+  f.ambiguity.shadow_particles = 300;
   o.sigma_range_m = 0.2;
   o.sigma_range_per_m = 0.03;
   o.sigma_bearing_rad = 0.008;
@@ -225,17 +228,18 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
           cls->second, s.range, s.bearing, options.sigma_range_m + options.sigma_range_per_m * s.range,
           options.sigma_bearing_rad));
     }
-    if (t < t_start) continue;
-    advance_to(t);
+    const double t_seen = t - options.sighting_delay_s;
+    if (t_seen < t_start) continue;
+    advance_to(t_seen);
     if (local.empty()) continue;
     const auto report = filter.update(local);
     last_observations = local.size();
     if (trace.is_open() && converged) {
       const auto z = filter.likelihood().prepare(local);
-      const auto g = interpolate(log.ground_truth, t, options.max_ground_truth_gap_s);
+      const auto g = interpolate(log.ground_truth, t_seen, options.max_ground_truth_gap_s);
       const auto e = filter.estimate();
       if (g.ok)
-        trace << fmt::format("LL,{:.3f},{:.4f},{:.4f}\n", t - t_start,
+        trace << fmt::format("LL,{:.3f},{:.4f},{:.4f}\n", t_seen - t_start,
                              filter.likelihood().log_likelihood(z, e.pose.x, e.pose.y, e.pose.theta),
                              filter.likelihood().log_likelihood(z, g.x, g.y, g.theta));
     }
@@ -243,12 +247,12 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
     if (report.converged && !converged) {
       converged = true;
       result.converged = true;
-      result.convergence_time_s = t - t_start;
-      const auto g = interpolate(log.ground_truth, t, options.max_ground_truth_gap_s);
+      result.convergence_time_s = t_seen - t_start;
+      const auto g = interpolate(log.ground_truth, t_seen, options.max_ground_truth_gap_s);
       const auto e = filter.estimate();
       result.error_at_convergence_m = g.ok ? std::hypot(e.pose.x - g.x, e.pose.y - g.y) : -1.0;
     }
-    record(t);
+    record(t_seen);
   }
   advance_to(t_end);
 
@@ -264,6 +268,7 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
     result.median_m = sorted[sorted.size() / 2];
     result.p95_m = sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(sorted.size())))];
     result.max_m = sorted.back();
+    result.final_error_m = errors.back();
   }
   result.statistics = filter.statistics();
   result.runtime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -66,6 +66,8 @@ struct EvalOptions {
   /// (found with mrclam_eval --calibrate: heading change vs ground truth). Records are applied
   /// this much later than their time stamps.
   double odometry_delay_s = 0.25;
+  /// Sightings are applied this much before their time stamps (camera latency) [s].
+  double sighting_delay_s = 0.0;
   double max_predict_step_s = 0.1;  ///< odometry is integrated into increments of at most this
   double group_window_s = 1e-3;     ///< sightings closer in time than this form one local map
   double duration_s = std::numeric_limits<double>::infinity();  ///< evaluate the first seconds only
@@ -86,6 +88,7 @@ struct EvalResult {
   double median_m = 0.0;
   double max_m = 0.0;
   double p95_m = 0.0;
+  double final_error_m = 0.0;  ///< at the last evaluated estimate
   double heading_rmse_rad = 0.0;
   std::size_t samples = 0;     ///< evaluated estimates after the first convergence
   std::size_t local_maps = 0;  ///< updates

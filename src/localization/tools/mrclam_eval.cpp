@@ -289,7 +289,7 @@ void set_option(mrclam::EvalOptions& o, const std::string& assignment) {
   std::map<std::string, double*> fields = {
       {"sigma_range", &o.sigma_range_m}, {"sigma_range_per_m", &o.sigma_range_per_m},
       {"sigma_bearing", &o.sigma_bearing_rad}, {"map_sigma", &o.map_sigma_xy_m},
-      {"arena_margin", &o.arena_margin_m}, {"odometry_delay", &o.odometry_delay_s}, {"max_predict_step", &o.max_predict_step_s},
+      {"arena_margin", &o.arena_margin_m}, {"odometry_delay", &o.odometry_delay_s}, {"sighting_delay", &o.sighting_delay_s}, {"max_predict_step", &o.max_predict_step_s},
       {"clutter_probability", &f.likelihood.clutter_probability},
       {"clutter_density", &f.likelihood.clutter_density_per_m2}, {"gate_sigma", &f.likelihood.gate_sigma},
       {"wide_weight", &f.likelihood.wide_weight}, {"wide_inflation", &f.likelihood.wide_inflation},
@@ -324,6 +324,8 @@ void set_option(mrclam::EvalOptions& o, const std::string& assignment) {
     f.ambiguity.check = v != 0.0;
   } else if (name == "range_bias") {
     f.range_bias.estimate = v != 0.0;
+  } else if (name == "shadow_particles") {
+    f.ambiguity.shadow_particles = static_cast<std::size_t>(v);
   } else if (name == "omega_calibration") {
     f.omega_calibration.estimate = v != 0.0;
   } else if (name == "estimate_omega_scale") {

@@ -121,6 +121,11 @@ class LandmarkLikelihood {
   LandmarkIndex index_;
   double log_floor_ = 0.0;
   double match_scale_ = 0.0;  // (1 - clutter_probability) / (2 pi floor)
+  // Per-candidate constants of best_ratio(), computed once from the options.
+  double inv_k2_ = 1.0;        // 1 / wide_inflation^2
+  double size_frac2_ = 0.0;    // map_size_sigma_fraction^2
+  double size_min2_ = 0.0;     // size_sigma_min_m^2
+  double m2_cutoff_ = 0.0;     // squared Mahalanobis gate
   std::size_t landmark_count_ = 0;
   std::vector<double> range_bias_;  // empty or landmark_count_
   std::vector<std::pair<double, double>> landmark_xy_;

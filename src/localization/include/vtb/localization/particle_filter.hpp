@@ -103,6 +103,11 @@ struct AmbiguityOptions {
   double grid_step_rad = 0.05;         ///< ... x 5 headings around the transformed estimate
   double reinit_sigma_xy_m = 0.4;      ///< global search around the alternative [m]
   double reinit_sigma_heading_rad = 0.2;
+  /// > 0: instead of the fixed grid, each alternative is a tracked particle cloud of this many
+  /// particles (spawned around the transformed estimate with the reinit sigmas, moved by the
+  /// same odometry, weighted and resampled on every local map), so the alternative is scored
+  /// as fairly as the main cloud. 0 = the grid.
+  std::size_t shadow_particles = 0;
 };
 
 /// Online calibration of the odometry's turn rate, omega_true = scale * omega + bias: recursive
@@ -312,6 +317,13 @@ class ParticleFilter {
   std::vector<double> range_bias_;             // per map landmark [m]
   std::vector<Pose2> self_similar_;            // transforms of the map onto itself (not identity)
   std::vector<double> alternative_evidence_;   // log-likelihood ratio per transform
+  struct Shadow {                              // AmbiguityOptions::shadow_particles
+    std::vector<double> x, y, theta, log_weight, log_likelihood;
+  };
+  std::vector<Shadow> shadows_;                // per transform; empty = not spawned
+  RandomStream shadow_rng_;
+  void move_shadows(const Pose2& delta, double dt_s);
+  [[nodiscard]] Pose2 shadow_mean(const Shadow& s) const;
   double last_predictive_ = 0.0;               // log p(z | belief) of the last weighting
   std::vector<std::size_t> range_bias_count_;  // sightings used per landmark
   bool quality_initialized_ = false;
