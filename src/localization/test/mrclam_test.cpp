@@ -1,6 +1,7 @@
 // A shortened MRCLAM evaluation (robot 1, first 300 s) when the dataset is present.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 
 #include "mrclam.hpp"
@@ -18,8 +19,21 @@ TEST(Mrclam, Robot1First300Seconds) {
     ASSERT_TRUE(r.converged) << mrclam::to_string(identities);
     EXPECT_LT(r.convergence_time_s, 60.0) << mrclam::to_string(identities);
     // Regression guards, not the evaluation targets (see mrclam_eval): the first 300 s contain
-    // an 80 s pause of sightings. Measured: known 0.184 m, hidden 0.337 m (seed 1).
-    EXPECT_LT(r.rmse_m, identities == mrclam::Identities::known ? 0.25 : 0.45) << mrclam::to_string(identities);
+    // an 80 s pause of sightings. Measured (seed 1): known RMSE 0.190 m, median 0.090 m, final error 0.04 m.
+    // Hidden: the first convergence (20 s) is on the mirror image of the nearly point-symmetric
+    // layout; the tracked alternative (AmbiguityOptions::shadow_particles) moves the filter to the
+    // true pose at ~190 s, so only the final error is guarded there (measured 0.03 m).
+    if (identities == mrclam::Identities::known) {
+      EXPECT_LT(r.rmse_m, 0.22);
+      EXPECT_LT(r.median_m, 0.11);
+    } else {
+      EXPECT_GE(r.statistics.mode_switches, 1u);
+    }
+    EXPECT_LT(r.final_error_m, 0.25) << mrclam::to_string(identities);
     RecordProperty(std::string("rmse_") + mrclam::to_string(identities), std::to_string(r.rmse_m));
+    RecordProperty(std::string("final_error_") + mrclam::to_string(identities), std::to_string(r.final_error_m));
+    std::printf("%s: RMSE %.3f m, median %.3f m, final error %.3f m, converged at %.1f s, mode switches %zu\n",
+                mrclam::to_string(identities), r.rmse_m, r.median_m, r.final_error_m, r.convergence_time_s,
+                r.statistics.mode_switches);
   }
 }
