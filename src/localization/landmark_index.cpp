@@ -30,7 +30,7 @@ LandmarkIndex::LandmarkIndex(const LandmarkMap& map, double cell_size_m) {
     const double height = std::max(ymax - ymin, 1e-9);
     const double n = static_cast<double>(ids.size());
     double cell = cell_size_m;
-    if (!(cell > 0.0)) cell = std::max(0.5, std::sqrt(0.5 * width * height / n));
+    if (!(cell > 0.0)) cell = std::max(0.5, std::sqrt(2.0 * width * height / n));
     const double max_cells = std::max(4096.0, 4.0 * n);
     // Grow the cell until the dense grid is small enough.
     while ((std::floor(width / cell) + 1.0) * (std::floor(height / cell) + 1.0) > max_cells) cell *= 1.5;
