@@ -101,6 +101,18 @@ void ParticleFilterOptions::validate() const {
   positive("range_bias.max_spread_m", range_bias.max_spread_m);
   positive("range_bias.max_residual_m", range_bias.max_residual_m);
   positive("range_bias.min_ratio", range_bias.min_ratio);
+  const OmegaCalibrationOptions& oc = omega_calibration;
+  positive("omega_calibration.min_turn_rad", oc.min_turn_rad);
+  positive("omega_calibration.max_interval_s", oc.max_interval_s);
+  positive("omega_calibration.max_heading_spread_rad", oc.max_heading_spread_rad);
+  positive("omega_calibration.measurement_sigma_rad", oc.measurement_sigma_rad);
+  positive("omega_calibration.prior_scale_sigma", oc.prior_scale_sigma);
+  positive("omega_calibration.prior_bias_sigma_radps", oc.prior_bias_sigma_radps);
+  if (!(oc.forgetting > 0.0 && oc.forgetting <= 1.0))
+    throw bad_option("omega_calibration.forgetting", oc.forgetting, "in (0, 1]");
+  positive("omega_calibration.max_innovation_rad", oc.max_innovation_rad);
+  positive("omega_calibration.max_scale_change", oc.max_scale_change);
+  positive("omega_calibration.max_abs_bias_radps", oc.max_abs_bias_radps);
 }
 
 std::string FilterStatistics::brief() const {
@@ -116,9 +128,55 @@ ParticleFilter::ParticleFilter(const LandmarkMap& map, ParticleFilterOptions opt
     : options_(validated(options, map)),
       likelihood_(map, options_.likelihood, options_.index_cell_size_m),
       rng_(derive_seed(options_.seed, "particle_filter")),
-      motion_seed_(derive_seed(options_.seed, "motion")) {
+      motion_seed_(derive_seed(options_.seed, "motion")),
+      shadow_rng_(derive_seed(options_.seed, "ambiguity_shadows")) {
   if (options_.ambiguity.check) find_self_similarities(map);
   alternative_evidence_.assign(self_similar_.size(), 0.0);
+  omega_cal_scale_ = options_.omega_scale_mean;
+  omega_cal_bias_ = 0.0;
+  const OmegaCalibrationOptions& oc = options_.omega_calibration;
+  omega_cal_p_[0] = oc.prior_scale_sigma * oc.prior_scale_sigma;
+  omega_cal_p_[1] = 0.0;
+  omega_cal_p_[2] = oc.prior_bias_sigma_radps * oc.prior_bias_sigma_radps;
+}
+
+void ParticleFilter::calibrate_omega(bool restart) {
+  const OmegaCalibrationOptions& o = options_.omega_calibration;
+  if (restart || mode_ != FilterMode::tracking) {
+    omega_anchor_valid_ = false;
+    return;
+  }
+  if (!(stats_.spread_heading_rad < o.max_heading_spread_rad)) return;
+  const double heading = estimate_.pose.theta;
+  if (omega_anchor_valid_ && std::abs(omega_acc_turn_) < o.min_turn_rad && omega_acc_time_ < o.max_interval_s) return;
+  if (omega_anchor_valid_) {
+    // Heading change = scale * turn + bias * time (+ noise): one Kalman / RLS step.
+    const double h0 = omega_acc_turn_, h1 = omega_acc_time_;
+    const double predicted = omega_cal_scale_ * h0 + omega_cal_bias_ * h1;
+    const double innovation = wrap_angle(wrap_angle(heading - omega_anchor_heading_) - predicted);
+    if (std::abs(innovation) < o.max_innovation_rad) {
+      double& pss = omega_cal_p_[0];
+      double& psb = omega_cal_p_[1];
+      double& pbb = omega_cal_p_[2];
+      pss /= o.forgetting;
+      psb /= o.forgetting;
+      pbb /= o.forgetting;
+      const double ph0 = pss * h0 + psb * h1, ph1 = psb * h0 + pbb * h1;
+      const double var = h0 * ph0 + h1 * ph1 + o.measurement_sigma_rad * o.measurement_sigma_rad;
+      const double k0 = ph0 / var, k1 = ph1 / var;
+      omega_cal_scale_ = std::clamp(omega_cal_scale_ + k0 * innovation, options_.omega_scale_mean - o.max_scale_change,
+                                    options_.omega_scale_mean + o.max_scale_change);
+      omega_cal_bias_ = std::clamp(omega_cal_bias_ + k1 * innovation, -o.max_abs_bias_radps, o.max_abs_bias_radps);
+      pss -= k0 * ph0;
+      psb -= k0 * ph1;
+      pbb -= k1 * ph1;
+      ++stats_.omega_calibration_samples;
+    }
+  }
+  omega_anchor_valid_ = true;
+  omega_anchor_heading_ = heading;
+  omega_acc_turn_ = 0.0;
+  omega_acc_time_ = 0.0;
 }
 
 void ParticleFilter::find_self_similarities(const LandmarkMap& map) {
@@ -227,6 +285,60 @@ std::optional<std::size_t> ParticleFilter::check_alternatives(const PreparedObse
   const AmbiguityOptions& o = options_.ambiguity;
   std::optional<std::size_t> winner;
   double winner_evidence = o.switch_margin;
+  if (o.shadow_particles > 0) {
+    shadows_.resize(self_similar_.size());
+    for (std::size_t h = 0; h < self_similar_.size(); ++h) {
+      Shadow& sh = shadows_[h];
+      if (sh.x.empty()) {  // spawn around the transformed estimate
+        const Pose2 alt = self_similar_[h] * prior;
+        const std::size_t n = o.shadow_particles;
+        sh.x.resize(n);
+        sh.y.resize(n);
+        sh.theta.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          sh.x[i] = alt.x + o.reinit_sigma_xy_m * shadow_rng_.normal();
+          sh.y[i] = alt.y + o.reinit_sigma_xy_m * shadow_rng_.normal();
+          sh.theta[i] = wrap_angle(alt.theta + o.reinit_sigma_heading_rad * shadow_rng_.normal());
+        }
+        sh.log_weight.assign(n, 0.0);
+        alternative_evidence_[h] = 0.0;
+      }
+      const std::size_t n = sh.x.size();
+      sh.log_likelihood.resize(n);
+      likelihood_.log_likelihoods(z, sh.x, sh.y, sh.theta, sh.log_likelihood);
+      const double prior_norm = log_sum_exp(sh.log_weight);
+      double best = -kInf;
+      for (std::size_t i = 0; i < n; ++i) {
+        sh.log_weight[i] += sh.log_likelihood[i];
+        best = std::max(best, sh.log_weight[i]);
+      }
+      const double alt_predictive = log_sum_exp(sh.log_weight) - prior_norm;
+      for (auto& w : sh.log_weight) w -= best;
+      alternative_evidence_[h] = o.forgetting * alternative_evidence_[h] + (alt_predictive - last_predictive_);
+      if (effective_sample_size_from_log(sh.log_weight) < 0.5 * static_cast<double>(n)) {
+        std::vector<double> w(n);
+        const double lse = log_sum_exp(sh.log_weight);
+        for (std::size_t i = 0; i < n; ++i) w[i] = std::exp(sh.log_weight[i] - lse);
+        const auto parents = resample(w, n, ResamplingScheme::systematic, shadow_rng_);
+        Shadow next;
+        next.x.resize(n);
+        next.y.resize(n);
+        next.theta.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          next.x[i] = sh.x[parents[i]] + options_.roughening_sigma_xy_m * shadow_rng_.normal();
+          next.y[i] = sh.y[parents[i]] + options_.roughening_sigma_xy_m * shadow_rng_.normal();
+          next.theta[i] = wrap_angle(sh.theta[parents[i]] + options_.roughening_sigma_heading_rad * shadow_rng_.normal());
+        }
+        next.log_weight.assign(n, 0.0);
+        sh = std::move(next);
+      }
+      if (alternative_evidence_[h] > winner_evidence) {
+        winner_evidence = alternative_evidence_[h];
+        winner = h;
+      }
+    }
+    return winner;
+  }
   for (std::size_t h = 0; h < self_similar_.size(); ++h) {
     const Pose2 alt = self_similar_[h] * prior;
     std::vector<double> ll;
@@ -274,10 +386,12 @@ void ParticleFilter::initialize_uniform(const AreaOfInterest& a) {
   }
   area_ = a;
   alternative_evidence_.assign(self_similar_.size(), 0.0);
+  shadows_.assign(self_similar_.size(), Shadow{});
   mode_ = FilterMode::global_search;
   global_iteration_ = 0;
   quality_initialized_ = false;
   low_quality_run_ = 0;
+  omega_anchor_valid_ = false;
   refresh_statistics();
 }
 
@@ -300,10 +414,12 @@ void ParticleFilter::initialize_around(const PosePrior& prior) {
   }
   area_.reset();
   alternative_evidence_.assign(self_similar_.size(), 0.0);
+  shadows_.assign(self_similar_.size(), Shadow{});
   mode_ = FilterMode::global_search;
   global_iteration_ = 0;
   quality_initialized_ = false;
   low_quality_run_ = 0;
+  omega_anchor_valid_ = false;
   refresh_statistics();
 }
 
@@ -322,8 +438,8 @@ void ParticleFilter::predict(double v_mps, double omega_radps, double dt_s) {
   predict(Pose2{chord * std::cos(half), chord * std::sin(half), dtheta}, dt_s);
 }
 
-void ParticleFilter::predict(const Pose2& delta, double dt_s) {
-  if (!std::isfinite(delta.x) || !std::isfinite(delta.y) || !std::isfinite(delta.theta) || !std::isfinite(dt_s)) {
+void ParticleFilter::predict(const Pose2& delta_in, double dt_s) {
+  if (!std::isfinite(delta_in.x) || !std::isfinite(delta_in.y) || !std::isfinite(delta_in.theta) || !std::isfinite(dt_s)) {
     ++stats_.skipped_predictions;
     return;
   }
@@ -335,6 +451,22 @@ void ParticleFilter::predict(const Pose2& delta, double dt_s) {
   const std::size_t blocks = (n + kMotionBlock - 1) / kMotionBlock;
   const MotionNoise& q = options_.motion;
   const bool scale = options_.estimate_omega_scale;
+  // Turn-rate calibration: the calibrated turn replaces the raw one (the chord turns by half the
+  // difference); per-particle scales then act relative to omega_scale_mean.
+  Pose2 delta = delta_in;
+  double scale_norm = 1.0;
+  if (options_.omega_calibration.estimate) {
+    if (omega_anchor_valid_) {
+      omega_acc_turn_ += delta_in.theta;
+      omega_acc_time_ += dt_s;
+    }
+    const double turn = omega_cal_scale_ * delta_in.theta + omega_cal_bias_ * dt_s;
+    const double extra = 0.5 * (turn - delta_in.theta);
+    const double ce = std::cos(extra), se = std::sin(extra);
+    delta = Pose2{ce * delta_in.x - se * delta_in.y, se * delta_in.x + ce * delta_in.y, turn};
+    scale_norm = 1.0 / options_.omega_scale_mean;
+  }
+  if (!shadows_.empty()) move_shadows(delta, dt_s);
   const double walk = options_.omega_scale_walk_per_sqrt_s * std::sqrt(dt_s);
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, blocks, 1),
@@ -343,7 +475,7 @@ void ParticleFilter::predict(const Pose2& delta, double dt_s) {
           RandomStream rng(block_seed(motion_seed_, step, b));
           const std::size_t end = std::min(n, (b + 1) * kMotionBlock);
           for (std::size_t i = b * kMotionBlock; i < end; ++i) {
-            const double s = omega_scale_[i];
+            const double s = omega_scale_[i] * scale_norm;
             const double dtheta = delta.theta * s;
             // A scaled turn also turns the chord by half the extra rotation.
             const double extra = 0.5 * (s - 1.0) * delta.theta;
@@ -366,11 +498,47 @@ void ParticleFilter::predict(const Pose2& delta, double dt_s) {
             x_[i] += c * mx - sn * my;
             y_[i] += sn * mx + c * my;
             theta_[i] = wrap_angle(theta_[i] + dtheta + nh);
-            if (scale && walk > 0.0) omega_scale_[i] = std::clamp(s + walk * rng.normal(), 0.5, 1.5);
+            if (scale && walk > 0.0) omega_scale_[i] = std::clamp(omega_scale_[i] + walk * rng.normal(), 0.5, 1.5);
           }
         }
       },
       tbb::simple_partitioner());
+}
+
+void ParticleFilter::move_shadows(const Pose2& delta, double dt_s) {
+  const MotionNoise& q = options_.motion;
+  const double dist = std::hypot(delta.x, delta.y);
+  const double turn = std::abs(delta.theta);
+  const double sf = std::sqrt(q.forward_var_per_m * dist + q.forward_var_per_rad * turn + q.xy_var_per_s * dt_s);
+  const double sl = std::sqrt(q.lateral_var_per_m * dist + q.xy_var_per_s * dt_s);
+  const double sh = std::sqrt(q.heading_var_per_rad * turn + q.heading_var_per_m * dist + q.heading_var_per_s * dt_s);
+  const double ux = dist > 1e-12 ? delta.x / dist : 1.0;
+  const double uy = dist > 1e-12 ? delta.y / dist : 0.0;
+  for (Shadow& s : shadows_) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      const double nf = sf * shadow_rng_.normal();
+      const double nl = sl * shadow_rng_.normal();
+      const double mx = delta.x + nf * ux - nl * uy;
+      const double my = delta.y + nf * uy + nl * ux;
+      const double c = std::cos(s.theta[i]), sn = std::sin(s.theta[i]);
+      s.x[i] += c * mx - sn * my;
+      s.y[i] += sn * mx + c * my;
+      s.theta[i] = wrap_angle(s.theta[i] + delta.theta + sh * shadow_rng_.normal());
+    }
+  }
+}
+
+Pose2 ParticleFilter::shadow_mean(const Shadow& s) const {
+  const double lse = log_sum_exp(s.log_weight);
+  double mx = 0, my = 0, sc = 0, ss = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    const double w = std::exp(s.log_weight[i] - lse);
+    mx += w * s.x[i];
+    my += w * s.y[i];
+    sc += w * std::cos(s.theta[i]);
+    ss += w * std::sin(s.theta[i]);
+  }
+  return Pose2{mx, my, std::atan2(ss, sc)};
 }
 
 // --- Update -----------------------------------------------------------------------------------------
@@ -400,7 +568,9 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
     // new global search around it.
     if (check_alternatives_now) {
       if (const auto h = check_alternatives(z, prior_pose)) {
-        const Pose2 alt = self_similar_[*h] * prior_pose;
+        const Pose2 alt = options_.ambiguity.shadow_particles > 0 && *h < shadows_.size() && !shadows_[*h].x.empty()
+                              ? shadow_mean(shadows_[*h])
+                              : self_similar_[*h] * prior_pose;
         const auto area = area_;  // a later kidnap still searches the whole area
         initialize_around(PosePrior{alt, options_.ambiguity.reinit_sigma_xy_m, options_.ambiguity.reinit_sigma_heading_rad});
         area_ = area;
@@ -434,6 +604,7 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
   }
 
   refresh_statistics();
+  if (options_.omega_calibration.estimate && !z.empty()) calibrate_omega(report.converged || report.kidnapped);
   if (!z.empty() && options_.range_bias.estimate && mode_ == FilterMode::tracking && !report.converged &&
       !report.kidnapped)
     learn_range_bias(z);
@@ -656,6 +827,10 @@ PoseEstimate ParticleFilter::estimate() const {
   e.pose = Pose2{mx, my, wrap_angle(heading)};
   e.covariance = cov;
   e.omega_scale = ms;
+  if (options_.omega_calibration.estimate) {
+    e.omega_scale = ms / options_.omega_scale_mean * omega_cal_scale_;
+    e.omega_bias_radps = omega_cal_bias_;
+  }
   return e;
 }
 
