@@ -15,6 +15,7 @@
 #include "vtb/errors/register.hpp"
 #include "vtb/experiment/report.hpp"
 #include "vtb/experiment/run_trace.hpp"
+#include "vtb/record/map_section.hpp"
 #include "vtb/record/playback.hpp"
 #include "vtb/record/recorder.hpp"
 #include "vtb/world/world.hpp"
@@ -124,6 +125,9 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
   Scenario scenario = prepare_scenario(options);
   Resources resources;
   resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));  // for playback
+  if (!options.replay_path.empty()) {
+    resources.put(std::make_shared<const record::ReplaySource>(record::ReplaySource{options.replay_path}));  // map.attachment
+  }
   apply_sections(registry, scenario, resources);
 
   SchedulerOptions sched;

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "vtb/core/error.hpp"
+#include "vtb/localization/odometry_input.hpp"
 
 namespace vtb::localization::mrclam {
 namespace {
@@ -124,6 +125,9 @@ EvalOptions tuned_options() {
   // Margin 8 nats chosen on seeds 1-3 (robots that locked onto the mirror switch back).
   f.ambiguity.check = true;
   f.ambiguity.switch_margin = 8.0;
+  // Each mirrored alternative is a tracked cloud of 300 particles (scored as fairly as the main
+  // one); with the grid, robot 1 stayed on the mirror for the whole first 300 s on seeds 1-2.
+  f.ambiguity.shadow_particles = 300;
   o.sigma_range_m = 0.2;
   o.sigma_range_per_m = 0.03;
   o.sigma_bearing_rad = 0.008;
@@ -162,17 +166,13 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
   const double t_end = std::min(odo.back().t, t_start + options.duration_s);
   filter.initialize_uniform(arena);
 
-  // Odometry integration: the command of a record holds until the next record (gaps included).
+  // Odometry: each record's command holds until the next (gaps included), delayed by the
+  // commands' lead (the library's OdometryInput; the same as a board component uses).
+  OdometryInputOptions odometry_options;
+  odometry_options.command_delay_s = options.odometry_delay_s;
+  odometry_options.max_step_s = options.max_predict_step_s;
+  OdometryInput odometry(odometry_options);
   std::size_t next_odo = 0;
-  const double delay = options.odometry_delay_s;
-  double v = 0.0, w = 0.0, t_cur = t_start;
-  Pose2 pending;  // increment since the last predict, robot frame at that time
-  double pending_dt = 0.0;
-  auto flush = [&] {
-    if (pending_dt > 0.0) filter.predict(pending, pending_dt);
-    pending = Pose2{};
-    pending_dt = 0.0;
-  };
   std::vector<double> errors;
   std::vector<double> heading_errors;
   bool converged = false;
@@ -197,27 +197,14 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
       last_observations = 0;
     }
   };
+  // Feeds the odometry records up to t (those that take effect by then) and moves the filter to t,
+  // recording the estimate after every full integration step.
   auto advance_to = [&](double t) {
-    while (t_cur < t) {
-      while (next_odo < odo.size() && odo[next_odo].t + delay <= t_cur) {
-        v = odo[next_odo].v;
-        w = odo[next_odo].omega;
-        ++next_odo;
-      }
-      const double change =
-          next_odo < odo.size() ? odo[next_odo].t + delay : std::numeric_limits<double>::infinity();
-      const double t_next = std::min({t, change, t_cur + options.max_predict_step_s - pending_dt});
-      const double dt = t_next - t_cur;
-      const double half = 0.5 * w * dt;
-      const double chord = std::abs(half) > 1e-12 ? v * dt * std::sin(half) / half : v * dt;
-      pending = pending * Pose2{chord * std::cos(half), chord * std::sin(half), w * dt};
-      pending_dt += dt;
-      t_cur = t_next;
-      if (pending_dt >= options.max_predict_step_s - 1e-6) {
-        flush();
-        record(t_cur);
-      }
+    while (next_odo < odo.size() && odo[next_odo].t <= t) {
+      odometry.add(odo[next_odo].t, odo[next_odo].v, odo[next_odo].omega);
+      ++next_odo;
     }
+    odometry.advance_to(t, filter, record);
   };
 
   std::size_t m = 0;
@@ -241,18 +228,18 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
           cls->second, s.range, s.bearing, options.sigma_range_m + options.sigma_range_per_m * s.range,
           options.sigma_bearing_rad));
     }
-    if (t < t_start) continue;
-    advance_to(t);
+    const double t_seen = t - options.sighting_delay_s;
+    if (t_seen < t_start) continue;
+    advance_to(t_seen);
     if (local.empty()) continue;
-    flush();
     const auto report = filter.update(local);
     last_observations = local.size();
     if (trace.is_open() && converged) {
       const auto z = filter.likelihood().prepare(local);
-      const auto g = interpolate(log.ground_truth, t, options.max_ground_truth_gap_s);
+      const auto g = interpolate(log.ground_truth, t_seen, options.max_ground_truth_gap_s);
       const auto e = filter.estimate();
       if (g.ok)
-        trace << fmt::format("LL,{:.3f},{:.4f},{:.4f}\n", t - t_start,
+        trace << fmt::format("LL,{:.3f},{:.4f},{:.4f}\n", t_seen - t_start,
                              filter.likelihood().log_likelihood(z, e.pose.x, e.pose.y, e.pose.theta),
                              filter.likelihood().log_likelihood(z, g.x, g.y, g.theta));
     }
@@ -260,15 +247,14 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
     if (report.converged && !converged) {
       converged = true;
       result.converged = true;
-      result.convergence_time_s = t - t_start;
-      const auto g = interpolate(log.ground_truth, t, options.max_ground_truth_gap_s);
+      result.convergence_time_s = t_seen - t_start;
+      const auto g = interpolate(log.ground_truth, t_seen, options.max_ground_truth_gap_s);
       const auto e = filter.estimate();
       result.error_at_convergence_m = g.ok ? std::hypot(e.pose.x - g.x, e.pose.y - g.y) : -1.0;
     }
-    record(t);
+    record(t_seen);
   }
   advance_to(t_end);
-  flush();
 
   result.samples = errors.size();
   if (!errors.empty()) {
@@ -282,6 +268,7 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
     result.median_m = sorted[sorted.size() / 2];
     result.p95_m = sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(sorted.size())))];
     result.max_m = sorted.back();
+    result.final_error_m = errors.back();
   }
   result.statistics = filter.statistics();
   result.runtime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -1,0 +1,368 @@
+#include "vtb/perception/rock_detector.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "vtb/core/error.hpp"
+#include "vtb/perception/tree_detector.hpp"
+#include "vtb/sensors/sim/mounted.hpp"
+
+namespace vtb::perception {
+
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw InputError(what);
+}
+
+// A dense square grid of cells around the sensor (points lie within max_range_m of it).
+struct Grid {
+  Vec2 origin = Vec2::Zero();  // corner of cell (0, 0)
+  double cell = 1.0;
+  std::int64_t n = 0;          // cells per side
+  Grid(const Vec2& centre, double half_width, double cell_m)
+      : origin(centre - Vec2(half_width, half_width)),
+        cell(cell_m),
+        n(static_cast<std::int64_t>(std::ceil(2.0 * half_width / cell_m)) + 1) {}
+  [[nodiscard]] std::int64_t ix(double x) const {
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x - origin.x()) / cell)), 0, n - 1);
+  }
+  [[nodiscard]] std::int64_t iy(double y) const {
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((y - origin.y()) / cell)), 0, n - 1);
+  }
+  [[nodiscard]] std::size_t index(std::int64_t x, std::int64_t y) const { return static_cast<std::size_t>(x + n * y); }
+  [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(n * n); }
+  [[nodiscard]] Vec2 centre(std::int64_t x, std::int64_t y) const {
+    return origin + Vec2((static_cast<double>(x) + 0.5) * cell, (static_cast<double>(y) + 0.5) * cell);
+  }
+};
+
+struct GroundCell {
+  bool occupied = false;
+  double z_min = 0.0;
+  Vec2 xy_min = Vec2::Zero();  // where the lowest point lies
+  bool fitted = false;
+  Eigen::Vector3d plane = Eigen::Vector3d::Zero();  // z = a + b (x - cx) + c (y - cy), about the cell centre
+};
+
+// The local plane for one cell from the minima of the cells around it.
+Eigen::Vector3d fit_local_plane(const Grid& grid, const std::vector<GroundCell>& cells, std::int64_t ix,
+                                std::int64_t iy, const RockDetectorConfig& config) {
+  const auto reach = static_cast<std::int64_t>(std::ceil(config.ground_radius_m / config.ground_cell_m));
+  const Vec2 centre = grid.centre(ix, iy);
+  struct Sample {
+    double dx, dy, z;
+  };
+  thread_local std::vector<Sample> samples;
+  samples.clear();
+  const double r2 = config.ground_radius_m * config.ground_radius_m;
+  for (std::int64_t jy = std::max<std::int64_t>(0, iy - reach); jy <= std::min(grid.n - 1, iy + reach); ++jy) {
+    for (std::int64_t jx = std::max<std::int64_t>(0, ix - reach); jx <= std::min(grid.n - 1, ix + reach); ++jx) {
+      const GroundCell& c = cells[grid.index(jx, jy)];
+      if (!c.occupied) continue;
+      const Vec2 d = c.xy_min - centre;
+      if (d.squaredNorm() > r2) continue;
+      samples.push_back({d.x(), d.y(), c.z_min});
+    }
+  }
+  Eigen::Vector3d plane(0.0, 0.0, 0.0);
+  if (samples.empty()) return plane;
+  // Prior on the slopes: as if there were samples pulling b and c to zero at ±0.5 m.
+  constexpr double kSlopePrior_m2 = 0.25;
+  thread_local std::vector<char> use;
+  use.assign(samples.size(), 1);
+  const auto iterations = std::max<std::int64_t>(1, config.ground_iterations);
+  for (std::int64_t it = 0; it <= iterations; ++it) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    double n = 0.0;
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      if (use[k] == 0) continue;
+      const Eigen::Vector3d row(1.0, samples[k].dx, samples[k].dy);
+      A += row * row.transpose();
+      b += row * samples[k].z;
+      n += 1.0;
+    }
+    if (n == 0.0) break;
+    A(1, 1) += kSlopePrior_m2 * std::max(1.0, n * 0.1);
+    A(2, 2) += kSlopePrior_m2 * std::max(1.0, n * 0.1);
+    plane = A.ldlt().solve(b);
+    if (it == iterations) break;
+    // Lower envelope: keep the minima near or below the plane.
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const double res = samples[k].z - (plane[0] + plane[1] * samples[k].dx + plane[2] * samples[k].dy);
+      use[k] = res < 0.05 ? 1 : 0;
+      kept += static_cast<std::size_t>(use[k]);
+    }
+    if (kept < 3) std::fill(use.begin(), use.end(), 1);
+  }
+  return plane;
+}
+
+}  // namespace
+
+void RockDetectorConfig::validate() const {
+  require(max_range_m > 0.0, fmt::format("max_range_m must be > 0 (got {})", max_range_m));
+  require(ground_cell_m > 0.0, fmt::format("ground_cell_m must be > 0 (got {})", ground_cell_m));
+  require(ground_radius_m >= ground_cell_m,
+          fmt::format("ground_radius_m ({}) must be at least ground_cell_m ({})", ground_radius_m, ground_cell_m));
+  require(ground_iterations >= 0, "ground_iterations must be >= 0");
+  require(above_ground_m > 0.0, fmt::format("above_ground_m must be > 0 (got {})", above_ground_m));
+  require(cluster_cell_m > 0.0, fmt::format("cluster_cell_m must be > 0 (got {})", cluster_cell_m));
+  require(min_points >= 1, "min_points must be >= 1");
+  require(min_diameter_m >= 0.0 && max_diameter_m > min_diameter_m,
+          fmt::format("need 0 <= min_diameter_m < max_diameter_m (got {} and {})", min_diameter_m, max_diameter_m));
+  require(min_height_m >= 0.0 && max_height_m > min_height_m,
+          fmt::format("need 0 <= min_height_m < max_height_m (got {} and {})", min_height_m, max_height_m));
+  require(min_sigma_m >= 0.0, "min_sigma_m must be >= 0");
+}
+
+LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robot_sensor,
+                                  const RockDetectorConfig& config, RockDetectorStats* stats) {
+  RockDetectorStats local;
+  RockDetectorStats& st = stats != nullptr ? *stats : local;
+  ++st.scans;
+  LandmarkObservations out;
+  const std::size_t n = std::min({scan.range_m.size(), scan.azimuth_rad.size(), scan.elevation_rad.size()});
+  const Vec3 sensor_robot = T_robot_sensor.translation();
+
+  // 1. Points in the robot frame.
+  std::vector<Vec3> points;
+  std::vector<std::size_t> beam_of;
+  points.reserve(n);
+  beam_of.reserve(n);
+  // Points up to ground_radius_m beyond max_range_m still support the ground estimate.
+  const double ground_range_m = config.max_range_m + config.ground_radius_m;
+  const double max_r2 = ground_range_m * ground_range_m;
+  float az_min = 0.0F;
+  float az_max = 0.0F;
+  std::size_t first_layer_beams = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i == 0 || scan.azimuth_rad[i] < az_min) az_min = scan.azimuth_rad[i];
+    if (i == 0 || scan.azimuth_rad[i] > az_max) az_max = scan.azimuth_rad[i];
+    if (scan.elevation_rad[i] == scan.elevation_rad[0]) ++first_layer_beams;
+    const float r = scan.range_m[i];
+    if (!std::isfinite(r) || r < 0.0F) {
+      if (!std::isinf(r)) ++st.invalid_ranges;
+      continue;
+    }
+    const double az = scan.azimuth_rad[i];
+    const double el = scan.elevation_rad[i];
+    const Vec3 p_sensor(r * std::cos(el) * std::cos(az), r * std::cos(el) * std::sin(az), r * std::sin(el));
+    const Vec3 p = T_robot_sensor * p_sensor;
+    if ((p.head<2>() - sensor_robot.head<2>()).squaredNorm() > max_r2) continue;
+    points.push_back(p);
+    beam_of.push_back(i);
+  }
+  const double az_step =
+      first_layer_beams > 1 ? static_cast<double>(az_max - az_min) / static_cast<double>(first_layer_beams - 1) : 0.0;
+
+  // 2. Ground: lowest point per cell, then a local plane per cell.
+  const Vec2 sensor_xy = sensor_robot.head<2>();
+  const Grid ground_grid(sensor_xy, ground_range_m, config.ground_cell_m);
+  std::vector<GroundCell> cells(ground_grid.size());
+  std::vector<std::size_t> cell_of(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    cell_of[k] = ground_grid.index(ground_grid.ix(points[k].x()), ground_grid.iy(points[k].y()));
+    GroundCell& c = cells[cell_of[k]];
+    if (!c.occupied || points[k].z() < c.z_min) {
+      c.occupied = true;
+      c.z_min = points[k].z();
+      c.xy_min = points[k].head<2>();
+    }
+  }
+  auto ground_at = [&](std::size_t k) {
+    const auto ix = ground_grid.ix(points[k].x());
+    const auto iy = ground_grid.iy(points[k].y());
+    GroundCell& cell = cells[cell_of[k]];
+    if (!cell.fitted) {
+      cell.plane = fit_local_plane(ground_grid, cells, ix, iy, config);
+      cell.fitted = true;
+    }
+    const Vec2 d = points[k].head<2>() - ground_grid.centre(ix, iy);
+    return cell.plane[0] + cell.plane[1] * d.x() + cell.plane[2] * d.y();
+  };
+
+  // 3. Obstacle points (within max_range_m).
+  const double detect_r2 = config.max_range_m * config.max_range_m;
+  std::vector<std::size_t> obstacle;
+  std::vector<double> height_of(points.size(), 0.0);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if ((points[k].head<2>() - sensor_xy).squaredNorm() > detect_r2) continue;
+    height_of[k] = points[k].z() - ground_at(k);
+    if (height_of[k] > config.above_ground_m) obstacle.push_back(k);
+  }
+  st.points += points.size();
+  st.obstacle_points += obstacle.size();
+
+  // 4. Clusters on an 8-connected grid, grown from the points in beam order (deterministic).
+  const Grid cluster_grid(sensor_xy, config.max_range_m + config.cluster_cell_m, config.cluster_cell_m);
+  std::vector<std::int32_t> head(cluster_grid.size(), -1);  // first obstacle point per cell (linked list)
+  std::vector<std::int32_t> next(obstacle.size(), -1);
+  std::vector<std::size_t> obstacle_cell(obstacle.size());
+  for (std::size_t m = obstacle.size(); m-- > 0;) {
+    const Vec3& p = points[obstacle[m]];
+    obstacle_cell[m] = cluster_grid.index(cluster_grid.ix(p.x()), cluster_grid.iy(p.y()));
+    next[m] = head[obstacle_cell[m]];
+    head[obstacle_cell[m]] = static_cast<std::int32_t>(m);
+  }
+  std::vector<char> visited(cluster_grid.size(), 0);
+  std::vector<std::size_t> members;
+  std::vector<std::size_t> stack;
+  for (std::size_t m = 0; m < obstacle.size(); ++m) {
+    if (visited[obstacle_cell[m]] != 0) continue;
+    members.clear();
+    stack.assign(1, obstacle_cell[m]);
+    visited[obstacle_cell[m]] = 1;
+    while (!stack.empty()) {
+      const std::size_t c = stack.back();
+      stack.pop_back();
+      for (std::int32_t q = head[c]; q >= 0; q = next[static_cast<std::size_t>(q)]) {
+        members.push_back(obstacle[static_cast<std::size_t>(q)]);
+      }
+      const auto cx = static_cast<std::int64_t>(c) % cluster_grid.n;
+      const auto cy = static_cast<std::int64_t>(c) / cluster_grid.n;
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        for (std::int64_t dx = -1; dx <= 1; ++dx) {
+          const std::int64_t x = cx + dx;
+          const std::int64_t y = cy + dy;
+          if (x < 0 || y < 0 || x >= cluster_grid.n || y >= cluster_grid.n) continue;
+          const std::size_t k = cluster_grid.index(x, y);
+          if (head[k] < 0 || visited[k] != 0) continue;
+          visited[k] = 1;
+          stack.push_back(k);
+        }
+      }
+    }
+    if (members.size() < static_cast<std::size_t>(config.min_points)) continue;
+    ++st.clusters;
+    std::sort(members.begin(), members.end());
+
+    // 5. Footprint by PCA.
+    Vec2 mean = Vec2::Zero();
+    double height = 0.0;
+    for (std::size_t k : members) {
+      mean += points[k].head<2>();
+      height = std::max(height, height_of[k]);
+    }
+    const double count = static_cast<double>(members.size());
+    mean /= count;
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (std::size_t k : members) {
+      const Vec2 d = points[k].head<2>() - mean;
+      cov += d * d.transpose();
+    }
+    cov /= count;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+    const Vec2 major = eig.eigenvectors().col(1);
+    Vec2 los = mean - sensor_robot.head<2>();
+    const double range = los.norm();
+    los = range > 1e-9 ? Vec2(los / range) : Vec2(1.0, 0.0);
+    const Vec2 across(-los.y(), los.x());
+    auto extent = [&](const Vec2& axis) {
+      double lo = 0.0;
+      double hi = 0.0;
+      for (std::size_t k : members) {
+        const double s = (points[k].head<2>() - mean).dot(axis);
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+      }
+      return hi - lo;
+    };
+    const double diameter = std::max(extent(major), extent(across)) + range * az_step;
+    const double depth = extent(los);
+    if (diameter < config.min_diameter_m || diameter > config.max_diameter_m || height < config.min_height_m ||
+        height > config.max_height_m) {
+      ++st.rejected_size;
+      continue;
+    }
+    // 6. Centre behind the seen face.
+    const Vec2 centre = mean + los * std::max(0.0, 0.5 * (diameter - depth));
+    Eigen::Matrix2d cov_centre = cov / count;
+    cov_centre.diagonal().array() += config.min_sigma_m * config.min_sigma_m;
+    std::vector<std::size_t> beams;
+    beams.reserve(members.size());
+    for (std::size_t k : members) beams.push_back(beam_of[k]);
+    LandmarkObservation o;
+    o.landmark_class = "rock";
+    o.x_m = centre.x();
+    o.y_m = centre.y();
+    o.range_m = centre.norm();
+    o.bearing_rad = std::atan2(centre.y(), centre.x());
+    o.diameter_m = diameter;
+    o.covariance = {cov_centre(0, 0), cov_centre(0, 1), cov_centre(1, 0), cov_centre(1, 1)};
+    o.truth_id = majority_object_id(scan, beams);
+    out.landmarks.push_back(std::move(o));
+    ++st.detections;
+  }
+  return out;
+}
+
+// ---- component ----
+
+LaserRockDetector::LaserRockDetector(const ComponentContext& ctx)
+    : Component(ctx),
+      x_(param<double>("x_m", 0.0).unit("m").range(-100.0, 100.0).doc("laser mount, forward (set to the laser's mounting)")),
+      y_(param<double>("y_m", 0.0).unit("m").range(-100.0, 100.0).doc("laser mount, left (set to the laser's mounting)")),
+      z_(param<double>("z_m", 0.0).unit("m").range(-100.0, 100.0).doc("laser mount, up (set to the laser's mounting)")),
+      roll_(param<double>("roll_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("laser mount roll (set to the laser's mounting)")),
+      pitch_(param<double>("pitch_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("laser mount pitch, positive looks down (set to the laser's mounting)")),
+      yaw_(param<double>("yaw_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("laser mount yaw (set to the laser's mounting)")),
+      max_range_(param<double>("max_range_m", 25.0).unit("m").range(1e-3, 1e5).doc("points farther (horizontally) are ignored")),
+      ground_cell_(param<double>("ground_cell_m", 0.5).unit("m").range(1e-3, 100.0).doc("cell of the lowest-point ground grid")),
+      ground_radius_(param<double>("ground_radius_m", 2.0).unit("m").range(1e-3, 1000.0).doc("neighbourhood of the local ground plane fit")),
+      ground_iterations_(param<std::int64_t>("ground_iterations", 3).range(0, 100).doc("lower-envelope refits of the ground plane")),
+      above_ground_(param<double>("above_ground_m", 0.08).unit("m").range(1e-4, 100.0).doc("obstacle points are higher than this over the ground")),
+      cluster_cell_(param<double>("cluster_cell_m", 0.25).unit("m").range(1e-3, 100.0).doc("clustering grid; 8-connected cells join")),
+      min_points_(param<std::int64_t>("min_points", 4).range(1, 1000000).doc("fewest points of a rock")),
+      min_diameter_(param<double>("min_diameter_m", 0.25).unit("m").range(0.0, 100.0).doc("smallest accepted rock diameter")),
+      max_diameter_(param<double>("max_diameter_m", 4.0).unit("m").range(1e-3, 1000.0).doc("largest accepted rock diameter")),
+      min_height_(param<double>("min_height_m", 0.1).unit("m").range(0.0, 100.0).doc("smallest accepted height above the ground")),
+      max_height_(param<double>("max_height_m", 3.0).unit("m").range(1e-3, 1000.0).doc("largest accepted height above the ground")),
+      min_sigma_(param<double>("min_sigma_m", 0.05).unit("m").range(0.0, 10.0).doc("added in quadrature to the position σ")) {}
+
+void LaserRockDetector::configure() {
+  config_.max_range_m = max_range_.value();
+  config_.ground_cell_m = ground_cell_.value();
+  config_.ground_radius_m = ground_radius_.value();
+  config_.ground_iterations = ground_iterations_.value();
+  config_.above_ground_m = above_ground_.value();
+  config_.cluster_cell_m = cluster_cell_.value();
+  config_.min_points = min_points_.value();
+  config_.min_diameter_m = min_diameter_.value();
+  config_.max_diameter_m = max_diameter_.value();
+  config_.min_height_m = min_height_.value();
+  config_.max_height_m = max_height_.value();
+  config_.min_sigma_m = min_sigma_.value();
+  try {
+    config_.validate();
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{} ({}): {}", name(), type(), e.message()), std::nullopt, "fix the parameter");
+  }
+  T_robot_sensor_ =
+      sim::mount_transform(x_.value(), y_.value(), z_.value(), roll_.value(), pitch_.value(), yaw_.value());
+}
+
+void LaserRockDetector::react(TimeNs) {
+  scan_.consume([&](const Sample<LaserScan>& s) {
+    landmarks_.publish(s.stamp, detect_rocks(s.value(), T_robot_sensor_, config_, &stats_));
+  });
+}
+
+nlohmann::json LaserRockDetector::report() const {
+  return {{"scans", stats_.scans},
+          {"points", stats_.points},
+          {"obstacle_points", stats_.obstacle_points},
+          {"clusters", stats_.clusters},
+          {"detections", stats_.detections},
+          {"detections_per_scan",
+           stats_.scans > 0 ? static_cast<double>(stats_.detections) / static_cast<double>(stats_.scans) : 0.0},
+          {"rejected_size", stats_.rejected_size},
+          {"invalid_ranges", stats_.invalid_ranges}};
+}
+
+}  // namespace vtb::perception
