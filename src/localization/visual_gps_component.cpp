@@ -475,9 +475,7 @@ void VisualGpsComponent::configure() {
                        "set area_margin_m > 0 or give `area`");
     }
   }
-  if (*init_ == "gps" && !gps_in_.connected()) {
-    // Checked again in start(): inputs are wired after configure().
-  }
+  // init: gps needs the gps input; checked in start() (inputs are wired after configure()).
   ParticleFilterOptions options = filter_options();
   try {
     options.validate();
