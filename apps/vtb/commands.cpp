@@ -25,6 +25,8 @@ void add_scenario_options(CLI::App& cmd, RunOptions& o) {
       ->allow_extra_args(false)
       ->take_all();
   cmd.add_flag("--ideal", o.ideal, "switch every error model (error.*) off: ideal sensor data");
+  cmd.add_option("--threads", o.threads,
+                 "threads inside components (0 = every core; results are the same with any number)");
 }
 
 std::string default_out_dir(const std::string& scenario_path) {

@@ -150,6 +150,8 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--duration", options->duration_s, "replay only this much (seconds of recording)");
   cmd->add_option("--set", options->sets, "override a parameter: component.param=value (repeatable)")->take_all();
   cmd->add_option("--record", options->record_path, "record every output of the replay to this file");
+  cmd->add_option("--threads", options->threads,
+                  "threads inside components (0 = every core; results are the same with any number)");
   cmd->add_flag("--quiet,-q", *quiet, "no progress output");
   cmd->callback([options, out, quiet] {
     options->out_dir = out->empty()

@@ -21,6 +21,9 @@ struct RunOptions {
   std::optional<double> realtime_factor;///< overrides the scenario's real-time factor
   std::vector<std::string> sets;        ///< --set component.param=value
   bool ideal = false;                   ///< switch every error model off (error.* components)
+  /// Worker threads inside components (ray casting, particle weights); 0 = every core. Results do
+  /// not depend on it (same seed => same outputs with any thread count).
+  unsigned threads = 0;
   std::string record_path;              ///< --record FILE: record every output (overrides the record section's file)
   std::string replay_path;              ///< vtb replay: feed the scenario from this recording
   bool progress = true;                 ///< show progress on stderr

@@ -80,6 +80,7 @@ struct SweepArgs {
   std::string sweep_file;
   std::string out;
   unsigned jobs = 1;
+  unsigned threads_per_run = 1;
   std::string shard = "0/1";
   std::optional<double> timeout_s;
   bool quiet = false;
@@ -112,6 +113,7 @@ void run_sweep_command(const SweepArgs& args) {
   options.executable = fs::read_symlink("/proc/self/exe");
   options.out_dir = args.out;
   options.jobs = args.jobs;
+  options.threads_per_run = args.threads_per_run;
   options.timeout_s = args.timeout_s;
   options.shard = parse_shard(args.shard);
   options.interrupted = &g_interrupted;
@@ -201,6 +203,8 @@ void add_sweep_command(CLI::App& app) {
   cmd->add_option("SWEEP", args->sweep_file, "sweep file (YAML)");
   cmd->add_option("--out", args->out, "sweep directory: results.csv, sweep.json, sweep.html, runs/<id>/");
   cmd->add_option("--jobs,-j", args->jobs, "worker processes at once (default 1)")->check(CLI::Range(1u, 1024u));
+  cmd->add_option("--threads-per-run", args->threads_per_run,
+                  "threads inside each run (default 1: N jobs use N cores; 0 = every core)");
   cmd->add_option("--shard", args->shard, "run the I-th of N disjoint slices, I/N (default 0/1: all)");
   cmd->add_option("--timeout", args->timeout_s, "per-run wall-time limit in seconds (overrides the file; 0 = none)");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress output");

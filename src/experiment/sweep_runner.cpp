@@ -93,7 +93,8 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
 std::vector<std::string> worker_args(const SweepSpec& spec, const RunnerOptions& options, const RunSpec& run,
                                      const fs::path& dir) {
   std::vector<std::string> args{options.executable.string(), "run", fs::weakly_canonical(spec.scenario).string(),
-                                "--out", dir.string(), "--quiet", "--seed", std::to_string(run.seed)};
+                                "--out", dir.string(), "--quiet", "--seed", std::to_string(run.seed),
+                                "--threads", std::to_string(options.threads_per_run)};
   if (spec.duration_s) {
     args.emplace_back("--duration");
     args.push_back(fmt::format("{}", *spec.duration_s));

@@ -29,6 +29,9 @@ struct RunnerOptions {
   std::filesystem::path executable;   ///< the vtb binary the workers run (required)
   std::filesystem::path out_dir;      ///< the sweep directory (required)
   unsigned jobs = 1;                  ///< workers at once (default 1)
+  /// Threads inside each worker (`vtb run --threads`); 0 = every core. The default 1 keeps N
+  /// workers on N cores instead of N x cores threads competing (results do not depend on it).
+  unsigned threads_per_run = 1;
   std::optional<double> timeout_s;    ///< overrides the sweep file's timeout (0 = none)
   Shard shard;                        ///< default 0/1: every run
   /// Called whenever a run starts or finishes.
