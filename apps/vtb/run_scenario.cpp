@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <sys/resource.h>
 
+#include <tbb/global_control.h>
+
 #include <algorithm>
 #include <chrono>
 #include <fstream>
@@ -15,6 +17,7 @@
 #include "vtb/errors/register.hpp"
 #include "vtb/experiment/report.hpp"
 #include "vtb/experiment/run_trace.hpp"
+#include "vtb/localization/landmark_map.hpp"
 #include "vtb/record/map_section.hpp"
 #include "vtb/record/playback.hpp"
 #include "vtb/record/recorder.hpp"
@@ -99,7 +102,13 @@ void write_report_files(const std::filesystem::path& dir, const json& summary, c
   experiment::ReportInputs in;
   in.summary = summary;
   in.trace = &trace;
-  if (const auto* world = resources.find<world::World>()) {
+  const auto* world = resources.find<world::World>();
+  if (const auto* map = resources.find<localization::LandmarkMap>()) {
+    // The run's global map (what the Visual GPS matches against), not the truth.
+    for (const auto& l : map->landmarks())
+      in.map.push_back({l.x, l.y, l.diameter, std::string(map->class_name(l.class_id))});
+    in.map_source = "global map";
+  } else if (world) {
     // The world's truth catalogue (landmark classes only, largest first, at most 20 000).
     for (const auto& l : world->catalogue().landmarks()) {
       if (l.cls == world::ObjectClass::clutter || l.cls == world::ObjectClass::none) continue;
@@ -112,8 +121,8 @@ void write_report_files(const std::filesystem::path& dir, const json& summary, c
       in.map.resize(kMaxDrawn);
     }
     in.map_source = "world truth";
-    in.terrain = experiment::render_terrain(*world);
   }
+  if (world) in.terrain = experiment::render_terrain(*world);
   experiment::write_metrics_csv(dir / "metrics.csv", trace);
   experiment::write_report(dir / "report.html", in);
 }
@@ -122,6 +131,8 @@ void write_report_files(const std::filesystem::path& dir, const json& summary, c
 
 json run_scenario(const RunOptions& options, const Registry& registry) {
   const auto wall_start = std::chrono::steady_clock::now();
+  std::optional<tbb::global_control> thread_limit;
+  if (options.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, options.threads);
   Scenario scenario = prepare_scenario(options);
   Resources resources;
   resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));  // for playback
@@ -222,6 +233,7 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
                {"replaced_by_recording", replaced},
                {"recording", recording},
                {"ideal", options.ideal},
+               {"threads", options.threads},
                {"components", components},
                {"metrics", metrics}};
   write_json(options.out_dir / "summary.json", summary);

@@ -80,9 +80,11 @@ TraceCollector::TraceCollector(Board& board, TimeNs start_time, TraceOptions opt
       } else if (type.cpp_type == typeid(LandmarkObservations)) {
         const std::size_t k = trace_.detections.size();
         trace_.detections.push_back({topic_of(*out), c->type(), {}});
-        out->add_tap([trace, k, max_detections](const OutputBase&, const AnySample& s) {
+        const double every = options_.detection_interval_s;
+        out->add_tap([trace, k, max_detections, last, every](const OutputBase&, const AnySample& s) {
           auto& series = trace->detections[k].samples;
           const double t = ns_to_seconds(s.stamp);
+          if (!due(t, *last, every)) return;
           for (const auto& l : static_cast<const LandmarkObservations*>(s.payload.get())->landmarks) {
             if (series.size() >= max_detections) return;
             if (!std::isfinite(l.x_m) || !std::isfinite(l.y_m)) continue;

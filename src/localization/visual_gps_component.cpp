@@ -363,7 +363,11 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context)
                                .doc("also publish `fix` at every odometry sample (estimate + pending increment)")),
       jump_sigma_(param<double>("jump_sigma", 5.0)
                       .range(0.1, 1e6)
-                      .doc("an estimate farther than this many sigmas from the latest GPS fix / compass is a jump")) {}
+                      .doc("an estimate farther than this many sigmas from the latest GPS fix / compass is a jump")),
+      map_error_in_covariance_(
+          param<bool>("map_error_in_covariance", true)
+              .doc("add the map's own position error to the published covariance: every particle sees the same "
+                   "(wrong) map, so its spread misses it; mean map sigma^2 / matched landmarks per axis")) {}
 
 ParticleFilterOptions VisualGpsComponent::filter_options() const {
   ParticleFilterOptions o;
@@ -458,6 +462,9 @@ void VisualGpsComponent::configure() {
     const std::string cls = *use_identity_ ? fmt::format("id:{}", l.id) : global->class_name(l.class_id);
     map_.add(l.id, cls, l.x, l.y, l.z, l.diameter, l.height, std::max(l.sigma_xy, *map_sigma_min_));
   }
+  map_variance_m2_ = 0.0;
+  for (const Landmark& l : map_.landmarks()) map_variance_m2_ += l.sigma_xy * l.sigma_xy;
+  if (!map_.empty()) map_variance_m2_ /= static_cast<double>(map_.size());
 
   // Area of interest.
   if (!area_.value().empty()) {
@@ -756,8 +763,12 @@ void VisualGpsComponent::publish_fix(TimeNs stamp, const Pose2* pending_incremen
   } else {
     fix.status = e.mode == FilterMode::tracking ? GpsFix::Status::kEstimate : GpsFix::Status::kNoFix;
     fix.position = {e.pose.x, e.pose.y, 0.0};
-    fix.covariance = {e.covariance(0, 0), e.covariance(0, 1), 0.0, e.covariance(1, 0), e.covariance(1, 1), 0.0,
-                      0.0,                0.0,                1e6};  // z is not estimated
+    // The particles' spread is the filter's uncertainty given the map; the map's own error (shared
+    // by every particle, averaged over the matched landmarks) comes on top.
+    const double matched = static_cast<double>(std::max<std::size_t>(filter_->statistics().last_matched, 1));
+    const double map_var = *map_error_in_covariance_ ? map_variance_m2_ / matched : 0.0;
+    fix.covariance = {e.covariance(0, 0) + map_var, e.covariance(0, 1), 0.0, e.covariance(1, 0),
+                      e.covariance(1, 1) + map_var, 0.0, 0.0, 0.0, 1e6};  // z is not estimated
     fix.heading_rad = e.pose.theta;
     fix.heading_variance_rad2 = e.covariance(2, 2);
     check_jump(e);

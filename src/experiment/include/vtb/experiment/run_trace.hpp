@@ -10,8 +10,9 @@
 //   odometry    every vtb.Odometry output (its integrated pose, odometry frame);
 //   detections  every vtb.LandmarkObservations output (robot frame);
 //   statistics  every output of a type named vtb.FilterStatistics: its numeric JSON fields.
-// Series are thinned to at most one sample per `min_interval_s` (detections: every sample, up to
-// `max_detections` landmarks per output), so a long run stays a small report.
+// Series are thinned to at most one sample per `min_interval_s` (detections: one local map per
+// `detection_interval_s`, up to `max_detections` landmarks per output), so a long run stays a
+// small report.
 
 #include <cstddef>
 #include <map>
@@ -73,6 +74,7 @@ struct RunTrace {
 
 struct TraceOptions {
   double min_interval_s = 0.1;         ///< thinning of truth, fixes, odometry, statistics [s], >= 0
+  double detection_interval_s = 1.0;   ///< thinning of detections (whole local maps) [s], >= 0
   std::size_t max_detections = 20000;  ///< landmarks kept per detection output
 };
 

@@ -187,9 +187,11 @@ class VisualGpsComponent final : public Component {
   // output
   Param<bool>& publish_on_odometry_;
   Param<double>& jump_sigma_;
+  Param<bool>& map_error_in_covariance_;
 
   // --- state
   LandmarkMap map_;  // the global map as the filter sees it (per-identity classes with use_identity)
+  double map_variance_m2_ = 0.0;  // mean sigma_xy^2 of its landmarks
   std::unordered_map<std::string, std::string> class_map_table_;
   std::vector<std::string> ignored_classes_;
   std::unique_ptr<ParticleFilter> filter_;
