@@ -59,8 +59,10 @@ TEST(MapCommand, TheScenarioFromWorldBlockIsRead) {
   std::ifstream in(source("scenarios/forest.yaml"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // The forest scenario's world with a map block (unknown key on the block's third line).
-  const std::string head = text.substr(0, text.find("robot:"));
+  // (The scenario's own map block, just before `robot:`, is left out.)
+  std::string head = text.substr(0, text.find("robot:"));
   const std::string tail = text.substr(head.size());
+  if (const auto own = head.find("\nmap:"); own != std::string::npos) head = head.substr(0, own + 1);
   {
     std::ofstream(out / "good.yaml") << head << "map:\n  from_world:\n    sigma_m: 1.25\n    omission_rate: 0.5\n"
                                      << tail;

@@ -49,7 +49,9 @@ void expect_rates(const nlohmann::json& summary, double seconds) {
     EXPECT_EQ(c["dropped"].get<std::uint64_t>(), 0u) << name;
     if (name == "board") continue;
     if (!c["params"].contains("rate_hz")) {
-      // A triggered component (error model): one output sample per input sample.
+      // A triggered error model: one output sample per input sample. (Detectors, the landmark
+      // merge, the Visual GPS and the scorers have their own rules, tested where they live.)
+      if (c["type"].get<std::string>().rfind("error.", 0) != 0) continue;
       for (const auto& [port, o] : c["outputs"].items()) {
         std::uint64_t received = 0;
         for (const auto& [in_name, in] : c["inputs"].items()) received += in["received"].get<std::uint64_t>();
@@ -91,10 +93,10 @@ TEST(SimScenarios, ForestRunsEverySensorAtItsRate) {
   EXPECT_GT(c["laser_front"]["report"]["returns"].get<double>(), 0.0);
 }
 
-// The tree detectors on both forest lasers, scored against the truth catalogue (a trunk counts as
-// in view with >= 4 ideal beams on it). Measured over 10 s (seed 7): precision 1.0 / 1.0, recall
-// 0.996 / 0.998 (front / rear), position RMSE 0.1 mm, diameter RMSE 5 mm; over 60 s: precision
-// 0.9998, recall 0.996 / 0.994. The thresholds leave a margin for changes in the world generator.
+// The tree detectors on both forest lasers (realistic scans: 1 cm range noise), scored against the
+// truth catalogue (a trunk counts as in view with >= 4 ideal beams on it). Measured over 600 s
+// (seed 7): precision 0.999 / 1.000, recall 0.905 / 0.904 (front / rear), position RMSE 32 mm,
+// diameter RMSE 48 mm (on ideal scans: recall 0.996, 0.1 mm, 4 mm). The thresholds leave a margin.
 TEST(SimScenarios, ForestTreeDetectorsFindTheTrunksInView) {
   const auto s = run_summary("scenarios/forest.yaml", 10.0, "forest-trees");
   ASSERT_TRUE(s.contains("metrics"));
@@ -103,9 +105,9 @@ TEST(SimScenarios, ForestTreeDetectorsFindTheTrunksInView) {
     const std::string p = "score_trees_" + side + "_";
     ASSERT_TRUE(m.contains(p + "precision_tree") && m[p + "precision_tree"].is_number()) << m.dump();
     EXPECT_GT(m[p + "precision_tree"].get<double>(), 0.97) << side;
-    EXPECT_GT(m[p + "recall_tree"].get<double>(), 0.95) << side;
-    EXPECT_LT(m[p + "position_rmse_tree_m"].get<double>(), 0.02) << side;
-    EXPECT_LT(m[p + "diameter_rmse_tree_m"].get<double>(), 0.02) << side;
+    EXPECT_GT(m[p + "recall_tree"].get<double>(), 0.85) << side;
+    EXPECT_LT(m[p + "position_rmse_tree_m"].get<double>(), 0.05) << side;
+    EXPECT_LT(m[p + "diameter_rmse_tree_m"].get<double>(), 0.07) << side;
     const auto& counts = s["components"]["score_trees_" + side]["report"]["classes"]["tree"];
     EXPECT_GT(counts["true_positives"].get<int>(), 1000) << side;  // ~50 trunks per scan, 101 scans
   }
@@ -124,6 +126,32 @@ TEST(SimScenarios, MarsRockDetectorIsPreciseAndFindsHalfTheRocksInView) {
   EXPECT_GT(m["score_rocks_lidar_recall_rock"].get<double>(), 0.45);
   EXPECT_LT(m["score_rocks_lidar_position_rmse_rock_m"].get<double>(), 0.2);
   EXPECT_LT(m["score_rocks_lidar_diameter_rmse_rock_m"].get<double>(), 0.3);
+}
+
+// The whole forest chain: noisy scans -> tree detectors -> Visual GPS against the aerial map
+// (sigma 0.5 m), initialized over the whole stand (heading from the compass). Measured (seed 7):
+// converged after 0.9 s, ATE RMSE 0.093 m over 600 s, 0.10 m over 30 s; max 0.28 m. Target: ATE
+// <= 0.20 m, convergence within 5 s.
+TEST(SimScenarios, ForestVisualGpsConvergesOverTheWholeStandAndTracks) {
+  const auto s = run_summary("scenarios/forest.yaml", 30.0, "forest-vgps");
+  const auto& m = s["metrics"];
+  ASSERT_TRUE(m.contains("ate_rmse_m") && m["ate_rmse_m"].is_number()) << m.dump();
+  EXPECT_LE(m["convergence_time_s"].get<double>(), 5.0);
+  EXPECT_LE(m["ate_rmse_m"].get<double>(), 0.20);
+  EXPECT_LE(m["max_error_m"].get<double>(), 0.6);
+  EXPECT_GE(m["converged_fraction"].get<double>(), 0.9);
+  EXPECT_EQ(s["components"]["visual_gps"]["report"]["init"], "uniform+compass");
+}
+
+// The Mars chain: lidar -> rock detector -> Visual GPS against the orbital rock map (rocks >=
+// 0.5 m), from the traverse's last known pose (2 m, 0.1 rad). Measured (seed 42): ATE RMSE 0.29 m
+// over the whole traverse (723.7 s), max 0.81 m. Target: ATE <= 0.5 m; here 60 s of it.
+TEST(SimScenarios, MarsVisualGpsTracksTheTraverseOnRocks) {
+  const auto s = run_summary("scenarios/mars-traverse.yaml", 60.0, "mars-vgps");
+  const auto& m = s["metrics"];
+  ASSERT_TRUE(m.contains("ate_rmse_m") && m["ate_rmse_m"].is_number()) << m.dump();
+  EXPECT_LE(m["ate_rmse_m"].get<double>(), 0.5);
+  EXPECT_GE(m["converged_fraction"].get<double>(), 0.9);
 }
 
 TEST(SimScenarios, SameSeedSameTruth) {

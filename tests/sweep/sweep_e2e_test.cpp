@@ -297,6 +297,30 @@ TEST(SweepEndToEnd, BadSweepFilesExit2WithFileAndLine) {
   EXPECT_EQ(vtb("sweep " + source("sweeps/quick.yaml") + " --out " + out.string() + " --shard 2/2").status, 2);
 }
 
+// Issue target: global initialization over the whole forest stand converges within 5 s of sim
+// time on >= 19 of 20 seeds (each seed a different stand and map). Converged = a kEstimate within
+// 5 s and a final error < 1 m (a wrong convergence ends tens of metres off). Measured (10 s runs):
+// 200 000 particles: 20 of 20, converged after 0.9 s (10 global-search iterations), final errors
+// 0.02-0.16 m; 50 000 particles: 17 of 20 (3 seeds lock onto a wrong stretch of the stand).
+TEST(SweepEndToEnd, ForestGlobalInitializationConvergesOnNineteenOfTwentySeeds) {
+  const fs::path out = scratch("sweep-forest-init");
+  const Result r = vtb("sweep " + source("sweeps/forest-global-init.yaml") + " --out " + out.string() + " --jobs 2 -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rows = read_csv(out / "results.csv");
+  ASSERT_EQ(rows.size(), 40u);
+  int converged = 0, runs = 0;
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.at("status"), "ok") << row.at("id") << ": " << row.at("reason");
+    if (row.at("visual_gps.global_particles") != "200000") continue;
+    ++runs;
+    const std::string t = row.at("convergence_time_s"), e = row.at("final_error_m");
+    if (!t.empty() && !e.empty() && std::stod(t) <= 5.0 && std::stod(e) < 1.0) ++converged;
+  }
+  EXPECT_EQ(runs, 20);
+  EXPECT_GE(converged, 19);
+  EXPECT_TRUE(fs::exists(out / "sweep.html"));
+}
+
 TEST(SweepEndToEnd, SweepHtmlRendersInHeadlessChromium) {
   const auto chromium = chromium_binary();
   if (!chromium) GTEST_SKIP() << "chromium is not installed (scripts/install-deps)";
