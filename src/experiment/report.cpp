@@ -228,10 +228,9 @@ std::string error_plots(const RunTrace& trace, const std::vector<ErrorRow>& rows
 std::string statistics_plots(const RunTrace& trace) {
   // The fields a person looks at first; others are left to metrics.csv / the recording.
   static const std::vector<std::pair<std::string, std::string>> kFields{
-      {"ess_fraction", "effective sample size / N"}, {"spread_xy_m", "particle spread [m]"},
-      {"matched", "matched landmarks"},              {"last_matched", "matched landmarks"},
-      {"particle_count", "particles"},               {"update_time_s", "time per update [s]"},
-      {"last_update_time_s", "time per update [s]"}};
+      {"ess", "effective sample size"},           {"spread_xy_m", "particle spread [m]"},
+      {"matched_landmarks", "matched landmarks"}, {"particle_count", "particles"},
+      {"update_time_s", "time per update [s]"}};
   std::string out;
   for (const auto& series : trace.statistics) {
     for (const auto& [field, label] : kFields) {

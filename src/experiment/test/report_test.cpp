@@ -28,7 +28,7 @@ RunTrace straight_line_trace() {
   for (int i = 0; i <= 10; ++i) odom.samples.push_back({1.0 * i, 1.0 * i, 0.0, 0.0});
   trace.odometry.push_back(odom);
   trace.detections.push_back({"trees.landmarks", "perception.laser_tree_detector", {{5.0, 2.0, 1.0, 0.3, "tree"}}});
-  trace.statistics.push_back({"vgps.statistics", {{"ess_fraction", {{1.0, 0.5}, {2.0, 0.8}}}}});
+  trace.statistics.push_back({"vgps.statistics", {{"ess", {{1.0, 500.0}, {2.0, 800.0}}}}});
   return trace;
 }
 
@@ -84,6 +84,7 @@ TEST(Report, SelfContainedWithPlotsAndMetrics) {
   std::size_t svgs = 0;
   for (auto p = html.find("<svg"); p != std::string::npos; p = html.find("<svg", p + 1)) ++svgs;
   EXPECT_GE(svgs, 4U);  // trajectory, position error, heading error, ESS
+  EXPECT_NE(html.find("vgps.statistics — effective sample size"), std::string::npos);
   for (const char* legend : {"ground truth", "Visual GPS vgps.fix", "GPS gps.fix", "dead reckoning odometry.odom",
                              "tree (global map, 1)", "rock (global map, 1)", "detections trees.landmarks",
                              "not converged"})
