@@ -119,7 +119,7 @@ void handle_map_section(const ScenarioValue& section, Scenario& scenario, Resour
   }
   std::vector<std::string> keys;
   for (const auto& [key, source] : map_sources()) keys.push_back(key);
-  const YAML::Node* chosen_value = nullptr;
+  YAML::Node chosen_value;  // by value: yaml-cpp's iterators hand out temporaries
   const MapSource* chosen = nullptr;
   SourceLocation chosen_where;
   std::string chosen_key;
@@ -136,7 +136,7 @@ void handle_map_section(const ScenarioValue& section, Scenario& scenario, Resour
                        "give exactly one map source");
     }
     chosen = &found->second;
-    chosen_value = &it->second;
+    chosen_value = it->second;
     chosen_where = location_of(it->second, scenario.path);
     chosen_key = key;
   }
@@ -144,7 +144,7 @@ void handle_map_section(const ScenarioValue& section, Scenario& scenario, Resour
     throw InputError("the map section names no map", section.where, "give one of: file, attachment, from_world");
   }
   MapContext ctx{scenario, resources};
-  LandmarkMap map = (*chosen)(*chosen_value, chosen_where, ctx);
+  LandmarkMap map = (*chosen)(chosen_value, chosen_where, ctx);
   if (map.empty()) throw InputError("the map has no landmarks", chosen_where);
   resources.put(std::make_shared<const LandmarkMap>(std::move(map)));
 }

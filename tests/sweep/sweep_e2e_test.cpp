@@ -304,10 +304,24 @@ TEST(SweepEndToEnd, BadSweepFilesExit2WithFileAndLine) {
 // 0.02-0.16 m; 50 000 particles: 17 of 20 (3 seeds lock onto a wrong stretch of the stand).
 TEST(SweepEndToEnd, ForestGlobalInitializationConvergesOnNineteenOfTwentySeeds) {
   const fs::path out = scratch("sweep-forest-init");
-  const Result r = vtb("sweep " + source("sweeps/forest-global-init.yaml") + " --out " + out.string() + " --jobs 2 -q");
+  fs::create_directories(out);
+  // sweeps/forest-global-init.yaml with only the scenario's own particle count (200 000) and 3 s
+  // per run (convergence takes 0.9 s): the CI-sized version of the same sweep.
+  std::string text = read_text(source("sweeps/forest-global-init.yaml"));
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("visual_gps.global_particles: [50000, 200000]", "visual_gps.global_particles: [200000]");
+  replace("duration: 6", "duration: 3");
+  replace("scenario: ../scenarios/forest.yaml", "scenario: " + source("scenarios/forest.yaml"));
+  std::ofstream(out / "forest-init.yaml") << text;
+  const Result r = vtb("sweep " + (out / "forest-init.yaml").string() + " --out " + (out / "sweep").string() +
+                       " --jobs 2 -q");
   ASSERT_EQ(r.status, 0) << r.output;
-  const auto rows = read_csv(out / "results.csv");
-  ASSERT_EQ(rows.size(), 40u);
+  const auto rows = read_csv(out / "sweep" / "results.csv");
+  ASSERT_EQ(rows.size(), 20u);
   int converged = 0, runs = 0;
   for (const auto& row : rows) {
     ASSERT_EQ(row.at("status"), "ok") << row.at("id") << ": " << row.at("reason");
@@ -318,7 +332,7 @@ TEST(SweepEndToEnd, ForestGlobalInitializationConvergesOnNineteenOfTwentySeeds) 
   }
   EXPECT_EQ(runs, 20);
   EXPECT_GE(converged, 19);
-  EXPECT_TRUE(fs::exists(out / "sweep.html"));
+  EXPECT_TRUE(fs::exists(out / "sweep" / "sweep.html"));
 }
 
 TEST(SweepEndToEnd, SweepHtmlRendersInHeadlessChromium) {
