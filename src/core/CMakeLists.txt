@@ -5,5 +5,5 @@ target_compile_definitions(vtb_core PRIVATE VTB_VERSION_STRING="${PROJECT_VERSIO
                                             VTB_GIT_REVISION_STRING="${VTB_GIT_REVISION}")
 
 vtb_unit_test(core_test
-  SOURCES test/base64_test.cpp test/random_test.cpp test/suggest_test.cpp test/geometry_test.cpp
+  SOURCES test/base64_test.cpp test/fast_exp_test.cpp test/random_test.cpp test/suggest_test.cpp test/geometry_test.cpp
   DEPS vtb::core)

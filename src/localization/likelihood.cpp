@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <utility>
 
@@ -11,6 +12,7 @@
 #include <tbb/partitioner.h>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/fast_exp.hpp"
 
 namespace vtb::localization {
 namespace {
@@ -104,16 +106,18 @@ void LandmarkLikelihood::set_range_bias(std::vector<double> bias) {
   range_bias_ = std::move(bias);
 }
 
-double LandmarkLikelihood::best_ratio(const PreparedObservations::Item& o, double mx, double my, double c,
-                                      double s, std::uint32_t* best_index) const {
-  const double r2 = o.gate_radius_m * o.gate_radius_m;
-  const double wide_w = options_.wide_weight;
-  const double inv_k2 = inv_k2_;
-  const double size_frac2 = size_frac2_;
-  const double size_min2 = size_min2_;
-  const double m2_cutoff = m2_cutoff_;
+// Scores the candidates of one observation at one map point: keeps the best
+// (1 - clutter) * density / floor over the landmarks it is shown. The same code serves the
+// per-point grid query and the per-block candidate lists, so both give bit-identical values.
+struct LandmarkLikelihood::Scorer {
+  const LandmarkLikelihood& model;
+  const PreparedObservations::Item& o;
+  double mx, my, c, s;
+  double r2 = o.gate_radius_m * o.gate_radius_m;
   double best = 0.0;
-  index_.for_each_near(o.class_id, mx, my, o.gate_radius_m, [&](const LandmarkIndex::Entry& e) {
+  std::uint32_t best_index = 0;
+
+  [[gnu::always_inline]] void operator()(const LandmarkIndex::Entry& e) {
     const double dx = e.x - mx;
     const double dy = e.y - my;
     if (dx * dx + dy * dy > r2) return;
@@ -121,8 +125,8 @@ double LandmarkLikelihood::best_ratio(const PreparedObservations::Item& o, doubl
     // isotropic, so it is the same in either frame).
     double rx = c * dx + s * dy;
     double ry = -s * dx + c * dy;
-    if (!range_bias_.empty()) {  // the observation corrected to range - bias along its line of sight
-      const double b = range_bias_[e.index];
+    if (!model.range_bias_.empty()) {  // the observation corrected to range - bias along its line of sight
+      const double b = model.range_bias_[e.index];
       rx += b * o.ux;
       ry += b * o.uy;
     }
@@ -139,25 +143,34 @@ double LandmarkLikelihood::best_ratio(const PreparedObservations::Item& o, doubl
       m2 = (sc * rx * rx - 2.0 * o.b * rx * ry + sa * ry * ry) * inv_det;
       norm = std::sqrt(inv_det);
     }
-    if (m2 > m2_cutoff) return;  // outside the gate in Mahalanobis terms: contributes ~0
+    if (m2 > model.m2_cutoff_) return;  // outside the gate in Mahalanobis terms: contributes ~0
     double size2 = 0.0;
     if (o.diameter > 0.0 && e.diameter > 0.0) {
       const double d = o.diameter - e.diameter;
-      size2 += d * d / (o.sigma_diameter2 + size_frac2 * e.diameter * e.diameter + size_min2);
+      size2 += d * d / (o.sigma_diameter2 + model.size_frac2_ * e.diameter * e.diameter + model.size_min2_);
     }
     if (o.height > 0.0 && e.height > 0.0) {
       const double d = o.height - e.height;
-      size2 += d * d / (o.sigma_height2 + size_frac2 * e.height * e.height + size_min2);
+      size2 += d * d / (o.sigma_height2 + model.size_frac2_ * e.height * e.height + model.size_min2_);
     }
-    double density = std::exp(-0.5 * (m2 + size2));
-    if (wide_w > 0.0) density = (1.0 - wide_w) * density + wide_w * inv_k2 * std::exp(-0.5 * (m2 * inv_k2 + size2));
+    const double wide_w = model.options_.wide_weight;
+    double density = exp_nonpositive(-0.5 * (m2 + size2));
+    if (wide_w > 0.0)
+      density = (1.0 - wide_w) * density + wide_w * model.inv_k2_ * exp_nonpositive(-0.5 * (m2 * model.inv_k2_ + size2));
     const double value = density * norm;
     if (value > best) {
       best = value;
-      if (best_index) *best_index = e.index;
+      best_index = e.index;
     }
-  });
-  return best * match_scale_;
+  }
+};
+
+double LandmarkLikelihood::best_ratio(const PreparedObservations::Item& o, double mx, double my, double c,
+                                      double s, std::uint32_t* best_index) const {
+  Scorer scorer{*this, o, mx, my, c, s};
+  index_.for_each_near(o.class_id, mx, my, o.gate_radius_m, scorer);
+  if (best_index && scorer.best > 0.0) *best_index = scorer.best_index;
+  return scorer.best * match_scale_;
 }
 
 double LandmarkLikelihood::log_likelihood(const PreparedObservations& z, double x, double y, double theta) const {
@@ -183,10 +196,87 @@ void LandmarkLikelihood::log_likelihoods(const PreparedObservations& z, std::spa
   const std::size_t n = out.size();
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, n, kBlock),
-      [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t i = r.begin(); i < r.end(); ++i) out[i] = log_likelihood(z, x[i], y[i], theta[i]);
-      },
+      [&](const tbb::blocked_range<std::size_t>& r) { log_likelihoods_block(z, x, y, theta, out, r.begin(), r.end()); },
       tbb::simple_partitioner());
+}
+
+// One block of particles. A tracking cloud is compact, so for each observation the block's
+// particles all look into the same small part of the map: collect those candidates once (the
+// landmarks within the gate of the rectangle that holds the observation as every particle of the
+// block sees it) and score each particle against that short list instead of one grid query per
+// particle. Where the rectangle is large (global search), each particle queries the grid. Both
+// paths visit a particle's candidates in the same order (grid rows, then cells, then entries)
+// and score them with the same code, so the values equal log_likelihood()'s bit for bit.
+void LandmarkLikelihood::log_likelihoods_block(const PreparedObservations& z, std::span<const double> x,
+                                               std::span<const double> y, std::span<const double> theta,
+                                               std::span<double> out, std::size_t begin, std::size_t end) const {
+  constexpr std::size_t kMaxListCells = 16;  // beyond this many grid cells, query per particle
+  const std::size_t count = end - begin;
+  std::vector<double> cos_theta(count), sin_theta(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    cos_theta[i] = std::cos(theta[begin + i]);
+    sin_theta[i] = std::sin(theta[begin + i]);
+  }
+  const std::size_t m = z.items.size();
+  std::vector<LandmarkIndex::Entry> candidates;
+  std::vector<std::size_t> list_start(m + 1, 0);
+  std::vector<char> use_list(m, 0);
+  for (std::size_t j = 0; j < m; ++j) {
+    const auto& o = z.items[j];
+    double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+    for (std::size_t i = 0; i < count; ++i) {
+      const double c = cos_theta[i];
+      const double s = sin_theta[i];
+      const double mx = x[begin + i] + c * o.x - s * o.y;
+      const double my = y[begin + i] + s * o.x + c * o.y;
+      x0 = std::min(x0, mx);
+      x1 = std::max(x1, mx);
+      y0 = std::min(y0, my);
+      y1 = std::max(y1, my);
+    }
+    const double g = o.gate_radius_m;
+    list_start[j] = candidates.size();
+    // Non-finite poses make the rectangle NaN: those blocks take the per-particle path.
+    if (std::isfinite(x0 + x1 + y0 + y1) &&
+        index_.cells_overlapping(o.class_id, x0 - g, y0 - g, x1 + g, y1 + g) <= kMaxListCells) {
+      use_list[j] = 1;
+      const double cx = 0.5 * (x0 + x1);
+      const double cy = 0.5 * (y0 + y1);
+      const double half = 0.5 * std::max(x1 - x0, y1 - y0) + g;
+      index_.for_each_near(o.class_id, cx, cy, half, [&](const LandmarkIndex::Entry& e) {
+        if (e.x >= x0 - g && e.x <= x1 + g && e.y >= y0 - g && e.y <= y1 + g) candidates.push_back(e);
+      });
+    }
+  }
+  list_start[m] = candidates.size();
+
+  for (std::size_t i = 0; i < count; ++i) {
+    const double px = x[begin + i];
+    const double py = y[begin + i];
+    const double c = cos_theta[i];
+    const double s = sin_theta[i];
+    double log_sum = 0.0;
+    double product = 1.0;
+    for (std::size_t j = 0; j < m; ++j) {
+      const auto& o = z.items[j];
+      const double mx = px + c * o.x - s * o.y;
+      const double my = py + s * o.x + c * o.y;
+      double ratio = 0.0;
+      if (use_list[j]) {
+        Scorer scorer{*this, o, mx, my, c, s};
+        for (std::size_t k = list_start[j]; k < list_start[j + 1]; ++k) scorer(candidates[k]);
+        ratio = scorer.best * match_scale_;
+      } else {
+        ratio = best_ratio(o, mx, my, c, s);
+      }
+      product *= 1.0 + ratio;
+      if (product > 1e150) {  // as in log_likelihood()
+        log_sum += std::log(product);
+        product = 1.0;
+      }
+    }
+    out[begin + i] = log_sum + std::log(product) + static_cast<double>(m) * log_floor_;
+  }
 }
 
 std::optional<LandmarkLikelihood::Match> LandmarkLikelihood::best_match(const PreparedObservations::Item& o, double x,

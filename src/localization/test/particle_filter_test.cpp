@@ -394,3 +394,56 @@ TEST(ParticleFilter, ShadowCloudsMoveTheFilterOffAMirroredPose) {
   EXPECT_LT(std::hypot(e.pose.x - truth.x, e.pose.y - truth.y), 0.2) << filter.statistics().brief();
   EXPECT_LT(std::abs(wrap_angle(e.pose.theta - truth.theta)), 0.1);
 }
+
+// log_likelihoods() scores compact blocks of particles against per-block candidate lists and
+// spread-out blocks with one grid query per particle; both must equal log_likelihood() exactly,
+// with mixed map sigmas, a wide component, sizes, range biases and a non-finite pose.
+TEST(LandmarkLikelihood, BatchEvaluationEqualsSinglePoseEvaluationBitForBit) {
+  RandomStream rng(17);
+  LandmarkMap map;
+  const char* classes[] = {"tree", "rock"};
+  for (std::uint32_t i = 0; i < 3000; ++i)
+    map.add(i, classes[i % 2], rng.uniform(0, 300), rng.uniform(0, 300), 0, rng.uniform(0.2, 1.5), 0,
+            i % 7 == 0 ? 1.2 : 0.5);
+  LikelihoodOptions options;
+  options.wide_weight = 0.2;
+  LandmarkLikelihood model(map, options);
+  std::vector<double> bias(map.size());
+  for (auto& b : bias) b = 0.1 * rng.normal();
+  model.set_range_bias(bias);
+  // Observations of the landmarks around (150, 150) seen from heading 0.4.
+  const Pose2 truth{150, 150, 0.4};
+  LocalLandmarkMap local;
+  for (std::size_t k = 0; k < map.size() && local.size() < 15; ++k) {
+    const auto& l = map[k];
+    if (std::hypot(l.x - truth.x, l.y - truth.y) > 12.0) continue;
+    const Vec2 p = truth.inverse() * Vec2(l.x + 0.3 * rng.normal(), l.y + 0.3 * rng.normal());
+    auto o = LandmarkObservation::at(l.class_id, p.x(), p.y(), 0.2 + 0.1 * static_cast<double>(local.size() % 3));
+    o.diameter = l.diameter * (1.0 + 0.1 * rng.normal());
+    local.push_back(o);
+  }
+  ASSERT_GE(local.size(), 10u);
+  const auto z = model.prepare(local);
+  for (const double spread_m : {1.0, 200.0}) {  // tracking cloud (lists) and global search (grid)
+    std::vector<double> x, y, theta;
+    for (int i = 0; i < 700; ++i) {
+      x.push_back(truth.x + spread_m * rng.normal());
+      y.push_back(truth.y + spread_m * rng.normal());
+      theta.push_back(truth.theta + 0.05 * spread_m * rng.normal());
+    }
+    x[300] = std::numeric_limits<double>::quiet_NaN();  // one bad particle in a compact block
+    std::vector<double> out(x.size());
+    model.log_likelihoods(z, x, y, theta, out);
+    std::size_t better_than_floor = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const double single = model.log_likelihood(z, x[i], y[i], theta[i]);
+      if (std::isnan(single)) {
+        EXPECT_TRUE(std::isnan(out[i])) << i;
+        continue;
+      }
+      ASSERT_EQ(out[i], single) << "particle " << i << " spread " << spread_m;
+      if (single > static_cast<double>(z.size()) * model.log_floor() + 1.0) ++better_than_floor;
+    }
+    EXPECT_GT(better_than_floor, spread_m < 10.0 ? 600u : 0u) << spread_m;  // the lists found matches
+  }
+}

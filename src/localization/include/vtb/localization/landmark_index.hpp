@@ -70,6 +70,25 @@ class LandmarkIndex {
     }
   }
 
+  /// Number of grid cells of `class_id` that the rectangle [x0, x1] x [y0, y1] overlaps (0 when
+  /// it misses the grid or the class is unknown): lets a caller decide whether collecting the
+  /// rectangle's landmarks once is cheaper than one query per point.
+  [[nodiscard]] std::size_t cells_overlapping(ClassId class_id, double x0, double y0, double x1, double y1) const {
+    if (class_id >= grids_.size()) return 0;
+    const Grid& g = grids_[class_id];
+    if (g.entries.empty()) return 0;
+    const double fx0 = (x0 - g.x0) * g.inv_cell;
+    const double fx1 = (x1 - g.x0) * g.inv_cell;
+    const double fy0 = (y0 - g.y0) * g.inv_cell;
+    const double fy1 = (y1 - g.y0) * g.inv_cell;
+    if (!(fx1 >= 0.0 && fy1 >= 0.0 && fx0 < g.nx_d && fy0 < g.ny_d)) return 0;
+    const double cx0 = fx0 > 0.0 ? std::floor(fx0) : 0.0;
+    const double cy0 = fy0 > 0.0 ? std::floor(fy0) : 0.0;
+    const double cx1 = fx1 < g.nx_d - 1.0 ? std::floor(fx1) : g.nx_d - 1.0;
+    const double cy1 = fy1 < g.ny_d - 1.0 ? std::floor(fy1) : g.ny_d - 1.0;
+    return static_cast<std::size_t>(cx1 - cx0 + 1.0) * static_cast<std::size_t>(cy1 - cy0 + 1.0);
+  }
+
   /// Largest sigma_xy of any landmark of the class (0 for unknown classes); lets callers size
   /// their query radius.
   /// Smallest sigma_xy of any landmark of the class (0 for unknown classes).

@@ -117,6 +117,11 @@ class LandmarkLikelihood {
   [[nodiscard]] double best_ratio(const PreparedObservations::Item& o, double mx, double my, double c, double s,
                                   std::uint32_t* best_index = nullptr) const;
 
+  struct Scorer;
+  void log_likelihoods_block(const PreparedObservations& z, std::span<const double> x, std::span<const double> y,
+                             std::span<const double> theta, std::span<double> out, std::size_t begin,
+                             std::size_t end) const;
+
   LikelihoodOptions options_;
   LandmarkIndex index_;
   double log_floor_ = 0.0;
