@@ -8,6 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(VTB_BUILD_TESTS "Build the unit and integration tests" ON)
+option(VTB_BUILD_INTEGRATION_TESTS "Build the vtb program and the integration tests in tests/ (with VTB_BUILD_TESTS)" ON)
 option(VTB_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(VTB_WERROR "Treat warnings as errors on vtb's own targets" ON)
 
@@ -46,9 +47,11 @@ foreach(module core board world robot sensors errors perception localization rec
     add_subdirectory(src/${module})
   endif()
 endforeach()
-add_subdirectory(apps/vtb)
+if(VTB_BUILD_INTEGRATION_TESTS OR NOT VTB_BUILD_TESTS)
+  add_subdirectory(apps/vtb)
+endif()
 
-if(VTB_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
+if(VTB_BUILD_TESTS AND VTB_BUILD_INTEGRATION_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)
 endif()
 if(VTB_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
