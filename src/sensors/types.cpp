@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <cstring>
+
 #include "vtb/board/json_text.hpp"
 #include "vtb/board/registry.hpp"
 #include "vtb/board/types.hpp"
+#include "vtb/core/base64.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/sensors/sim/pose_sensors.hpp"
 
@@ -345,7 +348,124 @@ json PayloadTraits<Inclination>::schema() {
                              {"roll_rad", "pitch_rad"}, "vtb.Inclination");
 }
 
+std::uint32_t Image::bytes_per_pixel(std::string_view encoding) {
+  if (encoding == "mono8") return 1;
+  if (encoding == "rgb8") return 3;
+  if (encoding == "32FC1") return 4;
+  return 0;
+}
+
+Image Image::make(std::uint32_t width, std::uint32_t height, std::string encoding) {
+  const std::uint32_t bpp = bytes_per_pixel(encoding);
+  if (bpp == 0) throw InputError(fmt::format("unknown image encoding '{}' (known: mono8, rgb8, 32FC1)", encoding));
+  Image image;
+  image.width = width;
+  image.height = height;
+  image.encoding = std::move(encoding);
+  image.step = width * bpp;
+  image.data.assign(static_cast<std::size_t>(image.step) * height, 0);
+  return image;
+}
+
+void Image::validate() const {
+  const std::uint32_t bpp = bytes_per_pixel(encoding);
+  if (bpp == 0) throw InputError(fmt::format("Image: unknown encoding '{}' (known: mono8, rgb8, 32FC1)", encoding));
+  if (static_cast<std::uint64_t>(step) < static_cast<std::uint64_t>(width) * bpp) {
+    throw InputError(fmt::format("Image: step {} is shorter than a row of {} {} pixels", step, width, encoding));
+  }
+  if (data.size() != static_cast<std::uint64_t>(step) * height) {
+    throw InputError(fmt::format("Image: {} bytes of data, expected step {} x height {} = {}", data.size(), step,
+                                 height, static_cast<std::uint64_t>(step) * height));
+  }
+}
+
+float Image::depth_at(std::uint32_t u, std::uint32_t v) const {
+  float d = 0.0F;
+  std::memcpy(&d, data.data() + static_cast<std::size_t>(v) * step + static_cast<std::size_t>(u) * 4, sizeof d);
+  return d;  // the platform is little-endian (as the encoding)
+}
+
+namespace {
+void append_image_header(const Image& v, std::string& out) {
+  out += fmt::format(R"({{"width":{},"height":{},"encoding":{},"step":{},"fx_px":)", v.width, v.height,
+                     json(v.encoding).dump(), v.step);
+  json_text::append_number(out, v.fx_px);
+  out += ",\"fy_px\":";
+  json_text::append_number(out, v.fy_px);
+  out += ",\"cx_px\":";
+  json_text::append_number(out, v.cx_px);
+  out += ",\"cy_px\":";
+  json_text::append_number(out, v.cy_px);
+}
+
+std::uint32_t image_uint(const json& j, std::string_view key) {
+  const json& x = json_member(j, key);
+  if (!x.is_number_unsigned() || x.get<std::uint64_t>() > 0xFFFFFFFFULL) {
+    throw InputError(fmt::format("Image '{}' must be an unsigned 32-bit integer", key));
+  }
+  return x.get<std::uint32_t>();
+}
+}  // namespace
+
+json PayloadTraits<Image>::to_json(const Image& v) {
+  return json{{"width", v.width},   {"height", v.height}, {"encoding", v.encoding}, {"step", v.step},
+              {"fx_px", v.fx_px},   {"fy_px", v.fy_px},   {"cx_px", v.cx_px},       {"cy_px", v.cy_px},
+              {"data", base64_encode(v.data)}};
+}
+
+Image PayloadTraits<Image>::from_json(const json& j) {
+  if (!j.is_object()) throw InputError("Image must be a JSON object");
+  Image image;
+  image.width = image_uint(j, "width");
+  image.height = image_uint(j, "height");
+  const json& encoding = json_member(j, "encoding");
+  if (!encoding.is_string()) throw InputError("Image 'encoding' must be a string");
+  image.encoding = encoding.get<std::string>();
+  image.step = image_uint(j, "step");
+  image.fx_px = json_number(j, "fx_px");
+  image.fy_px = json_number(j, "fy_px");
+  image.cx_px = json_number(j, "cx_px");
+  image.cy_px = json_number(j, "cy_px");
+  const json& data = json_member(j, "data");
+  if (!data.is_string()) throw InputError("Image 'data' must be a base64 string");
+  image.data = base64_decode(data.get_ref<const std::string&>());
+  image.validate();
+  return image;
+}
+
+void PayloadTraits<Image>::write_json(const Image& v, std::string& out) {
+  append_image_header(v, out);
+  out += ",\"data\":\"";
+  base64_append(v.data, out);
+  out += "\"}";
+}
+
+Image PayloadTraits<Image>::read_json(std::string_view text) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError(std::string("Image: bad JSON: ") + e.what());
+  }
+  return from_json(j);
+}
+
+json PayloadTraits<Image>::schema() {
+  return json_schema::object(
+      {{"width", json_schema::integer("pixels per row")},
+       {"height", json_schema::integer("rows")},
+       {"encoding", json_schema::string("mono8 | rgb8 | 32FC1 (depth along the optical axis, m; little endian)")},
+       {"step", json_schema::integer("bytes per row")},
+       {"fx_px", json_schema::number("focal length, pixels (horizontal)")},
+       {"fy_px", json_schema::number("focal length, pixels (vertical)")},
+       {"cx_px", json_schema::number("principal point, column")},
+       {"cy_px", json_schema::number("principal point, row")},
+       {"data", json{{"type", "string"}, {"contentEncoding", "base64"}, {"description", "step x height bytes, rows top to bottom"}}}},
+      {"width", "height", "encoding", "step", "fx_px", "fy_px", "cx_px", "cy_px", "data"}, "vtb.Image");
+}
+
 void register_sensor_types(Registry& registry) {
+  registry.add_payload<Image>();
   registry.add_payload<LaserScan>();
   registry.add_payload<Odometry>();
   registry.add_payload<ImuSample>();

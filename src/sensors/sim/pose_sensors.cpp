@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vtb/board/registry.hpp"
+#include "vtb/sensors/sim/camera.hpp"
 #include "vtb/sensors/sim/laser.hpp"
 #include "vtb/sensors/sim/motion.hpp"
 #include "vtb/world/world.hpp"
@@ -108,6 +109,11 @@ void register_sim_sensors(Registry& registry) {
       "sim.sun_sensor",
       "Ideal sun sensor: the sun direction (from a configured azimuth and elevation) in the sensor frame, when it is "
       "in the field of view and not hidden by the terrain.");
+  registry.add_component<Camera>(
+      "sim.camera",
+      "Ideal pinhole camera on the rover: one ray per pixel through the world's Embree scene (oneTBB, deterministic), "
+      "Lambertian shading under a configured sun (material albedo x per-class tint, ambient sky light, cast shadows), "
+      "a sky colour where nothing is hit, optional distance haze; mono8 or rgb8, and optionally a 32FC1 depth image.");
   registry.add_component<Inclinometer>("sim.inclinometer",
                                        "Ideal inclinometer: roll and pitch of the sensor frame with respect to gravity.");
 }

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <limits>
+
 #include "vtb/core/error.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -53,6 +56,47 @@ TEST(SensorTypes, OtherTypesRoundTrip) {
 
 namespace vtb {
 namespace {
+
+TEST(SensorTypes, ImageRoundTripsThroughBase64) {
+  Image image = Image::make(5, 3, "rgb8");
+  image.fx_px = image.fy_px = 4.25;
+  image.cx_px = 2.0;
+  image.cy_px = 1.0;
+  for (std::size_t i = 0; i < image.data.size(); ++i) image.data[i] = static_cast<std::uint8_t>(i * 17 + 3);
+  const nlohmann::json j = PayloadTraits<Image>::to_json(image);
+  ASSERT_TRUE(j["data"].is_string());
+  EXPECT_EQ(j["data"].get<std::string>().size(), 60u);  // 45 bytes -> 60 base64 characters
+  EXPECT_EQ(j["step"], 15);
+  EXPECT_EQ(PayloadTraits<Image>::from_json(j), image);
+  std::string text;
+  PayloadTraits<Image>::write_json(image, text);
+  EXPECT_EQ(nlohmann::json::parse(text), j) << "the fast text is the same JSON";
+  EXPECT_EQ(PayloadTraits<Image>::read_json(text), image);
+  // Depth: floats survive bit for bit, NaN included.
+  Image depth = Image::make(2, 2, "32FC1");
+  const float values[4] = {1.5F, std::numeric_limits<float>::quiet_NaN(), 1e-7F, 123.456F};
+  std::memcpy(depth.data.data(), values, sizeof values);
+  const Image back = PayloadTraits<Image>::from_json(PayloadTraits<Image>::to_json(depth));
+  EXPECT_EQ(back.data, depth.data);
+  EXPECT_FLOAT_EQ(back.depth_at(1, 1), 123.456F);
+  EXPECT_TRUE(std::isnan(back.depth_at(1, 0)));
+}
+
+TEST(SensorTypes, MalformedImageIsAnInputError) {
+  const Image image = Image::make(4, 2, "mono8");
+  nlohmann::json j = PayloadTraits<Image>::to_json(image);
+  nlohmann::json short_data = j;
+  short_data["data"] = "AAAA";  // 3 bytes, not 8
+  EXPECT_THROW((void)PayloadTraits<Image>::from_json(short_data), InputError);
+  nlohmann::json bad_encoding = j;
+  bad_encoding["encoding"] = "yuv422";
+  EXPECT_THROW((void)PayloadTraits<Image>::from_json(bad_encoding), InputError);
+  nlohmann::json bad_step = j;
+  bad_step["step"] = 3;
+  EXPECT_THROW((void)PayloadTraits<Image>::from_json(bad_step), InputError);
+  EXPECT_THROW((void)PayloadTraits<Image>::read_json("{\"width\": 4"), InputError);
+  EXPECT_THROW((void)Image::make(2, 2, "bgr16"), InputError);
+}
 
 TEST(SensorTypes, LaserScanFastJsonEqualsTheGeneralJson) {
   LaserScan scan;

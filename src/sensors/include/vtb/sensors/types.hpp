@@ -106,6 +106,38 @@ struct Inclination {
   friend bool operator==(const Inclination&, const Inclination&) = default;
 };
 
+/// A camera image with its pinhole intrinsics. Rows top to bottom, pixels left to right; the
+/// camera's optical frame has x right, y down, z along the optical axis (the sample's frame is
+/// the camera component's sensor frame: x forward = optical z, y left = -optical x, z up =
+/// -optical y). Encodings (the names of ROS / Foxglove):
+///   "mono8" (1 byte per pixel), "rgb8" (3 bytes: red, green, blue),
+///   "32FC1" (a little-endian float per pixel: depth along the optical axis in metres, NaN = no hit).
+/// A pixel (u, v) with centre at integer coordinates sees the direction
+/// ((u - cx_px) / fx_px, (v - cy_px) / fy_px, 1) in the optical frame.
+struct Image {
+  std::uint32_t width = 0;       ///< pixels per row
+  std::uint32_t height = 0;      ///< rows
+  std::string encoding = "mono8";
+  std::uint32_t step = 0;        ///< bytes per row (>= width * bytes per pixel)
+  double fx_px = 0.0;            ///< focal length in pixels, horizontal
+  double fy_px = 0.0;            ///< focal length in pixels, vertical
+  double cx_px = 0.0;            ///< principal point, column
+  double cy_px = 0.0;            ///< principal point, row
+  std::vector<std::uint8_t> data;  ///< step * height bytes
+
+  /// Bytes per pixel of an encoding (1, 3, 4); 0 for an unknown one.
+  [[nodiscard]] static std::uint32_t bytes_per_pixel(std::string_view encoding);
+  /// An image of the given size and encoding, zero-filled, step = width * bytes per pixel
+  /// (throws InputError for an unknown encoding).
+  [[nodiscard]] static Image make(std::uint32_t width, std::uint32_t height, std::string encoding);
+  /// Throws InputError unless the encoding is known, step covers a row and data holds step * height bytes.
+  void validate() const;
+  /// The float of pixel (u, v) of a 32FC1 image.
+  [[nodiscard]] float depth_at(std::uint32_t u, std::uint32_t v) const;
+
+  friend bool operator==(const Image&, const Image&) = default;
+};
+
 template <>
 struct PayloadTraits<LaserScan> {
   static constexpr std::string_view name = "vtb.LaserScan";
@@ -156,6 +188,17 @@ struct PayloadTraits<Inclination> {
   static constexpr std::string_view name = "vtb.Inclination";
   static nlohmann::json to_json(const Inclination& v);
   static Inclination from_json(const nlohmann::json& j);
+  static nlohmann::json schema();
+};
+
+template <>
+struct PayloadTraits<Image> {
+  static constexpr std::string_view name = "vtb.Image";
+  static nlohmann::json to_json(const Image& v);
+  static Image from_json(const nlohmann::json& j);
+  /// Fast text paths (the same JSON as to_json: the pixels as one base64 string).
+  static void write_json(const Image& v, std::string& out);
+  static Image read_json(std::string_view text);
   static nlohmann::json schema();
 };
 

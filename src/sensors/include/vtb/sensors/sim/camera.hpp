@@ -1,0 +1,132 @@
+#pragma once
+// sim.camera: an ideal pinhole camera on the rover. One ray per pixel through the world's Embree
+// scene (rows cast as coherent ray streams, row blocks on oneTBB workers; every pixel depends
+// only on its own ray, so the bytes do not depend on the thread count), shaded as a Lambertian
+// surface under a sun and a uniform sky:
+//
+//   albedo_c = material albedo (world) x tint of the hit's class (ground, rock, tree, clutter)
+//   E        = max(0, n . s) x lit + ambient          (lit = 0 in a cast shadow, shadows on)
+//   v_c      = exposure x albedo_c x E                  (linear display value)
+//   v_c      = f v_c + (1 - f) sky_c,  f = exp(-haze_per_m x range)   (distance haze)
+//   pixel_c  = round(255 x clamp(v_c, 0, 1)^(1 / gamma))
+//
+// A ray that hits nothing within far_m shows the sky colour: pixel_c = round(255 x sky_rgb_c).
+// mono8 uses the luminance 0.2126 R + 0.7152 G + 0.0722 B of the linear v. The optional depth
+// image (32FC1) holds the depth along the optical axis in metres (NaN: no hit within far_m).
+// The sun direction comes from sun_azimuth_rad / sun_elevation_rad with the conventions of
+// sim.sun_sensor (set both to the same values to agree).
+
+#include <optional>
+#include <vector>
+
+#include "vtb/sensors/sim/mounted.hpp"
+#include "vtb/sensors/types.hpp"
+#include "vtb/world/scene.hpp"
+
+namespace vtb::sim {
+
+/// How a frame is rendered (from the component's parameters; plain values, for tests and benches).
+struct CameraShading {
+  Vec3 sun_world = Vec3(0.0, 0.0, 1.0);  ///< unit vector towards the sun, world frame
+  bool shadows = true;                    ///< cast a shadow ray per lit pixel
+  double ambient = 0.2;                   ///< sky light on every surface (irradiance units of the sun)
+  double exposure = 2.0;                  ///< linear gain
+  double gamma = 2.2;                     ///< display gamma (1 = linear)
+  double haze_per_m = 0.0;                ///< extinction coefficient [1/m]; 0 = no haze
+  std::array<double, 3> sky_rgb{0.82, 0.66, 0.50};  ///< display colour of the sky, 0..1
+  /// Per-class tint of the material albedo, indexed by HitClass (ground, rock, tree, clutter, other).
+  std::array<std::array<double, 3>, 6> tint_rgb{};
+};
+
+/// The pinhole geometry and the renderer (reusable without a board).
+class CameraRenderer {
+ public:
+  /// Square pixels, principal point at the image centre ((width - 1) / 2, (height - 1) / 2).
+  CameraRenderer(std::uint32_t width, std::uint32_t height, double fx_px, std::string encoding, double near_m,
+                 double far_m);
+
+  struct Frame {
+    Image image;
+    std::optional<Image> depth;  ///< 32FC1, when asked for
+    std::uint64_t hits = 0;      ///< pixels that hit something
+  };
+  /// One frame from T_world_sensor (sensor frame: x forward, y left, z up).
+  [[nodiscard]] Frame render(const world::Scene& scene, const Isometry3& T_world_sensor, const CameraShading& shading,
+                             bool with_depth) const;
+
+  /// Unit ray direction of pixel (u, v) in the sensor frame.
+  [[nodiscard]] Vec3 direction_sensor(std::uint32_t u, std::uint32_t v) const;
+  [[nodiscard]] double fx_px() const { return fx_; }
+
+  static constexpr std::uint32_t rows_per_task = 8;
+
+ private:
+  std::uint32_t width_;
+  std::uint32_t height_;
+  double fx_;
+  double cx_;
+  double cy_;
+  std::string encoding_;
+  double near_m_;
+  double far_m_;
+  std::vector<float> dir_;  ///< per pixel: unit direction in the sensor frame (x, y, z)
+  std::vector<float> cos_axis_;  ///< per pixel: cosine between its ray and the optical axis
+};
+
+class Camera final : public MountedSensor {
+ public:
+  explicit Camera(const ComponentContext& ctx);
+  void configure() override;
+  void tick(TimeNs now) override;
+  [[nodiscard]] nlohmann::json report() const override;
+
+  /// One frame from an explicit sensor pose (tests, benchmarks).
+  [[nodiscard]] CameraRenderer::Frame render_from(const Isometry3& T_world_sensor) const;
+  [[nodiscard]] CameraShading shading() const;
+  /// T_sensor_optical: the optical frame (x right, y down, z forward) in the sensor frame.
+  [[nodiscard]] static Isometry3 T_sensor_optical();
+
+ private:
+  Output<Image>& image_ = output<Image>("image", "the camera image (mono8 or rgb8)");
+  Output<Image>& depth_ = output<Image>("depth", "depth along the optical axis, 32FC1 in m (when depth is on)");
+  Param<std::int64_t>& width_ = param<std::int64_t>("width_px", 640).range(1, 8192).doc("image width");
+  Param<std::int64_t>& height_ = param<std::int64_t>("height_px", 480).range(1, 8192).doc("image height");
+  Param<double>& hfov_ = param<double>("hfov_rad", 1.0471975511965976).unit("rad").range(0.01, 3.1)
+                             .doc("horizontal field of view (used when fx_px is 0)");
+  Param<double>& fx_ = param<double>("fx_px", 0.0).unit("px").range(0.0, 1e6)
+                           .doc("focal length in pixels (square pixels); 0: from hfov_rad");
+  Param<std::string>& encoding_ = param<std::string>("encoding", "rgb8").one_of({"rgb8", "mono8"}).doc("pixel format");
+  Param<double>& near_ = param<double>("near_m", 0.05).unit("m").range(0.0, 1e5).doc("nearer surfaces are not seen");
+  Param<double>& far_ = param<double>("far_m", 500.0).unit("m").range(1e-3, 1e6).doc("farther than this is sky");
+  Param<bool>& depth_on_ = param<bool>("depth", false).doc("also publish the depth image on port 'depth'");
+  Param<double>& sun_azimuth_ = param<double>("sun_azimuth_rad", 2.356194490192345).unit("rad")
+                                    .range(-6.283185307179586, 6.283185307179586)
+                                    .doc("sun azimuth, clockwise from north (map +y), as sim.sun_sensor");
+  Param<double>& sun_elevation_ = param<double>("sun_elevation_rad", 0.6981317007977318).unit("rad")
+                                      .range(-1.5707963267948966, 1.5707963267948966)
+                                      .doc("sun elevation above the horizon, as sim.sun_sensor");
+  Param<bool>& shadows_ = param<bool>("shadows", true).doc("cast shadows (one more ray per sunlit pixel)");
+  Param<double>& ambient_ = param<double>("ambient", 0.2).range(0.0, 10.0).doc("sky light on every surface, relative to the sun");
+  Param<double>& exposure_ = param<double>("exposure", 2.0).range(0.0, 1e3).doc("linear gain before the gamma");
+  Param<double>& gamma_ = param<double>("gamma", 2.2).range(0.1, 10.0).doc("display gamma (1: linear pixels)");
+  Param<double>& haze_ = param<double>("haze_per_m", 0.0).unit("1/m").range(0.0, 10.0)
+                             .doc("distance haze: extinction coefficient towards the sky colour (0: none)");
+  Param<std::vector<double>>& sky_ = param<std::vector<double>>("sky_rgb", {0.82, 0.66, 0.50})
+                                         .doc("sky colour (display values 0..1, red green blue)");
+  Param<std::vector<double>>& tint_ground_ = param<std::vector<double>>("tint_ground_rgb", {1.3, 0.95, 0.7})
+                                                 .doc("ground (terrain, craters, hills): factors on the material albedo");
+  Param<std::vector<double>>& tint_rock_ = param<std::vector<double>>("tint_rock_rgb", {1.1, 0.95, 0.85})
+                                               .doc("rocks: factors on the material albedo");
+  Param<std::vector<double>>& tint_tree_ = param<std::vector<double>>("tint_tree_rgb", {0.9, 0.7, 0.5})
+                                               .doc("tree trunks: factors on the material albedo");
+  Param<std::vector<double>>& tint_clutter_ = param<std::vector<double>>("tint_clutter_rgb", {0.6, 1.0, 0.5})
+                                                  .doc("clutter (undergrowth): factors on the material albedo");
+  std::optional<CameraRenderer> renderer_;
+  const world::World* world_ = nullptr;
+  std::uint64_t frames_ = 0;
+  std::uint64_t pixels_ = 0;
+  std::uint64_t hits_ = 0;
+  double render_s_ = 0.0;
+};
+
+}  // namespace vtb::sim

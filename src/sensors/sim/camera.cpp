@@ -1,0 +1,300 @@
+#include "vtb/sensors/sim/camera.hpp"
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "vtb/core/error.hpp"
+#include "vtb/sensors/sim/laser.hpp"
+#include "vtb/world/world.hpp"
+
+namespace vtb::sim {
+
+namespace {
+
+// Linear value -> 8-bit display value round(255 clamp(v, 0, 1)^(1 / gamma)), without a pow per
+// pixel: byte b is the number of thresholds ((k + 0.5) / 255)^gamma, k = 0..254, at or below v.
+class ByteEncoder {
+ public:
+  explicit ByteEncoder(double gamma) {
+    for (std::size_t k = 0; k < threshold_.size(); ++k) {
+      threshold_[k] = std::pow((static_cast<double>(k) + 0.5) / 255.0, gamma);
+    }
+  }
+  [[nodiscard]] std::uint8_t operator()(double v) const {
+    return static_cast<std::uint8_t>(std::upper_bound(threshold_.begin(), threshold_.end(), v) - threshold_.begin());
+  }
+
+ private:
+  std::array<double, 255> threshold_{};
+};
+
+double luminance(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
+
+RTCRay make_ray(const Vec3& origin, const Vec3& direction, float tnear, float tfar) {
+  RTCRay r{};
+  r.org_x = static_cast<float>(origin.x());
+  r.org_y = static_cast<float>(origin.y());
+  r.org_z = static_cast<float>(origin.z());
+  r.tnear = tnear;
+  r.dir_x = static_cast<float>(direction.x());
+  r.dir_y = static_cast<float>(direction.y());
+  r.dir_z = static_cast<float>(direction.z());
+  r.time = 0.0F;
+  r.tfar = tfar;
+  r.mask = 0xFFFFFFFFU;
+  r.id = 0;
+  r.flags = 0;
+  return r;
+}
+
+std::array<double, 3> rgb_param(const std::vector<double>& v, std::string_view name, double max) {
+  if (v.size() != 3) throw InputError(fmt::format("{} needs 3 numbers (red, green, blue), got {}", name, v.size()));
+  for (double x : v) {
+    if (!(x >= 0.0 && x <= max)) throw InputError(fmt::format("{} values must lie in [0, {}] (got {})", name, max, x));
+  }
+  return {v[0], v[1], v[2]};
+}
+
+}  // namespace
+
+CameraRenderer::CameraRenderer(std::uint32_t width, std::uint32_t height, double fx_px, std::string encoding,
+                               double near_m, double far_m)
+    : width_(width),
+      height_(height),
+      fx_(fx_px),
+      cx_(0.5 * (static_cast<double>(width) - 1.0)),
+      cy_(0.5 * (static_cast<double>(height) - 1.0)),
+      encoding_(std::move(encoding)),
+      near_m_(near_m),
+      far_m_(far_m) {
+  if (width == 0 || height == 0 || !(fx_px > 0.0)) throw InputError("a camera needs a positive size and focal length");
+  if (encoding_ != "mono8" && encoding_ != "rgb8") {
+    throw InputError(fmt::format("camera encoding '{}' is not mono8 or rgb8", encoding_));
+  }
+  const std::size_t n = static_cast<std::size_t>(width) * height;
+  dir_.resize(3 * n);
+  cos_axis_.resize(n);
+  for (std::uint32_t v = 0; v < height; ++v) {
+    for (std::uint32_t u = 0; u < width; ++u) {
+      // Optical frame (x right, y down, z forward) -> sensor frame (x forward, y left, z up).
+      const double xo = (static_cast<double>(u) - cx_) / fx_;
+      const double yo = (static_cast<double>(v) - cy_) / fx_;
+      const double norm = std::sqrt(xo * xo + yo * yo + 1.0);
+      const std::size_t i = static_cast<std::size_t>(v) * width + u;
+      dir_[3 * i + 0] = static_cast<float>(1.0 / norm);
+      dir_[3 * i + 1] = static_cast<float>(-xo / norm);
+      dir_[3 * i + 2] = static_cast<float>(-yo / norm);
+      cos_axis_[i] = static_cast<float>(1.0 / norm);
+    }
+  }
+}
+
+Vec3 CameraRenderer::direction_sensor(std::uint32_t u, std::uint32_t v) const {
+  const std::size_t i = static_cast<std::size_t>(v) * width_ + u;
+  return Vec3(dir_[3 * i], dir_[3 * i + 1], dir_[3 * i + 2]);
+}
+
+CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Isometry3& T_world_sensor,
+                                             const CameraShading& shading, bool with_depth) const {
+  Frame frame;
+  frame.image = Image::make(width_, height_, encoding_);
+  frame.image.fx_px = frame.image.fy_px = fx_;
+  frame.image.cx_px = cx_;
+  frame.image.cy_px = cy_;
+  if (with_depth) {
+    frame.depth = Image::make(width_, height_, "32FC1");
+    frame.depth->fx_px = frame.depth->fy_px = fx_;
+    frame.depth->cx_px = cx_;
+    frame.depth->cy_px = cy_;
+  }
+  const bool mono = encoding_ == "mono8";
+  const ByteEncoder to_byte(shading.gamma);
+  // The sky in linear values (for haze), and its display bytes (exact, for misses).
+  std::array<double, 3> sky_linear{};
+  std::array<std::uint8_t, 3> sky_bytes{};
+  for (int c = 0; c < 3; ++c) {
+    sky_linear[static_cast<std::size_t>(c)] = std::pow(shading.sky_rgb[static_cast<std::size_t>(c)], shading.gamma);
+    sky_bytes[static_cast<std::size_t>(c)] = to_byte(sky_linear[static_cast<std::size_t>(c)]);
+  }
+  const std::uint8_t sky_mono = to_byte(luminance(sky_linear));
+  const Mat3 R = T_world_sensor.linear();
+  const Vec3 origin = T_world_sensor.translation();
+  const Vec3 sun = shading.sun_world.normalized();
+  RTCScene raw = scene.raw();
+  const float tfar = static_cast<float>(far_m_);
+  const float tnear = static_cast<float>(near_m_);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::uint8_t* pixels = frame.image.data.data();
+  std::uint8_t* depth = with_depth ? frame.depth->data.data() : nullptr;
+  const std::uint32_t bpp = mono ? 1U : 3U;
+
+  auto rows = [&](std::uint32_t v0, std::uint32_t v1) -> std::uint64_t {
+    const std::size_t n = static_cast<std::size_t>(v1 - v0) * width_;
+    std::vector<RTCRayHit> rayhits(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = static_cast<std::size_t>(v0) * width_ + k;
+      const Vec3 d = R * Vec3(dir_[3 * i], dir_[3 * i + 1], dir_[3 * i + 2]);
+      rayhits[k].ray = make_ray(origin, d, tnear, tfar);
+      rayhits[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rayhits[k].hit.primID = RTC_INVALID_GEOMETRY_ID;
+      rayhits[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect1M(raw, &context, rayhits.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
+
+    // Shade: direct light needs the sun above the surface; shadow rays for those pixels.
+    std::vector<world::Hit> hits(n);
+    std::vector<double> direct(n, 0.0);
+    std::vector<RTCRay> shadow;
+    std::vector<std::uint32_t> shadow_of;
+    std::uint64_t hit_count = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (rayhits[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      ++hit_count;
+      scene.resolve(rayhits[k], hits[k]);
+      const double cos_sun = hits[k].normal.dot(sun);
+      if (cos_sun <= 0.0) continue;
+      direct[k] = cos_sun;
+      if (shading.shadows) {
+        // Start a little off the surface, along the normal, against self-intersection.
+        const Vec3 p = hits[k].point + 1e-3 * std::max(1.0, hits[k].range_m * 1e-3) * hits[k].normal;
+        shadow.push_back(make_ray(p, sun, 0.0F, std::numeric_limits<float>::infinity()));
+        shadow_of.push_back(static_cast<std::uint32_t>(k));
+      }
+    }
+    if (!shadow.empty()) {
+      RTCIntersectContext shadow_context;
+      rtcInitIntersectContext(&shadow_context);
+      rtcOccluded1M(raw, &shadow_context, shadow.data(), static_cast<unsigned>(shadow.size()), sizeof(RTCRay));
+      for (std::size_t s = 0; s < shadow.size(); ++s) {
+        // Embree marks an occluded ray by setting tfar to -inf.
+        if (shadow[s].tfar < 0.0F) direct[shadow_of[s]] = 0.0;
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = static_cast<std::size_t>(v0) * width_ + k;
+      std::uint8_t* px = pixels + static_cast<std::size_t>(v0 + k / width_) * frame.image.step + (k % width_) * bpp;
+      if (rayhits[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+        if (mono) {
+          px[0] = sky_mono;
+        } else {
+          px[0] = sky_bytes[0];
+          px[1] = sky_bytes[1];
+          px[2] = sky_bytes[2];
+        }
+        if (depth != nullptr) std::memcpy(depth + 4 * i, &nan, 4);
+        continue;
+      }
+      const world::Hit& h = hits[k];
+      const auto& tint = shading.tint_rgb[static_cast<std::size_t>(hit_class_of(h.cls))];
+      const double light = shading.exposure * static_cast<double>(h.albedo) * (direct[k] + shading.ambient);
+      const double f = shading.haze_per_m > 0.0 ? std::exp(-shading.haze_per_m * h.range_m) : 1.0;
+      std::array<double, 3> value{};
+      for (std::size_t c = 0; c < 3; ++c) value[c] = f * light * tint[c] + (1.0 - f) * sky_linear[c];
+      if (mono) {
+        px[0] = to_byte(luminance(value));
+      } else {
+        px[0] = to_byte(value[0]);
+        px[1] = to_byte(value[1]);
+        px[2] = to_byte(value[2]);
+      }
+      if (depth != nullptr) {
+        const float z = static_cast<float>(h.range_m * static_cast<double>(cos_axis_[i]));
+        std::memcpy(depth + 4 * i, &z, 4);
+      }
+    }
+    return hit_count;
+  };
+
+  const std::uint32_t tasks = (height_ + rows_per_task - 1) / rows_per_task;
+  std::vector<std::uint64_t> task_hits(tasks, 0);
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, tasks, 1), [&](const tbb::blocked_range<std::uint32_t>& r) {
+    for (std::uint32_t t = r.begin(); t < r.end(); ++t) {
+      task_hits[t] = rows(t * rows_per_task, std::min(height_, (t + 1) * rows_per_task));
+    }
+  });
+  for (std::uint64_t h : task_hits) frame.hits += h;
+  return frame;
+}
+
+Isometry3 Camera::T_sensor_optical() {
+  Isometry3 T = Isometry3::Identity();
+  // Columns: the optical axes (x right, y down, z forward) in the sensor frame.
+  T.linear() << 0.0, 0.0, 1.0,  //
+      -1.0, 0.0, 0.0,           //
+      0.0, -1.0, 0.0;
+  return T;
+}
+
+Camera::Camera(const ComponentContext& ctx) : MountedSensor(ctx, 1.0, 1.2) {}
+
+CameraShading Camera::shading() const {
+  CameraShading s;
+  const double az = sun_azimuth_.value();
+  const double el = sun_elevation_.value();
+  s.sun_world = Vec3(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
+  s.shadows = shadows_.value();
+  s.ambient = ambient_.value();
+  s.exposure = exposure_.value();
+  s.gamma = gamma_.value();
+  s.haze_per_m = haze_.value();
+  s.sky_rgb = rgb_param(sky_.value(), "sky_rgb", 1.0);
+  const auto ground = rgb_param(tint_ground_.value(), "tint_ground_rgb", 100.0);
+  s.tint_rgb[static_cast<std::size_t>(HitClass::kNone)] = ground;
+  s.tint_rgb[static_cast<std::size_t>(HitClass::kGround)] = ground;
+  s.tint_rgb[static_cast<std::size_t>(HitClass::kRock)] = rgb_param(tint_rock_.value(), "tint_rock_rgb", 100.0);
+  s.tint_rgb[static_cast<std::size_t>(HitClass::kTree)] = rgb_param(tint_tree_.value(), "tint_tree_rgb", 100.0);
+  s.tint_rgb[static_cast<std::size_t>(HitClass::kClutter)] = rgb_param(tint_clutter_.value(), "tint_clutter_rgb", 100.0);
+  s.tint_rgb[static_cast<std::size_t>(HitClass::kOther)] = ground;
+  return s;
+}
+
+void Camera::configure() {
+  MountedSensor::configure();
+  if (!(far_.value() > near_.value())) {
+    throw InputError(fmt::format("far_m ({}) must be larger than near_m ({})", far_.value(), near_.value()));
+  }
+  (void)shading();  // checks the colour parameters
+  world_ = &require_world();
+  const auto width = static_cast<std::uint32_t>(width_.value());
+  const double fx = fx_.value() > 0.0 ? fx_.value() : 0.5 * static_cast<double>(width) / std::tan(0.5 * hfov_.value());
+  renderer_.emplace(width, static_cast<std::uint32_t>(height_.value()), fx, encoding_.value(), near_.value(),
+                    far_.value());
+}
+
+CameraRenderer::Frame Camera::render_from(const Isometry3& T_world_sensor) const {
+  return renderer_->render(world_->scene(), T_world_sensor, shading(), depth_on_.value());
+}
+
+void Camera::tick(TimeNs now) {
+  const auto pose = sensor_pose();
+  if (!pose) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  CameraRenderer::Frame frame = render_from(*pose);
+  render_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ++frames_;
+  pixels_ += static_cast<std::uint64_t>(frame.image.width) * frame.image.height;
+  hits_ += frame.hits;
+  image_.publish(now, std::move(frame.image));
+  if (frame.depth) depth_.publish(now, std::move(*frame.depth));
+}
+
+nlohmann::json Camera::report() const {
+  return {{"frames", frames_},
+          {"width_px", width_.value()},
+          {"height_px", height_.value()},
+          {"fx_px", renderer_ ? renderer_->fx_px() : 0.0},
+          {"hit_fraction", pixels_ > 0 ? static_cast<double>(hits_) / static_cast<double>(pixels_) : 0.0},
+          {"render_ms_per_frame", frames_ > 0 ? 1e3 * render_s_ / static_cast<double>(frames_) : 0.0}};
+}
+
+}  // namespace vtb::sim

@@ -1,0 +1,217 @@
+// sim.camera: the shading formula on a flat plane, the sky, analytic depth, shadows, determinism.
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "vtb/board/board.hpp"
+#include "vtb/board/scheduler.hpp"
+#include "vtb/core/error.hpp"
+#include "vtb/robot/register.hpp"
+#include "vtb/robot/rover_component.hpp"
+#include "vtb/sensors/sim/camera.hpp"
+#include "vtb/sensors/types.hpp"
+#include "vtb/world/world.hpp"
+
+namespace vtb::sim {
+namespace {
+
+/// Publishes a fixed base pose at the origin.
+class FixedPose final : public Component {
+ public:
+  explicit FixedPose(const ComponentContext& ctx) : Component(ctx) { periodic(10.0); }
+  void tick(TimeNs now) override { out_.publish(now, robot::to_pose3d(Isometry3::Identity())); }
+
+ private:
+  Output<Pose3DWithCovariance>& out_ = output<Pose3DWithCovariance>("truth", "pose", "world");
+};
+
+const Registry& registry() {
+  static const Registry r = [] {
+    Registry reg;
+    register_board_types(reg);
+    register_robot_types(reg);
+    register_sensor_types(reg);
+    reg.add_component<FixedPose>("test.fixed_pose", "the origin");
+    return reg;
+  }();
+  return r;
+}
+
+constexpr double kAlbedo = 0.3;
+
+// Flat ground at z = 0 (albedo 0.3), 60 m x 60 m; with_wall: a rock wall in the plane y = -3,
+// x in [-5, 5], z in [0, 3] (between the ground under the camera and a sun in the south).
+std::shared_ptr<const world::World> flat_world(bool with_wall) {
+  world::WorldContent content;
+  content.heightfield = world::Heightfield(-30.0, -30.0, 0.5, 0.5, 121, 121, 0.0F);
+  content.materials.add(world::Material{"ground", kAlbedo, 0.3});
+  if (with_wall) {
+    const world::MaterialId stone = content.materials.add(world::Material{"stone", 0.2, 0.6});
+    world::MeshObject wall;
+    wall.id = 7;
+    wall.cls = world::ObjectClass::rock;
+    wall.material = stone;
+    wall.first_triangle = 0;
+    wall.triangle_count = 2;
+    content.objects.meshes.push_back(wall);
+    content.objects.mesh.vertices = {{-5.0F, -3.0F, 0.0F}, {5.0F, -3.0F, 0.0F}, {5.0F, -3.0F, 3.0F}, {-5.0F, -3.0F, 3.0F}};
+    content.objects.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+    content.catalogue.add({7, world::ObjectClass::rock, Vec3(0, -3, 0), 10.0, 3.0, 0.0});
+  }
+  return std::make_shared<const world::World>(std::move(content));
+}
+
+struct Rig {
+  Resources resources;
+  std::unique_ptr<Board> board;
+};
+
+std::unique_ptr<Rig> rig(const std::string& camera_params, bool with_wall = false) {
+  auto r = std::make_unique<Rig>();
+  r->resources.put(flat_world(with_wall));
+  const std::string yaml = "seed: 1\nduration: 1\ncomponents:\n  - name: pose\n    type: test.fixed_pose\n"
+                           "  - name: cam\n    type: sim.camera\n    params: {" +
+                           camera_params + "}\nconnections:\n  - pose.truth -> cam.truth\n";
+  r->board = std::make_unique<Board>(parse_scenario(yaml, "camera.yaml"), registry(), &r->resources);
+  SchedulerOptions options;
+  options.duration = 0;
+  Scheduler(*r->board, options).run();
+  return r;
+}
+
+Image latest_image(const Board& board, const std::string& port) {
+  const auto any = board.get("cam").find_output(port)->latest_any();
+  EXPECT_TRUE(any.has_value()) << port;
+  if (!any) return {};
+  return *std::static_pointer_cast<const Image>(any->payload);
+}
+
+int expected_byte(double linear, double gamma) {
+  return static_cast<int>(std::lround(255.0 * std::pow(std::clamp(linear, 0.0, 1.0), 1.0 / gamma)));
+}
+
+const std::string kDown = "width_px: 32, height_px: 24, hfov_rad: 1.0, z_m: 2.0, pitch_rad: 1.5707963267948966";
+
+TEST(Camera, FlatGroundFollowsLambert) {
+  // Sun 0.7 rad above the horizon: cos(incidence) on flat ground = sin(0.7).
+  auto r = rig(kDown + ", sun_elevation_rad: 0.7, ambient: 0.1, exposure: 1.5, gamma: 2.2, "
+                       "tint_ground_rgb: [1.2, 1.0, 0.6]");
+  const Image image = latest_image(*r->board, "image");
+  ASSERT_NO_THROW(image.validate());
+  ASSERT_EQ(image.encoding, "rgb8");
+  ASSERT_EQ(image.width, 32u);
+  ASSERT_EQ(image.height, 24u);
+  EXPECT_EQ(image.step, 96u);
+  EXPECT_NEAR(image.fx_px, 16.0 / std::tan(0.5), 1e-9);
+  EXPECT_DOUBLE_EQ(image.cx_px, 15.5);
+  EXPECT_DOUBLE_EQ(image.cy_px, 11.5);
+  const double tint[3] = {1.2, 1.0, 0.6};
+  const double E = std::sin(0.7) + 0.1;
+  for (std::uint32_t v = 0; v < image.height; ++v) {
+    for (std::uint32_t u = 0; u < image.width; ++u) {
+      for (int c = 0; c < 3; ++c) {
+        const int got = image.data[v * image.step + u * 3 + static_cast<std::uint32_t>(c)];
+        EXPECT_NEAR(got, expected_byte(1.5 * kAlbedo * tint[c] * E, 2.2), 1) << u << "," << v << " channel " << c;
+      }
+    }
+  }
+  EXPECT_GT(image.data[0], image.data[2]);  // reddish: the tint shows
+}
+
+TEST(Camera, Mono8IsTheLuminance) {
+  auto r = rig(kDown + ", encoding: mono8, sun_elevation_rad: 1.2, ambient: 0.0, exposure: 2.0, gamma: 1.0, "
+                       "tint_ground_rgb: [1.0, 1.0, 1.0]");
+  const Image image = latest_image(*r->board, "image");
+  ASSERT_EQ(image.encoding, "mono8");
+  ASSERT_EQ(image.data.size(), 32u * 24u);
+  const int expected = expected_byte(2.0 * kAlbedo * std::sin(1.2), 1.0);  // 255 * 0.559 = 143
+  for (std::uint8_t px : image.data) EXPECT_NEAR(px, expected, 1);
+}
+
+TEST(Camera, SkyAboveTheHorizonAndGroundBelow) {
+  // Level camera 2 m up: the upper rows see the sky colour, the bottom row the ground.
+  auto r = rig("width_px: 16, height_px: 12, hfov_rad: 1.2, z_m: 2.0, far_m: 1000, sky_rgb: [0.8, 0.4, 0.2]");
+  const Image image = latest_image(*r->board, "image");
+  for (std::uint32_t u = 0; u < image.width; ++u) {
+    EXPECT_EQ(image.data[u * 3 + 0], 204) << u;  // round(255 * 0.8)
+    EXPECT_EQ(image.data[u * 3 + 1], 102) << u;
+    EXPECT_EQ(image.data[u * 3 + 2], 51) << u;
+    const std::uint8_t* bottom = image.data.data() + 11 * image.step + u * 3;
+    EXPECT_FALSE(bottom[0] == 204 && bottom[1] == 102 && bottom[2] == 51) << u;
+  }
+}
+
+TEST(Camera, DepthMatchesTheAnalyticPlane) {
+  // Pitched 0.4 rad down, 1.7 m up: a pixel's optical ray (xo, yo, 1) in the sensor frame is
+  // (1, -xo, -yo); the plane z = 0 lies at depth h / -dz_world along the optical axis.
+  const double pitch = 0.4;
+  const double h = 1.7;
+  auto r = rig("width_px: 40, height_px: 30, hfov_rad: 1.3, z_m: 1.7, pitch_rad: 0.4, far_m: 200, depth: true");
+  const Image depth = latest_image(*r->board, "depth");
+  ASSERT_EQ(depth.encoding, "32FC1");
+  ASSERT_NO_THROW(depth.validate());
+  const Mat3 R = Eigen::AngleAxisd(pitch, Vec3::UnitY()).toRotationMatrix();
+  int ground = 0;
+  int sky = 0;
+  for (std::uint32_t v = 0; v < depth.height; ++v) {
+    for (std::uint32_t u = 0; u < depth.width; ++u) {
+      const double xo = (u - depth.cx_px) / depth.fx_px;
+      const double yo = (v - depth.cy_px) / depth.fy_px;
+      const Vec3 d = R * Vec3(1.0, -xo, -yo);
+      const double z = h / -d.z();
+      const float got = depth.depth_at(u, v);
+      const Vec3 p = Vec3(0.0, 0.0, h) + z * d;  // the ground point (the plane ends at +-30 m)
+      if (d.z() < 0.0 && std::abs(p.x()) < 29.0 && std::abs(p.y()) < 29.0) {
+        ++ground;
+        EXPECT_NEAR(got, z, 1e-3) << u << "," << v;
+      } else if (d.z() >= 0.0) {
+        ++sky;
+        EXPECT_TRUE(std::isnan(got)) << u << "," << v;
+      }
+    }
+  }
+  EXPECT_GT(ground, 600);
+  EXPECT_GT(sky, 100);
+}
+
+TEST(Camera, WallCastsAShadowOfAmbientLightOnly) {
+  // Sun due south (azimuth pi), 0.5 rad high; the 3 m wall at y = -3 shades the ground north of it
+  // to y = -3 + 3 / tan(0.5) = 2.49 m, so the ground under the camera (|y| < 1.5 m) is in shadow.
+  const std::string params = kDown + ", sun_azimuth_rad: 3.141592653589793, sun_elevation_rad: 0.5, ambient: 0.2, "
+                                     "exposure: 1.0, gamma: 1.0, tint_ground_rgb: [1, 1, 1], encoding: mono8";
+  auto shadowed = rig(params, true);
+  auto unshadowed = rig(params + ", shadows: false", true);
+  const Image a = latest_image(*shadowed->board, "image");
+  const Image b = latest_image(*unshadowed->board, "image");
+  const int in_shadow = expected_byte(kAlbedo * 0.2, 1.0);
+  const int lit = expected_byte(kAlbedo * (std::sin(0.5) + 0.2), 1.0);
+  const std::size_t centre = 12 * a.step + 16;
+  EXPECT_NEAR(a.data[centre], in_shadow, 1);
+  EXPECT_NEAR(b.data[centre], lit, 1);
+}
+
+TEST(Camera, SameInputsGiveTheSameBytesWhateverTheThreadCount) {
+  const std::string params = "width_px: 64, height_px: 48, z_m: 1.5, pitch_rad: 0.3, depth: true, haze_per_m: 0.02";
+  auto a = rig(params, true);
+  Image one_thread;
+  {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one_thread = latest_image(*rig(params, true)->board, "image");
+  }
+  auto b = rig(params, true);
+  EXPECT_EQ(latest_image(*a->board, "image"), latest_image(*b->board, "image"));
+  EXPECT_EQ(latest_image(*a->board, "depth"), latest_image(*b->board, "depth"));
+  EXPECT_EQ(latest_image(*a->board, "image"), one_thread);
+}
+
+TEST(Camera, BadParametersAreInputErrors) {
+  EXPECT_THROW(rig("near_m: 5, far_m: 1"), InputError);
+  EXPECT_THROW(rig("sky_rgb: [0.5, 0.5]"), InputError);
+  EXPECT_THROW(rig("encoding: bgr8"), InputError);
+}
+
+}  // namespace
+}  // namespace vtb::sim
