@@ -16,6 +16,17 @@ foreach(compression zstd lz4 none)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/interop)
   set_tests_properties(interop_vtb_recording_${compression} PROPERTIES LABELS interop SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+# A camera recording (sim.camera, tests/fixtures/record-camera.yaml) with each Foxglove image view,
+# one compression each: foxglove.RawImage / CompressedImage as the official readers see them.
+foreach(pair zstd:raw lz4:png none:jpeg)
+  string(REPLACE ":" ";" pair_list ${pair})
+  list(GET pair_list 0 compression)
+  list(GET pair_list 1 images)
+  add_test(NAME interop_vtb_camera_${images}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interop/vtb_recording_check.sh $<TARGET_FILE:vtb> ${compression}
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/interop record-camera ${images})
+  set_tests_properties(interop_vtb_camera_${images} PROPERTIES LABELS interop SKIP_RETURN_CODE 77 TIMEOUT 120)
+endforeach()
 
 vtb_unit_test(recording_test SOURCES record/recording_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
 target_compile_definitions(recording_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")

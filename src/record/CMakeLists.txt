@@ -6,6 +6,7 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 find_package(BZip2 REQUIRED)  # Debian libbz2-dev: .clf.bz2 logs for the CARMEN importer
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # PNG / JPEG image views
 
 # The MCAP format alone (no board types): small, and all the fuzzer needs.
 add_library(vtb_mcap mcap_io.cpp mcap_compression.cpp mcap_writer.cpp mcap_reader.cpp mcap_recover.cpp)
@@ -19,7 +20,8 @@ vtb_module(record
           fit_noise.cpp importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp
           importers/victoria_park.cpp
   DEPS vtb::core vtb::mcap vtb::board vtb::sensors vtb::perception vtb::localization vtb::world
-  PRIVATE_DEPS fmt::fmt BZip2::BZip2)
+  PRIVATE_DEPS fmt::fmt BZip2::BZip2 ${OpenCV_LIBS})
+target_include_directories(vtb_record SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 vtb_unit_test(mcap_test
   SOURCES test/mcap_test.cpp test/foxglove_test.cpp
@@ -37,7 +39,8 @@ endif()
 if(TARGET mcap_test)
   # White-box tests craft hostile records with the internal serializer.
   target_include_directories(mcap_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(mcap_test PRIVATE fmt::fmt)
+  target_link_libraries(mcap_test PRIVATE fmt::fmt ${OpenCV_LIBS})
+  target_include_directories(mcap_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
 
 # Test helper: writes N messages on 3 topics with a chosen compression (interop test, fuzz seeds).

@@ -1,6 +1,9 @@
 #include "vtb/record/foxglove.hpp"
 
 #include <fmt/format.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -10,6 +13,7 @@
 #include "vtb/board/types.hpp"
 #include "vtb/core/base64.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/suggest.hpp"
 #include "vtb/perception/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -201,7 +205,76 @@ FoxgloveView location_view(const FoxgloveOptions& options, const std::string& se
                       }};
 }
 
+const json kBase64 = json{{"type", "string"}, {"contentEncoding", "base64"}};
+
+/// foxglove.RawImage of a vtb.Image (the pixels as they are).
+FoxgloveView raw_image_view() {
+  return FoxgloveView{std::string(kViewSuffix), "foxglove.RawImage",
+                      titled("foxglove.RawImage", {{"timestamp", kTime},
+                                                   {"frame_id", {{"type", "string"}}},
+                                                   {"width", {{"type", "integer"}}},
+                                                   {"height", {{"type", "integer"}}},
+                                                   {"encoding", {{"type", "string"}}},
+                                                   {"step", {{"type", "integer"}}},
+                                                   {"data", kBase64}}),
+                      [](const AnySample& s) {
+                        const auto& image = *static_cast<const Image*>(s.payload.get());
+                        return json{{"timestamp", timestamp(s.stamp)}, {"frame_id", optical_frame(s.frame.name())},
+                                    {"width", image.width},            {"height", image.height},
+                                    {"encoding", image.encoding},      {"step", image.step},
+                                    {"data", base64_encode(image.data)}};
+                      }};
+}
+
+/// foxglove.CompressedImage of a mono8 / rgb8 vtb.Image, encoded by OpenCV.
+FoxgloveView compressed_image_view(ImageViewFormat format, int jpeg_quality) {
+  const std::string name = format == ImageViewFormat::kPng ? "png" : "jpeg";
+  return FoxgloveView{
+      std::string(kViewSuffix), "foxglove.CompressedImage",
+      titled("foxglove.CompressedImage",
+             {{"timestamp", kTime}, {"frame_id", {{"type", "string"}}}, {"data", kBase64}, {"format", {{"type", "string"}}}}),
+      [name, jpeg_quality](const AnySample& s) {
+        const auto& image = *static_cast<const Image*>(s.payload.get());
+        const bool rgb = image.encoding == "rgb8";
+        // OpenCV wants BGR; the wrapper does not copy, the conversion does.
+        const cv::Mat pixels(static_cast<int>(image.height), static_cast<int>(image.width), rgb ? CV_8UC3 : CV_8UC1,
+                             const_cast<std::uint8_t*>(image.data.data()), image.step);
+        cv::Mat bgr;
+        if (rgb) cv::cvtColor(pixels, bgr, cv::COLOR_RGB2BGR);
+        std::vector<int> flags;
+        if (name == "jpeg") flags = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
+        std::vector<std::uint8_t> bytes;
+        if (!cv::imencode(name == "png" ? ".png" : ".jpg", rgb ? bgr : pixels, bytes, flags)) {
+          throw Error(fmt::format("OpenCV could not encode a {}x{} {} image as {}", image.width, image.height,
+                                  image.encoding, name));
+        }
+        return json{{"timestamp", timestamp(s.stamp)},
+                    {"frame_id", optical_frame(s.frame.name())},
+                    {"data", base64_encode(bytes)},
+                    {"format", name}};
+      }};
+}
+
 }  // namespace
+
+ImageViewFormat parse_image_view_format(const std::string& name) {
+  if (name == "raw") return ImageViewFormat::kRaw;
+  if (name == "png") return ImageViewFormat::kPng;
+  if (name == "jpeg") return ImageViewFormat::kJpeg;
+  throw InputError(fmt::format("unknown image view format '{}' (raw, png or jpeg)", name), std::nullopt,
+                   suggestion_for(name, {"raw", "png", "jpeg"}));
+}
+
+std::string_view to_string(ImageViewFormat format) {
+  switch (format) {
+    case ImageViewFormat::kRaw: return "raw";
+    case ImageViewFormat::kPng: return "png";
+    case ImageViewFormat::kJpeg: return "jpeg";
+  }
+  return "raw";
+}
+
+std::string optical_frame(std::string_view sensor_frame) { return std::string(sensor_frame) + "_optical"; }
 
 void GeodeticOrigin::validate() const {
   if (!(latitude_deg > -90.0 && latitude_deg < 90.0)) {
@@ -234,6 +307,12 @@ std::vector<FoxgloveView> foxglove_views(const AnySample& first, std::string_vie
   if (auto view = foxglove_view(first)) views.push_back(std::move(*view));
   if (first.type == &payload_type<Pose3DWithCovariance>() && port == "truth") views.push_back(transforms_view(options));
   if (first.type == &payload_type<GpsFix>()) views.push_back(location_view(options, std::string(component)));
+  if (first.type == &payload_type<Image>()) {
+    const auto& image = *static_cast<const Image*>(first.payload.get());
+    const bool compressible = image.encoding == "mono8" || image.encoding == "rgb8";
+    if (options.images == ImageViewFormat::kRaw || !compressible) views.push_back(raw_image_view());
+    else views.push_back(compressed_image_view(options.images, options.jpeg_quality));
+  }
   return views;
 }
 

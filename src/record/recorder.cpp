@@ -10,6 +10,7 @@
 #include "vtb/core/suggest.hpp"
 #include "vtb/core/version.hpp"
 #include "vtb/record/foxglove.hpp"
+#include "vtb/sensors/sim/camera.hpp"
 #include "vtb/sensors/sim/mounted.hpp"
 
 namespace vtb::record {
@@ -20,6 +21,9 @@ void RecordOptions::validate() const {
   if (file.empty()) throw InputError("the recording needs a file name (record: {file: run.mcap} or --record FILE)");
   if (!(chunk_s > 0.0) || chunk_s > 3600.0) throw InputError("record.chunk_s must be in (0, 3600] seconds");
   if (!(max_rate_hz >= 0.0)) throw InputError("record.max_rate_hz must be >= 0 (0 = every sample)");
+  if (jpeg_quality < 1 || jpeg_quality > 100) {
+    throw InputError(fmt::format("record.jpeg_quality {} must lie in 1..100", jpeg_quality));
+  }
   try {
     geodetic_origin.validate();
   } catch (const InputError& e) {
@@ -39,7 +43,8 @@ RecordOptions parse_record_section(const ScenarioValue& section, const std::stri
   RecordOptions o;
   const YAML::Node& node = section.node;
   if (!node.IsMap()) throw InputError("the 'record' section must be a mapping", section.where);
-  const std::vector<std::string> keys{"file", "topics", "compression", "chunk_s", "foxglove", "max_rate_hz", "geodetic_origin"};
+  const std::vector<std::string> keys{"file", "topics", "compression", "chunk_s", "foxglove", "max_rate_hz", "geodetic_origin",
+                                      "images", "jpeg_quality"};
   for (auto it = node.begin(); it != node.end(); ++it) {
     const auto key = it->first.as<std::string>();
     if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
@@ -63,6 +68,19 @@ RecordOptions parse_record_section(const ScenarioValue& section, const std::stri
     if (node["chunk_s"]) o.chunk_s = node["chunk_s"].as<double>();
     if (node["foxglove"]) o.foxglove = node["foxglove"].as<bool>();
     if (node["max_rate_hz"]) o.max_rate_hz = node["max_rate_hz"].as<double>();
+    if (node["images"]) {
+      try {
+        o.images = parse_image_view_format(node["images"].as<std::string>());
+      } catch (const InputError& e) {
+        throw e.located(location_of(node["images"], file));
+      }
+    }
+    if (node["jpeg_quality"]) {
+      o.jpeg_quality = node["jpeg_quality"].as<int>();
+      if (o.jpeg_quality < 1 || o.jpeg_quality > 100) {
+        throw InputError("record.jpeg_quality must lie in 1..100", location_of(node["jpeg_quality"], file));
+      }
+    }
     if (const YAML::Node origin = node["geodetic_origin"]) {
       if (!origin.IsMap()) throw InputError("record.geodetic_origin must be a mapping", location_of(origin, file));
       const std::vector<std::string> origin_keys{"latitude_deg", "longitude_deg", "altitude_m", "radius_m"};
@@ -150,9 +168,15 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
   // map lies on the planet (for foxglove.LocationFix).
   auto foxglove_options = std::make_shared<FoxgloveOptions>();
   foxglove_options->origin = options.geodetic_origin;
+  foxglove_options->images = options.images;
+  foxglove_options->jpeg_quality = options.jpeg_quality;
   for (const Component* c : board.order()) {
     if (const auto* mounted = dynamic_cast<const sim::MountedSensor*>(c)) {
       foxglove_options->mounts.push_back({c->name(), mounted->T_base_sensor()});
+      // A camera's images are in its optical frame (x right, y down, z forward).
+      if (dynamic_cast<const sim::Camera*>(c) != nullptr) {
+        foxglove_options->mounts.push_back({optical_frame(c->name()), mounted->T_base_sensor() * sim::Camera::T_sensor_optical()});
+      }
     }
   }
 

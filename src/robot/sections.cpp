@@ -22,7 +22,7 @@ using world::yaml_location;
 
 const std::vector<std::string>& pose_consumer_types() {
   static const std::vector<std::string> types{"sim.laser_2d", "sim.laser_3d", "sim.odometry",   "sim.imu",
-                                              "sim.gps",      "sim.compass",  "sim.sun_sensor", "sim.inclinometer",
+                                              "sim.gps",      "sim.compass",  "sim.sun_sensor", "sim.inclinometer", "sim.camera",
                                               "perception.detection_score"};
   return types;
 }

@@ -2,9 +2,11 @@
 
 #include <numbers>
 
+#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "vtb/board/types.hpp"
+#include "vtb/core/base64.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/record/foxglove.hpp"
 #include "vtb/record/recorder.hpp"
@@ -168,6 +170,105 @@ TEST(FoxgloveViews, RecordSectionSetsTheGeodeticOrigin) {
   EXPECT_THROW((void)parse("{file: r.mcap, geodetic_origin: {lat: 1}}"), InputError);
   EXPECT_THROW((void)parse("{file: r.mcap, geodetic_origin: {latitude_deg: 95}}"), InputError);
   EXPECT_THROW((void)parse("{file: r.mcap, geodetic_origin: 3}"), InputError);
+}
+
+}  // namespace
+}  // namespace vtb::record
+
+namespace vtb::record {
+namespace {
+
+Image test_image(const std::string& encoding) {
+  Image image = Image::make(8, 4, encoding);
+  image.fx_px = image.fy_px = 6.0;
+  image.cx_px = 3.5;
+  image.cy_px = 1.5;
+  for (std::size_t i = 0; i < image.data.size(); ++i) image.data[i] = static_cast<std::uint8_t>((i * 29) % 251);
+  return image;
+}
+
+std::vector<std::uint8_t> decode_base64_json(const nlohmann::json& j) { return base64_decode(j.get<std::string>()); }
+
+TEST(FoxgloveViews, ImageGivesRawImageInTheOpticalFrame) {
+  const Image image = test_image("rgb8");
+  const auto first = AnySample::from(make_sample(2'250'000'000, Frame("cam"), image));
+  const auto views = foxglove_views(first, "cam", "image", FoxgloveOptions{});
+  ASSERT_EQ(views.size(), 1U);
+  EXPECT_EQ(views[0].topic_suffix, "/foxglove");
+  EXPECT_EQ(views[0].schema_name, "foxglove.RawImage");
+  EXPECT_EQ(views[0].schema["title"], "foxglove.RawImage");
+  for (const char* field : {"timestamp", "frame_id", "width", "height", "encoding", "step", "data"}) {
+    EXPECT_TRUE(views[0].schema["properties"].contains(field)) << field;
+  }
+  const nlohmann::json m = views[0].convert(first);
+  EXPECT_EQ(m["timestamp"]["sec"], 2);
+  EXPECT_EQ(m["timestamp"]["nsec"], 250'000'000);
+  EXPECT_EQ(m["frame_id"], "cam_optical");
+  EXPECT_EQ(m["width"], 8);
+  EXPECT_EQ(m["height"], 4);
+  EXPECT_EQ(m["encoding"], "rgb8");
+  EXPECT_EQ(m["step"], 24);
+  EXPECT_EQ(decode_base64_json(m["data"]), image.data);
+}
+
+TEST(FoxgloveViews, ImageGivesCompressedImageWhenAskedFor) {
+  FoxgloveOptions png;
+  png.images = ImageViewFormat::kPng;
+  for (const char* encoding : {"rgb8", "mono8"}) {
+    const Image image = test_image(encoding);
+    const auto first = AnySample::from(make_sample(0, Frame("cam"), image));
+    const auto views = foxglove_views(first, "cam", "image", png);
+    ASSERT_EQ(views.size(), 1U);
+    EXPECT_EQ(views[0].schema_name, "foxglove.CompressedImage");
+    const nlohmann::json m = views[0].convert(first);
+    EXPECT_EQ(m["format"], "png");
+    EXPECT_EQ(m["frame_id"], "cam_optical");
+    const auto bytes = decode_base64_json(m["data"]);
+    ASSERT_GT(bytes.size(), 8U);
+    EXPECT_EQ(bytes[1], 'P');  // PNG signature
+    // PNG is lossless: the decoded pixels (OpenCV gives BGR) are the image's.
+    const cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(decoded.cols, 8);
+    ASSERT_EQ(decoded.rows, 4);
+    const bool rgb = std::string(encoding) == "rgb8";
+    ASSERT_EQ(decoded.channels(), rgb ? 3 : 1);
+    for (int v = 0; v < 4; ++v) {
+      for (int u = 0; u < 8; ++u) {
+        for (int c = 0; c < decoded.channels(); ++c) {
+          const std::uint8_t got = decoded.ptr<std::uint8_t>(v)[u * decoded.channels() + (rgb ? 2 - c : c)];
+          EXPECT_EQ(got, image.data[static_cast<std::size_t>(v) * image.step + static_cast<std::size_t>(u * decoded.channels() + c)]);
+        }
+      }
+    }
+  }
+  FoxgloveOptions jpeg;
+  jpeg.images = ImageViewFormat::kJpeg;
+  const auto first = AnySample::from(make_sample(0, Frame("cam"), test_image("rgb8")));
+  const nlohmann::json m = foxglove_views(first, "cam", "image", jpeg)[0].convert(first);
+  EXPECT_EQ(m["format"], "jpeg");
+  const auto bytes = decode_base64_json(m["data"]);
+  ASSERT_GT(bytes.size(), 2U);
+  EXPECT_EQ(bytes[0], 0xFF);  // JPEG SOI marker
+  EXPECT_EQ(bytes[1], 0xD8);
+  // A depth image cannot be a PNG or JPEG view here: it stays a RawImage (32FC1).
+  const auto depth = AnySample::from(make_sample(0, Frame("cam"), test_image("32FC1")));
+  const auto depth_views = foxglove_views(depth, "cam", "depth", png);
+  ASSERT_EQ(depth_views.size(), 1U);
+  EXPECT_EQ(depth_views[0].schema_name, "foxglove.RawImage");
+  EXPECT_EQ(depth_views[0].convert(depth)["encoding"], "32FC1");
+}
+
+TEST(FoxgloveViews, RecordSectionChoosesTheImageView) {
+  const auto parse = [](const std::string& text) {
+    return parse_record_section(ScenarioValue{YAML::Load(text), {}}, "s.yaml");
+  };
+  EXPECT_EQ(parse("{file: a.mcap}").images, ImageViewFormat::kRaw);
+  EXPECT_EQ(parse("{file: a.mcap, images: png}").images, ImageViewFormat::kPng);
+  const RecordOptions jpeg = parse("{file: a.mcap, images: jpeg, jpeg_quality: 75}");
+  EXPECT_EQ(jpeg.images, ImageViewFormat::kJpeg);
+  EXPECT_EQ(jpeg.jpeg_quality, 75);
+  EXPECT_THROW((void)parse("{file: a.mcap, images: gif}"), InputError);
+  EXPECT_THROW((void)parse("{file: a.mcap, jpeg_quality: 0}"), InputError);
 }
 
 }  // namespace

@@ -136,10 +136,21 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
   const std::uint32_t bpp = mono ? 1U : 3U;
 
   auto rows = [&](std::uint32_t v0, std::uint32_t v1) -> std::uint64_t {
-    const std::size_t n = static_cast<std::size_t>(v1 - v0) * width_;
+    // Rays in 8 x 8 tiles, Morton order inside a tile: consecutive rays (Embree's packets) are
+    // neighbours in both directions, which makes the coherent stream faster than row order.
+    std::vector<std::uint32_t> pix;
+    pix.reserve(static_cast<std::size_t>(v1 - v0) * width_);
+    for (std::uint32_t u0 = 0; u0 < width_; u0 += 8) {
+      for (std::uint32_t m = 0; m < 64; ++m) {
+        const std::uint32_t du = (m & 1U) | ((m >> 1U) & 2U) | ((m >> 2U) & 4U);
+        const std::uint32_t dv = ((m >> 1U) & 1U) | ((m >> 2U) & 2U) | ((m >> 3U) & 4U);
+        if (u0 + du < width_ && v0 + dv < v1) pix.push_back((v0 + dv) * width_ + u0 + du);
+      }
+    }
+    const std::size_t n = pix.size();
     std::vector<RTCRayHit> rayhits(n);
     for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t i = static_cast<std::size_t>(v0) * width_ + k;
+      const std::size_t i = pix[k];
       const Vec3 d = R * Vec3(dir_[3 * i], dir_[3 * i + 1], dir_[3 * i + 2]);
       rayhits[k].ray = make_ray(origin, d, tnear, tfar);
       rayhits[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -174,6 +185,7 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
     if (!shadow.empty()) {
       RTCIntersectContext shadow_context;
       rtcInitIntersectContext(&shadow_context);
+      shadow_context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // parallel rays from neighbouring points
       rtcOccluded1M(raw, &shadow_context, shadow.data(), static_cast<unsigned>(shadow.size()), sizeof(RTCRay));
       for (std::size_t s = 0; s < shadow.size(); ++s) {
         // Embree marks an occluded ray by setting tfar to -inf.
@@ -181,8 +193,8 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
       }
     }
     for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t i = static_cast<std::size_t>(v0) * width_ + k;
-      std::uint8_t* px = pixels + static_cast<std::size_t>(v0 + k / width_) * frame.image.step + (k % width_) * bpp;
+      const std::size_t i = pix[k];
+      std::uint8_t* px = pixels + (i / width_) * frame.image.step + (i % width_) * bpp;
       if (rayhits[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) {
         if (mono) {
           px[0] = sky_mono;

@@ -12,7 +12,12 @@
 //   "<topic>/foxglove/location"   foxglove.LocationFix from GPS fixes (vtb.GpsFix), with the
 //                                 map-frame position (x east, y north, z up) mapped to latitude /
 //                                 longitude by an equirectangular projection about a configured
-//                                 geodetic origin (GeodeticOrigin; planetocentric on a sphere).
+//                                 geodetic origin (GeodeticOrigin; planetocentric on a sphere);
+//   "<topic>/foxglove"            for camera images (vtb.Image): foxglove.RawImage, or
+//                                 foxglove.CompressedImage (png or jpeg, FoxgloveOptions::images)
+//                                 for mono8 / rgb8 (depth images, 32FC1, stay RawImage); frame_id
+//                                 "<sample frame>_optical" (x right, y down, z forward), whose
+//                                 transform from the camera frame the recorder adds to the mounts.
 // Views are one-way: playback reads the vtb channel, never the view.
 
 #include <array>
@@ -59,11 +64,23 @@ struct MountTransform {
   Isometry3 T_base_sensor = Isometry3::Identity();
 };
 
+/// How camera images are viewed: foxglove.RawImage (exact, largest), or foxglove.CompressedImage
+/// as PNG (lossless) or JPEG (lossy, smallest).
+enum class ImageViewFormat { kRaw, kPng, kJpeg };
+/// "raw" | "png" | "jpeg"; throws InputError with a suggestion otherwise.
+[[nodiscard]] ImageViewFormat parse_image_view_format(const std::string& name);
+[[nodiscard]] std::string_view to_string(ImageViewFormat format);
+
+/// The frame of an image's optical axes for a camera whose samples are in `sensor_frame`.
+[[nodiscard]] std::string optical_frame(std::string_view sensor_frame);
+
 struct FoxgloveOptions {
   GeodeticOrigin origin;                   ///< for foxglove.LocationFix
   std::string base_frame = "base_link";    ///< child frame of the true pose
   std::vector<MountTransform> mounts;      ///< sensors' mounts on base_frame
   TimeNs mount_period_ns = kNsPerSecond;   ///< mounts are repeated at least this often [ns]
+  ImageViewFormat images = ImageViewFormat::kRaw;  ///< camera image views (mono8 / rgb8)
+  int jpeg_quality = 90;                   ///< 1..100, for ImageViewFormat::kJpeg
 };
 
 struct FoxgloveView {

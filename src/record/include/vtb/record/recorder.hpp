@@ -17,6 +17,10 @@
 //       longitude_deg: 77.4508#   foxglove.hpp). Defaults: Jezero crater on Mars,
 //       altitude_m: 0         #   planetocentric, Mars' mean radius. For Earth data set
 //       radius_m: 3389500     #   radius_m: 6371000 and the site's latitude/longitude.
+//     images: raw             # Foxglove view of camera images (vtb.Image): raw (foxglove.RawImage,
+//                             #   exact) | png (foxglove.CompressedImage, lossless, smaller) |
+//                             #   jpeg (CompressedImage, lossy, smallest); depth images stay raw
+//     jpeg_quality: 90        # 1..100, for images: jpeg
 
 #include <filesystem>
 #include <memory>
@@ -38,6 +42,8 @@ struct RecordOptions {
   bool foxglove = true;                 ///< also write Foxglove view channels
   double max_rate_hz = 0.0;             ///< per-topic sample rate limit (0 = record every sample)
   GeodeticOrigin geodetic_origin;       ///< map origin on the planet (foxglove.LocationFix views)
+  ImageViewFormat images = ImageViewFormat::kRaw;  ///< Foxglove view of camera images
+  int jpeg_quality = 90;                ///< 1..100 (images: jpeg)
   void validate() const;
 };
 

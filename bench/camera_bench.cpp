@@ -1,0 +1,60 @@
+// sim.camera frame time on the default Mars world (256 m x 256 m at 0.25 m, craters, rocks;
+// seed 42), from a mast 1.5 m above the terrain at the origin, looking 0.25 rad down.
+//  - BM_CameraFrame/W/H/shadows/threads: one frame (rgb8) through CameraRenderer::render — the
+//    rays of every pixel, Lambert shading, one shadow ray per sunlit pixel when shadows = 1.
+//    Counter: ms_per_frame. Target: 640 x 480 well under 100 ms on one thread.
+// Run with --benchmark_repetitions=3 on a shared machine and read the medians.
+
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <memory>
+
+#include "vtb/sensors/sim/camera.hpp"
+#include "vtb/world/world.hpp"
+
+namespace {
+
+using namespace vtb;
+
+const std::shared_ptr<const world::World>& mars() {
+  static const std::shared_ptr<const world::World> w = [] {
+    world::WorldConfig config;
+    config.generator = world::TerrainGenerator::mars;
+    return std::make_shared<const world::World>(world::World::build(config, RandomStream(derive_seed(42, "world"))));
+  }();
+  return w;
+}
+
+void BM_CameraFrame(benchmark::State& state) {
+  const auto width = static_cast<std::uint32_t>(state.range(0));
+  const auto height = static_cast<std::uint32_t>(state.range(1));
+  const tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(3)));
+  const sim::CameraRenderer renderer(width, height, 0.5 * width / std::tan(0.5 * 1.0472), "rgb8", 0.05, 500.0);
+  sim::CameraShading shading;
+  shading.sun_world = Vec3(0.54, -0.54, 0.64).normalized();
+  shading.shadows = state.range(2) != 0;
+  for (auto& t : shading.tint_rgb) t = {1.3, 0.95, 0.7};
+  const Isometry3 T = Isometry3(Eigen::Translation3d(0.0, 0.0, mars()->height_at(0.0, 0.0) + 1.5)) *
+                      Eigen::AngleAxisd(0.3, Vec3::UnitZ()) * Eigen::AngleAxisd(0.25, Vec3::UnitY());
+  std::uint64_t frames = 0;
+  for (auto _ : state) {
+    auto frame = renderer.render(mars()->scene(), T, shading, false);
+    benchmark::DoNotOptimize(frame.image.data.data());
+    ++frames;
+  }
+  state.counters["ms_per_frame"] =
+      benchmark::Counter(1e3 * static_cast<double>(frames), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_CameraFrame)
+    ->ArgNames({"w", "h", "shadows", "threads"})
+    ->Args({640, 480, 1, 1})
+    ->Args({640, 480, 0, 1})
+    ->Args({640, 480, 1, 2})
+    ->Args({320, 240, 1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
