@@ -76,6 +76,58 @@ TEST(Recording, SameScenarioAndSeedGiveIdenticalRecordings) {
   EXPECT_NE(sh(kVtb + " log cat " + (dir / "c/recording.mcap").string()).output, a.output);
 }
 
+/// record-camera.yaml (sim.camera) with a compression and an image view, written into `dir`.
+std::string camera_scenario(const fs::path& dir, const std::string& images) {
+  std::ifstream in(kSource + "/tests/fixtures/record-camera.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  for (auto at = s.find("@COMPRESSION@"); at != std::string::npos; at = s.find("@COMPRESSION@")) s.replace(at, 13, "zstd");
+  for (auto at = s.find("@IMAGES@"); at != std::string::npos; at = s.find("@IMAGES@")) s.replace(at, 8, images);
+  const fs::path path = dir / ("record-camera-" + images + ".yaml");
+  std::ofstream(path) << s;
+  return path.string();
+}
+
+TEST(Recording, CameraImagesAreRecordedWithTheirViewsAndCatDeterministically) {
+  const fs::path dir = scratch("rec-camera");
+  const std::string scenario = camera_scenario(dir, "png");
+  ASSERT_EQ(sh(kVtb + " run " + scenario + " -q --out " + (dir / "a").string()).status, 0);
+  ASSERT_EQ(sh(kVtb + " run " + scenario + " -q --out " + (dir / "b").string()).status, 0);
+  const Result a = sh(kVtb + " log cat " + (dir / "a/recording.mcap").string() + " --topic camera.image");
+  const Result b = sh(kVtb + " log cat " + (dir / "b/recording.mcap").string() + " --topic camera.image");
+  ASSERT_EQ(a.status, 0) << a.output;
+  EXPECT_EQ(a.output, b.output) << "same scenario and seed must give the same image bytes";
+  const auto by_topic = messages(dir / "a/recording.mcap");
+  const auto& images = by_topic.at("camera.image");
+  ASSERT_EQ(images.size(), 16u);  // 5 Hz over [0, 3] s
+  const json& first = images[0]["message"]["data"];
+  EXPECT_EQ(first["width"], 64);
+  EXPECT_EQ(first["height"], 48);
+  EXPECT_EQ(first["encoding"], "rgb8");
+  EXPECT_EQ(first["step"], 192);
+  EXPECT_EQ(first["data"].get<std::string>().size(), 64u * 48u * 3u / 3u * 4u);  // base64 of 9216 bytes
+  EXPECT_GT(first["fx_px"].get<double>(), 50.0);
+  // The views: PNG for the camera image, RawImage (32FC1) for the depth image, one per sample.
+  const auto& png = by_topic.at("camera.image/foxglove");
+  ASSERT_EQ(png.size(), images.size());
+  EXPECT_EQ(png[0]["message"]["format"], "png");
+  EXPECT_EQ(png[0]["message"]["frame_id"], "camera_optical");
+  const auto& depth = by_topic.at("camera.depth/foxglove");
+  ASSERT_EQ(depth.size(), images.size());
+  EXPECT_EQ(depth[0]["message"]["encoding"], "32FC1");
+  EXPECT_EQ(depth[0]["message"]["step"], 256);
+  // The optical frame hangs below the camera's mount in the transforms.
+  bool optical = false;
+  for (const auto& t : by_topic.at("rover.truth/foxglove/transforms")[0]["message"]["transforms"]) {
+    optical = optical || (t["parent_frame_id"] == "base_link" && t["child_frame_id"] == "camera_optical");
+  }
+  EXPECT_TRUE(optical);
+  // A different seed (another world) gives other pictures.
+  ASSERT_EQ(sh(kVtb + " run " + scenario + " -q --seed 6 --out " + (dir / "c").string()).status, 0);
+  EXPECT_NE(sh(kVtb + " log cat " + (dir / "c/recording.mcap").string() + " --topic camera.image").output, a.output);
+}
+
 TEST(Recording, MetadataMakesTheRunReproducible) {
   const fs::path dir = scratch("rec-metadata");
   ASSERT_EQ(sh(kVtb + " run " + demo_scenario(dir) + " -q --out " + dir.string()).status, 0);

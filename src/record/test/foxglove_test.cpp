@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <filesystem>
+#include <limits>
 #include <numbers>
 
 #include <opencv2/imgcodecs.hpp>
@@ -10,6 +13,7 @@
 #include "vtb/core/error.hpp"
 #include "vtb/record/foxglove.hpp"
 #include "vtb/record/recorder.hpp"
+#include "vtb/record/recording.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::record {
@@ -269,6 +273,53 @@ TEST(FoxgloveViews, RecordSectionChoosesTheImageView) {
   EXPECT_EQ(jpeg.jpeg_quality, 75);
   EXPECT_THROW((void)parse("{file: a.mcap, images: gif}"), InputError);
   EXPECT_THROW((void)parse("{file: a.mcap, jpeg_quality: 0}"), InputError);
+}
+
+}  // namespace
+}  // namespace vtb::record
+
+namespace vtb::record {
+namespace {
+
+TEST(ImageRecording, ImagesReadBackBitIdenticallyForPlayback) {
+  // What playback publishes is what RecordingReader decodes: the recorded images, byte for byte.
+  Registry registry;
+  registry.add_payload<Image>();
+  const auto path = std::filesystem::temp_directory_path() / "vtb_image_recording_test.mcap";
+  Image rgb = test_image("rgb8");
+  Image depth = Image::make(3, 2, "32FC1");
+  const float values[6] = {1.25F, std::numeric_limits<float>::quiet_NaN(), 2.5F, 1e-3F, 40.0F, 7.0F};
+  std::memcpy(depth.data.data(), values, sizeof values);
+  {
+    RecordingWriter writer(path);
+    const auto image_topic = writer.add_topic("cam.image", payload_type<Image>());
+    const auto depth_topic = writer.add_topic("cam.depth", payload_type<Image>());
+    writer.write(image_topic, make_sample(1'000, Frame("cam"), rgb));
+    writer.write(depth_topic, make_sample(1'000, Frame("cam"), depth));
+    writer.write(image_topic, make_sample(2'000, Frame("cam"), rgb));
+    (void)writer.close();
+  }
+  RecordingReader reader(path, registry);
+  ASSERT_EQ(reader.topics().size(), 2U);
+  EXPECT_EQ(reader.topics()[0].schema_name, "vtb.Image");
+  auto cursor = reader.samples();
+  int images = 0;
+  int depths = 0;
+  while (auto s = cursor.next()) {
+    ASSERT_EQ(s->sample.type, &payload_type<Image>());
+    const auto& got = *static_cast<const Image*>(s->sample.payload.get());
+    if (reader.topics()[s->topic].topic == "cam.image") {
+      ++images;
+      EXPECT_EQ(got, rgb);
+    } else {
+      ++depths;
+      EXPECT_EQ(got.data, depth.data);  // NaN bytes included (operator== on floats would not say)
+      EXPECT_EQ(got.encoding, "32FC1");
+    }
+  }
+  EXPECT_EQ(images, 2);
+  EXPECT_EQ(depths, 1);
+  std::filesystem::remove(path);
 }
 
 }  // namespace
