@@ -26,13 +26,34 @@ class ByteEncoder {
     for (std::size_t k = 0; k < threshold_.size(); ++k) {
       threshold_[k] = std::pow((static_cast<double>(k) + 0.5) / 255.0, gamma);
     }
+    for (std::size_t i = 0; i < start_.size(); ++i) start_[i] = search(static_cast<double>(i) / kBins);
   }
+  /// The byte: a table gives the byte at the start of v's bin, the thresholds the rest (exactly
+  /// the binary search's answer, mostly without a step).
   [[nodiscard]] std::uint8_t operator()(double v) const {
-    return static_cast<std::uint8_t>(std::upper_bound(threshold_.begin(), threshold_.end(), v) - threshold_.begin());
+    if (!(v > 0.0)) return 0;
+    if (v >= 1.0) return 255;
+    std::size_t b = start_[static_cast<std::size_t>(v * kBins)];
+    while (b < threshold_.size() && v >= threshold_[b]) ++b;
+    return static_cast<std::uint8_t>(b);
   }
 
  private:
+  static constexpr double kBins = 4096.0;
+  [[nodiscard]] std::uint8_t search(double v) const {
+    return static_cast<std::uint8_t>(std::upper_bound(threshold_.begin(), threshold_.end(), v) - threshold_.begin());
+  }
   std::array<double, 255> threshold_{};
+  std::array<std::uint8_t, 4097> start_{};
+};
+
+struct Scratch {
+  std::vector<std::uint32_t> pix;
+  std::vector<RTCRayHit> rayhits;
+  std::vector<world::Hit> hits;
+  std::vector<double> direct;
+  std::vector<RTCRay> shadow;
+  std::vector<std::uint32_t> shadow_of;
 };
 
 double luminance(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
@@ -138,8 +159,11 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
   auto rows = [&](std::uint32_t v0, std::uint32_t v1) -> std::uint64_t {
     // Rays in 8 x 8 tiles, Morton order inside a tile: consecutive rays (Embree's packets) are
     // neighbours in both directions, which makes the coherent stream faster than row order.
-    std::vector<std::uint32_t> pix;
-    pix.reserve(static_cast<std::size_t>(v1 - v0) * width_);
+    // Scratch buffers are kept per thread (fresh megabyte buffers per task cost page faults);
+    // every entry that is read is written first, so nothing carries over between tasks.
+    thread_local Scratch scratch;
+    std::vector<std::uint32_t>& pix = scratch.pix;
+    pix.clear();
     for (std::uint32_t u0 = 0; u0 < width_; u0 += 8) {
       for (std::uint32_t m = 0; m < 64; ++m) {
         const std::uint32_t du = (m & 1U) | ((m >> 1U) & 2U) | ((m >> 2U) & 4U);
@@ -148,7 +172,8 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
       }
     }
     const std::size_t n = pix.size();
-    std::vector<RTCRayHit> rayhits(n);
+    std::vector<RTCRayHit>& rayhits = scratch.rayhits;
+    rayhits.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t i = pix[k];
       const Vec3 d = R * Vec3(dir_[3 * i], dir_[3 * i + 1], dir_[3 * i + 2]);
@@ -163,10 +188,14 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
     rtcIntersect1M(raw, &context, rayhits.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
 
     // Shade: direct light needs the sun above the surface; shadow rays for those pixels.
-    std::vector<world::Hit> hits(n);
-    std::vector<double> direct(n, 0.0);
-    std::vector<RTCRay> shadow;
-    std::vector<std::uint32_t> shadow_of;
+    std::vector<world::Hit>& hits = scratch.hits;
+    hits.resize(n);
+    std::vector<double>& direct = scratch.direct;
+    direct.assign(n, 0.0);
+    std::vector<RTCRay>& shadow = scratch.shadow;
+    shadow.clear();
+    std::vector<std::uint32_t>& shadow_of = scratch.shadow_of;
+    shadow_of.clear();
     std::uint64_t hit_count = 0;
     for (std::size_t k = 0; k < n; ++k) {
       if (rayhits[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
