@@ -8,7 +8,8 @@
 # components here, so replay plays them); the map is the recording's attachment map.csv; the
 # ground truth (truth.pose) stays in the recording for scoring. Sightings of the other robots
 # (class "robot") are dropped. The map is nearly point-symmetric:
-# ambiguity_check keeps scoring the mirrored pose. The filter settings are tools/mrclam.cpp's tuned_options().
+# ambiguity_check keeps scoring the mirrored pose. The filter settings are tools/mrclam.cpp's tuned_options()
+# except the range model and the time diffusion (see below and docs/mrclam.md).
 # `duration` is ignored on replay (the recording's length is used).
 description: Visual GPS on an MRCLAM recording, landmark identities hidden (class-based matching)
 seed: 1
@@ -23,9 +24,14 @@ components:
       ignore_classes: robot
       init: uniform
       area_margin_m: 1.5
-      # sightings: range sigma 0.2 m + 3 % of the range, bearing 0.008 rad; map sigma >= 2 cm
-      sigma_range_m: 0.2
-      sigma_range_per_m: 0.03
+      # sightings: the camera's apparent-size range is too long in the image centre (+3 %) and too
+      # short towards the edges (-10 % at 0.55 rad): range_true = range / (1 + c0 + c2 b^2), a lens
+      # calibration fitted on robot 1's sightings against its Vicon truth and checked on robots 2-5
+      # (docs/mrclam.md). With it the range residuals shrink from 0.08-0.18 m to 0.02-0.05 m
+      # (robust sd), so range sigma 0.06 m + 1 % of the range; bearing 0.008 rad; map sigma >= 2 cm
+      range_correction_bearing: [0.026, -0.452]
+      sigma_range_m: 0.06
+      sigma_range_per_m: 0.01
       sigma_bearing_rad: 0.008
       map_sigma_min_m: 0.02
       # odometry: logged commands, followed ~0.25 s later; arcs in steps of <= 0.1 s
@@ -43,8 +49,10 @@ components:
       lateral_var_per_m: 0.0002
       heading_var_per_rad: 0.03
       heading_var_per_m: 0.004
-      xy_var_per_s: 1.0e-6
-      heading_var_per_s: 1.0e-6
+      # time diffusion (1 cm/sqrt(s), 3 mrad/sqrt(s)): with the sharper range model a cloud that
+      # converged a little off must still be able to move while the robot stands still
+      xy_var_per_s: 1.0e-4
+      heading_var_per_s: 1.0e-5
       threshold_end: 12.0
       min_global_iterations: 10
       convergence_spread_xy_m: 0.2

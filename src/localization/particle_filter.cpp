@@ -113,6 +113,13 @@ void ParticleFilterOptions::validate() const {
   positive("omega_calibration.max_innovation_rad", oc.max_innovation_rad);
   positive("omega_calibration.max_scale_change", oc.max_scale_change);
   positive("omega_calibration.max_abs_bias_radps", oc.max_abs_bias_radps);
+  const PauseRecoveryOptions& pr = pause_recovery;
+  nonneg("pause_recovery.min_pause_s", pr.min_pause_s);
+  nonneg("pause_recovery.sigma_heading_per_s", pr.sigma_heading_per_s);
+  nonneg("pause_recovery.max_sigma_heading_rad", pr.max_sigma_heading_rad);
+  nonneg("pause_recovery.sigma_xy_per_m", pr.sigma_xy_per_m);
+  nonneg("pause_recovery.max_sigma_xy_m", pr.max_sigma_xy_m);
+  if (!(pr.fraction >= 0.0 && pr.fraction <= 1.0)) throw bad_option("pause_recovery.fraction", pr.fraction, "in [0, 1]");
 }
 
 std::string FilterStatistics::brief() const {
@@ -446,6 +453,8 @@ void ParticleFilter::predict(const Pose2& delta_in, double dt_s) {
   if (dt_s < 0.0) throw InputError(fmt::format("predict: dt = {} s is negative", dt_s));
   ++stats_.predictions;
   if (mode_ == FilterMode::uninitialized || x_.empty()) return;
+  since_update_s_ += dt_s;
+  since_update_m_ += std::hypot(delta_in.x, delta_in.y);
   const std::uint64_t step = step_++;
   const std::size_t n = x_.size();
   const std::size_t blocks = (n + kMotionBlock - 1) / kMotionBlock;
@@ -562,6 +571,8 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
     stats_.observations_used += z.size();
     const bool check_alternatives_now = mode_ == FilterMode::tracking && !self_similar_.empty();
     const Pose2 prior_pose = check_alternatives_now ? estimate().pose : Pose2{};
+    // After a sighting pause: spread part of the cloud by what the odometry may have got wrong.
+    recover_after_pause();
     // Weight every particle on the local map.
     weigh(z, report);
     // A self-similar alternative that explains the recent local maps clearly better: start a
@@ -604,6 +615,12 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
   }
 
   refresh_statistics();
+  if (!z.empty()) {  // the next pause starts here
+    since_update_s_ = 0.0;
+    since_update_m_ = 0.0;
+    pivot_valid_ = mode_ == FilterMode::tracking;
+    pivot_ = estimate_.pose;
+  }
   if (options_.omega_calibration.estimate && !z.empty()) calibrate_omega(report.converged || report.kidnapped);
   if (!z.empty() && options_.range_bias.estimate && mode_ == FilterMode::tracking && !report.converged &&
       !report.kidnapped)
@@ -616,6 +633,26 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
   stats_.last_update_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.total_update_time_s += stats_.last_update_time_s;
   return report;
+}
+
+void ParticleFilter::recover_after_pause() {
+  const PauseRecoveryOptions& o = options_.pause_recovery;
+  if (!(o.min_pause_s > 0.0) || mode_ != FilterMode::tracking || !pivot_valid_ || since_update_s_ < o.min_pause_s)
+    return;
+  const double sh = std::min(o.sigma_heading_per_s * since_update_s_, o.max_sigma_heading_rad);
+  const double sxy = std::min(o.sigma_xy_per_m * since_update_m_, o.max_sigma_xy_m);
+  if (!(sh > 0.0) && !(sxy > 0.0)) return;
+  // Sequential draws from the filter's stream: deterministic whatever the thread count.
+  for (std::size_t i = 0; i < x_.size(); ++i) {
+    if (!(rng_.uniform() < o.fraction)) continue;
+    const double d = sh * rng_.normal();
+    const double c = std::cos(d), s = std::sin(d);
+    const double dx = x_[i] - pivot_.x, dy = y_[i] - pivot_.y;
+    x_[i] = pivot_.x + c * dx - s * dy + sxy * rng_.normal();
+    y_[i] = pivot_.y + s * dx + c * dy + sxy * rng_.normal();
+    theta_[i] = wrap_angle(theta_[i] + d);
+  }
+  ++stats_.pause_recoveries;
 }
 
 void ParticleFilter::learn_range_bias(const PreparedObservations& z) {

@@ -293,6 +293,29 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context)
       ambiguity_switch_margin_(param<double>("ambiguity_switch_margin", defaults().ambiguity.switch_margin)
                                    .range(1e-6, 1e6)
                                    .doc("switch to an alternative that explains the recent maps this much better [nats]")),
+      pause_min_(param<double>("pause_recovery_min_s", defaults().pause_recovery.min_pause_s)
+                     .unit("s")
+                     .range(0.0, 1e6)
+                     .doc("a local map after at least this long without one spreads part of the cloud (rotation "
+                          "about the last estimate + shift); 0 = off")),
+      pause_heading_per_s_(param<double>("pause_recovery_heading_per_s", defaults().pause_recovery.sigma_heading_per_s)
+                               .unit("rad/s")
+                               .range(0.0, 10.0)
+                               .doc("pause recovery: heading-error sigma per second of pause")),
+      pause_heading_max_(param<double>("pause_recovery_max_heading_rad", defaults().pause_recovery.max_sigma_heading_rad)
+                             .unit("rad")
+                             .range(0.0, 10.0)
+                             .doc("pause recovery: clamp of the heading sigma")),
+      pause_xy_per_m_(param<double>("pause_recovery_xy_per_m", defaults().pause_recovery.sigma_xy_per_m)
+                          .range(0.0, 10.0)
+                          .doc("pause recovery: position sigma per metre driven in the pause [m/m]")),
+      pause_xy_max_(param<double>("pause_recovery_max_xy_m", defaults().pause_recovery.max_sigma_xy_m)
+                        .unit("m")
+                        .range(0.0, 1e3)
+                        .doc("pause recovery: clamp of the position sigma")),
+      pause_fraction_(param<double>("pause_recovery_fraction", defaults().pause_recovery.fraction)
+                          .range(0.0, 1.0)
+                          .doc("pause recovery: fraction of the particles spread")),
       ambiguity_tolerance_(param<double>("ambiguity_match_tolerance_m", defaults().ambiguity.match_tolerance_m)
                                .unit("m")
                                .range(1e-6, 1e4)
@@ -343,6 +366,11 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context)
                          .unit("rad")
                          .range(1e-9, 10.0)
                          .doc("bearing sigma (with sigma_range_m)")),
+      range_correction_bearing_(
+          param<std::vector<double>>("range_correction_bearing", std::vector<double>{})
+              .doc("apparent-size ranging that depends on where the landmark is in the image: [c0, c2, c4] with "
+                   "range_true = range / (1 + c0 + c2 b^2 + c4 b^4), b = |bearing| clamped to 1 rad (a lens "
+                   "calibration); empty = none")),
       map_sigma_min_(param<double>("map_sigma_min_m", 0.0)
                          .unit("m")
                          .range(0.0, 1e3)
@@ -390,6 +418,12 @@ ParticleFilterOptions VisualGpsComponent::filter_options() const {
   o.range_bias.min_ratio = *range_bias_min_ratio_;
   o.ambiguity.check = *ambiguity_check_;
   o.ambiguity.switch_margin = *ambiguity_switch_margin_;
+  o.pause_recovery.min_pause_s = *pause_min_;
+  o.pause_recovery.sigma_heading_per_s = *pause_heading_per_s_;
+  o.pause_recovery.max_sigma_heading_rad = *pause_heading_max_;
+  o.pause_recovery.sigma_xy_per_m = *pause_xy_per_m_;
+  o.pause_recovery.max_sigma_xy_m = *pause_xy_max_;
+  o.pause_recovery.fraction = *pause_fraction_;
   o.ambiguity.match_tolerance_m = *ambiguity_tolerance_;
   o.ambiguity.min_matched_fraction = *ambiguity_min_fraction_;
   o.ambiguity.forgetting = *ambiguity_forgetting_;
@@ -455,6 +489,20 @@ void VisualGpsComponent::configure() {
     class_map_table_[from] = to;
   }
   ignored_classes_ = split(*ignore_classes_, ',');
+  {
+    const auto& c = range_correction_bearing_.value();
+    bool ok = c.size() <= 3;
+    for (double v : c) ok = ok && std::isfinite(v);
+    // The factor must stay positive over the bearings it is applied to (|bearing| clamped to 1 rad).
+    for (double b = 0.0; ok && !c.empty() && b <= 1.0; b += 0.01) {
+      const double b2 = b * b;
+      ok = 1.0 + c[0] + (c.size() > 1 ? c[1] * b2 : 0.0) + (c.size() > 2 ? c[2] * b2 * b2 : 0.0) > 0.05;
+    }
+    if (!ok)
+      throw InputError(fmt::format("{}: range_correction_bearing must be up to 3 finite numbers [c0, c2, c4] with "
+                                   "1 + c0 + c2 b^2 + c4 b^4 > 0.05 for |b| <= 1 rad",
+                                   who));
+  }
 
   // The map as the filter sees it.
   map_ = LandmarkMap{};
@@ -631,6 +679,15 @@ void VisualGpsComponent::on_odometry(const Sample<Odometry>& sample) {
   commands_.push_back(Command{t_eff, o.linear_velocity_mps, o.angular_velocity_radps});
 }
 
+double VisualGpsComponent::range_factor_of(double bearing_rad) const {
+  const auto& c = range_correction_bearing_.value();
+  if (c.empty()) return 1.0;
+  const double b = std::min(std::abs(bearing_rad), 1.0);  // the fit's domain: a forward camera's field of view
+  const double b2 = b * b;
+  const double scale = 1.0 + c[0] + (c.size() > 1 ? c[1] * b2 : 0.0) + (c.size() > 2 ? c[2] * b2 * b2 : 0.0);
+  return scale > 0.0 ? 1.0 / scale : 1.0;  // validated: > 0 over the field of view
+}
+
 void VisualGpsComponent::on_landmarks(const Sample<LandmarkObservations>& sample) {
   ++local_maps_;
   const double t = seconds(sample.stamp);
@@ -664,17 +721,22 @@ void VisualGpsComponent::on_landmarks(const Sample<LandmarkObservations>& sample
       const auto it = class_map_table_.find(o.landmark_class);
       if (const auto c = map_.find_class(it == class_map_table_.end() ? o.landmark_class : it->second)) cls = *c;
     }
+    // Range correction for the landmark's place in the image (range_correction_bearing): a factor
+    // on the whole observation (range and position scale together, the bearing is unchanged).
+    const double range_factor = range_factor_of(o.bearing_rad);
     LandmarkObservation z;
     if (*sigma_range_ > 0.0) {
-      z = LandmarkObservation::from_range_bearing(cls, o.range_m, o.bearing_rad,
-                                                  *sigma_range_ + *sigma_range_per_m_ * o.range_m, *sigma_bearing_);
+      const double range_m = o.range_m * range_factor;
+      z = LandmarkObservation::from_range_bearing(cls, range_m, o.bearing_rad,
+                                                  *sigma_range_ + *sigma_range_per_m_ * range_m, *sigma_bearing_);
     } else {
       z.class_id = cls;
-      z.x = o.x_m;
-      z.y = o.y_m;
-      z.cov_xx = o.covariance[0];
-      z.cov_xy = 0.5 * (o.covariance[1] + o.covariance[2]);
-      z.cov_yy = o.covariance[3];
+      z.x = o.x_m * range_factor;
+      z.y = o.y_m * range_factor;
+      const double f2 = range_factor * range_factor;
+      z.cov_xx = o.covariance[0] * f2;
+      z.cov_xy = 0.5 * (o.covariance[1] + o.covariance[2]) * f2;
+      z.cov_yy = o.covariance[3] * f2;
     }
     z.diameter = o.diameter_m;
     const double det = z.cov_xx * z.cov_yy - z.cov_xy * z.cov_xy;
@@ -801,6 +863,7 @@ json VisualGpsComponent::report() const {
     r["mode"] = std::string(mode_name(s.mode));
     r["kidnaps"] = s.kidnaps;
     r["mode_switches"] = s.mode_switches;
+    r["pause_recoveries"] = s.pause_recoveries;
     r["resamplings"] = s.resamplings;
     r["global_search_iterations"] = s.global_search_iterations;
     r["mean_update_time_s"] = s.mean_update_time_s();

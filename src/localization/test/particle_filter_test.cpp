@@ -4,6 +4,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -393,4 +394,58 @@ TEST(ParticleFilter, ShadowCloudsMoveTheFilterOffAMirroredPose) {
   // Stated tolerance: back on the true pose within 0.2 m and 0.1 rad.
   EXPECT_LT(std::hypot(e.pose.x - truth.x, e.pose.y - truth.y), 0.2) << filter.statistics().brief();
   EXPECT_LT(std::abs(wrap_angle(e.pose.theta - truth.theta)), 0.1);
+}
+
+// A sighting pause with a biased odometry turn rate (the truth drives straight, the odometry
+// reports a slow turn): the heading error grows linearly and swings the driven path about the
+// pause's start. Pause recovery spreads part of the cloud by that rotation before the first local
+// map after the pause, so the filter finds the truth again within a few local maps; without it the
+// narrow cloud stays off for longer (map noise 0.5 m bounds both).
+TEST(ParticleFilter, PauseRecoveryCoversTheOdometryErrorOfAPause) {
+  auto run = [](bool recover) {
+    const Synthetic sim(4);
+    ParticleFilterOptions o = test_options();
+    o.motion.heading_var_per_m = 1e-5;  // the odometry claims to be good
+    o.motion.heading_var_per_rad = 1e-5;
+    o.motion.lateral_var_per_m = 1e-4;
+    o.estimate_omega_scale = false;
+    if (recover) {
+      o.pause_recovery.min_pause_s = 10.0;
+      o.pause_recovery.sigma_heading_per_s = 0.004;
+      o.pause_recovery.fraction = 0.5;
+    }
+    ParticleFilter f(sim.map, o);
+    Pose2 truth{15.0, 30.0, 0.0};
+    f.initialize_around(PosePrior{truth, 0.3, 0.05});
+    RandomStream obs_rng(12);
+    auto drive = [&](double seconds, double odometry_omega_bias) {
+      for (int s = 0; s < static_cast<int>(seconds * 10.0 + 0.5); ++s) {
+        truth = truth * Pose2{0.1, 0.0, 0.0};  // 1 m/s straight
+        f.predict(1.0, odometry_omega_bias, 0.1);
+      }
+    };
+    for (int k = 0; k < 20; ++k) {  // 10 s of tracking
+      drive(0.5, 0.0);
+      (void)f.update(sim.observe(truth, obs_rng));
+    }
+    drive(25.0, 0.006);  // 25 s pause: 0.15 rad of heading error, ~1.9 m off at its end
+    const double after_pause = position_error(f, truth);
+    std::vector<double> errors;
+    for (int k = 0; k < 4; ++k) {
+      (void)f.update(sim.observe(truth, obs_rng));
+      errors.push_back(position_error(f, truth));
+      drive(0.5, 0.0);
+    }
+    return std::make_tuple(after_pause, errors, f.statistics().pause_recoveries);
+  };
+  const auto [off_pause, off, off_count] = run(false);
+  const auto [on_pause, on, on_count] = run(true);
+  EXPECT_EQ(off_count, 0U);
+  EXPECT_EQ(on_count, 1U);  // one pause, one recovery
+  EXPECT_GT(off_pause, 1.0);  // the pause really put the estimate off
+  EXPECT_GT(on_pause, 1.0);
+  // Measured (seed 5, map noise 0.5 m): after 4 local maps 0.62 m with recovery, 0.88 m without.
+  EXPECT_LT(on.back(), 0.7);
+  EXPECT_LT(on.back(), 0.8 * off.back());
+  EXPECT_LT(on.front(), 0.8 * off.front());
 }

@@ -67,6 +67,13 @@ class FakeDetector final : public Component {
       o.y_m = p.y() + rng().normal(0.0, 0.05);
       o.range_m = std::hypot(o.x_m, o.y_m);
       o.bearing_rad = std::atan2(o.y_m, o.x_m);
+      if (const auto& d = range_distortion.value(); !d.empty()) {  // range depends on the place in the image
+        const double b = std::min(std::abs(o.bearing_rad), 1.0);  // as range_correction_bearing clamps it
+        const double f = 1.0 + d[0] + d[1] * b * b;
+        o.x_m *= f;
+        o.y_m *= f;
+        o.range_m *= f;
+      }
       o.covariance = {0.04, 0.0, 0.0, 0.04};  // reported 0.2 m (a wider basin for the global search)
       o.identity = l.id;
       z.landmarks.push_back(o);
@@ -88,6 +95,9 @@ class FakeDetector final : public Component {
   }
   Output<LandmarkObservations>& out = output<LandmarkObservations>("out", "trees in range");
   Param<std::int64_t>& nan_count = param("nan_count", 0).doc("NaN observations added to each local map");
+  Param<std::vector<double>>& range_distortion =
+      param<std::vector<double>>("range_distortion", std::vector<double>{})
+          .doc("[c0, c2]: observations scaled by 1 + c0 + c2 b^2, b = |bearing| clamped to 1 rad");
 };
 
 // GPS at 1 Hz: the true position + `offset_m` in x, sigma 1 m.
@@ -137,13 +147,14 @@ const Registry& registry() {
 }
 
 std::string scenario_text(const std::string& vgps_params, int nan_count = 0, double duration = 40.0,
-                          std::optional<double> gps_offset_m = std::nullopt) {
+                          std::optional<double> gps_offset_m = std::nullopt, const std::string& detector_params = "") {
   return "seed: 3\nduration: " + std::to_string(duration) +
          "\ncomponents:\n" +
          (gps_offset_m ? "  - {name: gps, type: test.gps, params: {offset_m: " + std::to_string(*gps_offset_m) + "}}\n"
                        : std::string()) +
          "  - {name: odo, type: test.odometry}\n"
-         "  - {name: det, type: test.detector, params: {nan_count: " + std::to_string(nan_count) + "}}\n"
+         "  - {name: det, type: test.detector, params: {nan_count: " + std::to_string(nan_count) +
+         (detector_params.empty() ? "" : ", " + detector_params) + "}}\n"
          "  - name: vgps\n    type: localization.visual_gps\n    params: {global_particles: 20000, tracking_particles: 800, area: [14, 26, 14, 26], "
          "class_map: \"trunk=tree\", ignore_classes: robot, min_global_iterations: 10, threshold_end: 12" + (vgps_params.empty() ? "" : ", " + vgps_params) + "}\n"
          "  - {name: fixes, type: test.fix_sink}\n"
@@ -162,10 +173,11 @@ struct RunResult {
 };
 
 RunResult run(const std::string& vgps_params, int nan_count = 0, double duration = 40.0,
-              std::optional<double> gps_offset_m = std::nullopt) {
+              std::optional<double> gps_offset_m = std::nullopt, const std::string& detector_params = "") {
   Resources resources;
   resources.put(tree_map());
-  const Scenario s = parse_scenario(scenario_text(vgps_params, nan_count, duration, gps_offset_m), "test.yaml");
+  const Scenario s =
+      parse_scenario(scenario_text(vgps_params, nan_count, duration, gps_offset_m, detector_params), "test.yaml");
   Board board(s, registry(), &resources);
   SchedulerOptions o;
   o.duration = seconds_to_ns(duration);
@@ -230,6 +242,39 @@ TEST(VisualGpsComponent, IdentityModeUsesTheObservationsIdentity) {
   const Pose2 g = truth_at(ns_to_seconds(last.stamp));
   EXPECT_LT(std::hypot(last.payload->position[0] - g.x, last.payload->position[1] - g.y), 0.2);
   EXPECT_EQ(r.report["observations_unknown"].get<std::uint64_t>(), 0u);
+}
+
+// A camera whose range is 8 % too long in the image centre and ~12 % too short at 1 rad off axis
+// (apparent-size ranging through a distorting lens): range_correction_bearing with the matching
+// coefficients undoes it, in both covariance paths (the detector's and range / bearing sigmas).
+TEST(VisualGpsComponent, RangeCorrectionBearingUndoesABearingDependentRangeError) {
+  const std::string distorted = "range_distortion: [0.08, -0.2]";
+  auto rms_after = [](const RunResult& r, double t0) {
+    double s2 = 0.0;
+    int n = 0;
+    for (const auto& f : r.fixes) {
+      if (ns_to_seconds(f.stamp) < t0 || f.payload->status != GpsFix::Status::kEstimate) continue;
+      const Pose2 g = truth_at(ns_to_seconds(f.stamp));
+      s2 += std::pow(f.payload->position[0] - g.x, 2) + std::pow(f.payload->position[1] - g.y, 2);
+      ++n;
+    }
+    return n > 0 ? std::sqrt(s2 / n) : 1e9;
+  };
+  const double plain = rms_after(run("", 0, 30.0, std::nullopt, distorted), 10.0);
+  const double corrected = rms_after(run("range_correction_bearing: [0.08, -0.2]", 0, 30.0, std::nullopt, distorted), 10.0);
+  const double corrected_rb = rms_after(
+      run("range_correction_bearing: [0.08, -0.2], sigma_range_m: 0.1, sigma_bearing_rad: 0.01", 0, 30.0, std::nullopt,
+          distorted),
+      10.0);
+  const double clean = rms_after(run("", 0, 30.0), 10.0);
+  // Stated: the correction brings the error back to within 5 cm of the undistorted run, and the
+  // distortion without it costs more than that.
+  EXPECT_LT(corrected, clean + 0.05) << "plain " << plain << " clean " << clean;
+  EXPECT_LT(corrected_rb, clean + 0.05);
+  EXPECT_GT(plain, corrected + 0.05);
+  // A factor that is not positive over the field of view is an input error.
+  EXPECT_THROW(run("range_correction_bearing: [0.0, -2.0]", 0, 1.0), InputError);
+  EXPECT_THROW(run("range_correction_bearing: [0.0, 0.1, 0.1, 0.1]", 0, 1.0), InputError);
 }
 
 TEST(VisualGpsComponent, GpsPriorAndJumpDetection) {

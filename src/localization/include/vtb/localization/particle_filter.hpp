@@ -129,6 +129,24 @@ struct OmegaCalibrationOptions {
   double max_abs_bias_radps = 0.02;       ///< clamp of |bias| [rad/s], > 0
 };
 
+/// Recovery after a sighting pause: while tracking, the first local map after at least
+/// `min_pause_s` of odometry only spreads a fraction of the particles before they are weighted,
+/// so that the cloud covers what the odometry got wrong in the pause. Each chosen particle is
+/// rotated about the estimate of the last update (the pause's start) by a heading error drawn
+/// with sigma = sigma_heading_per_s * pause (the heading error of odometry grows about linearly
+/// with time, and a heading error at the start swings the whole driven path about that point),
+/// and shifted by sigma = sigma_xy_per_m * distance driven in the pause. The rest keep their
+/// place (the odometry may have been right). Uses only the filter's own estimate and the
+/// odometry, never ground truth. Off when min_pause_s = 0.
+struct PauseRecoveryOptions {
+  double min_pause_s = 0.0;               ///< pauses at least this long trigger it [s]; 0 = off, >= 0
+  double sigma_heading_per_s = 0.003;     ///< heading-error sigma per second of pause [rad/s], >= 0
+  double max_sigma_heading_rad = 0.3;     ///< clamp of that sigma [rad], >= 0
+  double sigma_xy_per_m = 0.03;           ///< position sigma per metre driven in the pause [m/m], >= 0
+  double max_sigma_xy_m = 0.5;            ///< clamp of that sigma [m], >= 0
+  double fraction = 0.5;                  ///< of the particles spread, in [0, 1]
+};
+
 struct ParticleFilterOptions {
   // --- Particles
   std::size_t global_particle_count = 20000;  ///< particles during global search, > 0
@@ -149,6 +167,7 @@ struct ParticleFilterOptions {
   double omega_scale_sigma = 0.03;           ///< initial spread of the scale, >= 0
   double omega_scale_walk_per_sqrt_s = 0.001;  ///< random walk of the scale [1/sqrt(s)], >= 0
   OmegaCalibrationOptions omega_calibration;   ///< see OmegaCalibrationOptions
+  PauseRecoveryOptions pause_recovery;          ///< see PauseRecoveryOptions
 
   // --- Global search
   /// Evaluation threshold as a log-weight margin below the best particle: particles further
@@ -233,6 +252,7 @@ struct FilterStatistics {
   std::size_t convergences = 0;
   std::size_t kidnaps = 0;
   std::size_t mode_switches = 0;  ///< re-initializations around a self-similar alternative
+  std::size_t pause_recoveries = 0;  ///< updates after a sighting pause that spread the cloud
   std::size_t omega_calibration_samples = 0;  ///< used by the turn-rate calibration
   std::size_t observations_used = 0;
   std::size_t observations_nonfinite = 0;
@@ -299,6 +319,7 @@ class ParticleFilter {
   std::vector<double> normalized_weights() const;
   void learn_range_bias(const PreparedObservations& z);
   void calibrate_omega(bool restart);
+  void recover_after_pause();
   void find_self_similarities(const LandmarkMap& map);
   /// Index of the alternative that now wins (and should replace the estimate), or none.
   std::optional<std::size_t> check_alternatives(const PreparedObservations& z, const Pose2& prior_pose);
@@ -333,6 +354,11 @@ class ParticleFilter {
   double omega_cal_p_[3] = {0.0, 0.0, 0.0};  // covariance ss, sb, bb
   bool omega_anchor_valid_ = false;
   double omega_anchor_heading_ = 0.0, omega_acc_turn_ = 0.0, omega_acc_time_ = 0.0;
+  // Pause recovery (PauseRecoveryOptions): odometry time and distance since the last update, and
+  // the estimate at that update.
+  double since_update_s_ = 0.0, since_update_m_ = 0.0;
+  bool pivot_valid_ = false;
+  Pose2 pivot_;
   PoseEstimate estimate_;
   FilterStatistics stats_;
 };

@@ -92,6 +92,7 @@ class VisualGpsComponent final : public Component {
   void on_odometry(const Sample<Odometry>& sample);
   void on_landmarks(const Sample<LandmarkObservations>& sample);
   void advance_to(double t_s);
+  [[nodiscard]] double range_factor_of(double bearing_rad) const;
   void flush_prediction();
   bool try_initialize();
   void publish_fix(TimeNs stamp, const Pose2* pending_increment);
@@ -161,6 +162,12 @@ class VisualGpsComponent final : public Component {
   Param<double>& range_bias_min_ratio_;
   Param<bool>& ambiguity_check_;
   Param<double>& ambiguity_switch_margin_;
+  Param<double>& pause_min_;
+  Param<double>& pause_heading_per_s_;
+  Param<double>& pause_heading_max_;
+  Param<double>& pause_xy_per_m_;
+  Param<double>& pause_xy_max_;
+  Param<double>& pause_fraction_;
   Param<double>& ambiguity_tolerance_;
   Param<double>& ambiguity_min_fraction_;
   Param<double>& ambiguity_forgetting_;
@@ -179,6 +186,7 @@ class VisualGpsComponent final : public Component {
   Param<double>& sigma_range_;
   Param<double>& sigma_range_per_m_;
   Param<double>& sigma_bearing_;
+  Param<std::vector<double>>& range_correction_bearing_;
   Param<double>& map_sigma_min_;
   // motion
   Param<double>& odometry_delay_;
