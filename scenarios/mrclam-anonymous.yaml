@@ -56,8 +56,15 @@ components:
       threshold_end: 12.0
       min_global_iterations: 10
       convergence_spread_xy_m: 0.2
+      # global search on a tempered likelihood (covariances x 10, i.e. about the old 0.2 m sighting
+      # sigma): with the sharp sighting model the search otherwise eliminates the true mode early
+      # (hidden: locks onto the mirror image; known: robot 4 converged 1 m off)
+      global_search_covariance_scale: 10.0
       ambiguity_check: true
       ambiguity_switch_margin: 8.0
+      # each mirrored alternative a tracked cloud of 300 particles (as mrclam_eval), not the fixed
+      # grid, which is too coarse for the sharp sighting model
+      ambiguity_shadow_particles: 300
 connections:
   - odometry.odom -> vgps.odometry
   - sightings.landmarks -> vgps.landmarks

@@ -82,6 +82,8 @@ void ParticleFilterOptions::validate() const {
       !std::isfinite(regenerate_sigma_heading_max_rad))
     throw bad_option("regenerate_sigma_heading_max_rad", regenerate_sigma_heading_max_rad,
                      ">= regenerate_sigma_heading_min_rad");
+  if (!(global_search_covariance_scale >= 1.0) || !std::isfinite(global_search_covariance_scale))
+    throw bad_option("global_search_covariance_scale", global_search_covariance_scale, ">= 1 and finite");
   positive("convergence_spread_xy_m", convergence_spread_xy_m);
   positive("convergence_spread_heading_rad", convergence_spread_heading_rad);
   if (!(resample_ess_fraction > 0.0 && resample_ess_fraction <= 1.0))
@@ -560,6 +562,17 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
   UpdateReport report;
   report.observations = local_map.size();
 
+  // Global search: a tempered likelihood (global_search_covariance_scale).
+  std::vector<LandmarkObservation> tempered;
+  if (mode_ == FilterMode::global_search && options_.global_search_covariance_scale != 1.0) {
+    tempered.assign(local_map.begin(), local_map.end());
+    for (auto& o : tempered) {
+      o.cov_xx *= options_.global_search_covariance_scale;
+      o.cov_xy *= options_.global_search_covariance_scale;
+      o.cov_yy *= options_.global_search_covariance_scale;
+    }
+    local_map = tempered;
+  }
   const PreparedObservations z = likelihood_.prepare(local_map);
   report.used = z.size();
   report.skipped_nonfinite = z.skipped_nonfinite;

@@ -293,6 +293,15 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context)
       ambiguity_switch_margin_(param<double>("ambiguity_switch_margin", defaults().ambiguity.switch_margin)
                                    .range(1e-6, 1e6)
                                    .doc("switch to an alternative that explains the recent maps this much better [nats]")),
+      ambiguity_shadow_particles_(
+          param("ambiguity_shadow_particles", static_cast<std::int64_t>(defaults().ambiguity.shadow_particles))
+              .range(0, 1e6)
+              .doc("> 0: each self-similar alternative is a tracked cloud of this many particles (scored as fairly as "
+                   "the main cloud); 0 = a fixed 5x5x5 grid around the transformed estimate")),
+      global_covariance_scale_(param<double>("global_search_covariance_scale", defaults().global_search_covariance_scale)
+                                   .range(1.0, 1e6)
+                                   .doc("global search only: observation covariances times this (a tempered "
+                                        "likelihood for sharp sighting models); 1 = off")),
       pause_min_(param<double>("pause_recovery_min_s", defaults().pause_recovery.min_pause_s)
                      .unit("s")
                      .range(0.0, 1e6)
@@ -418,6 +427,8 @@ ParticleFilterOptions VisualGpsComponent::filter_options() const {
   o.range_bias.min_ratio = *range_bias_min_ratio_;
   o.ambiguity.check = *ambiguity_check_;
   o.ambiguity.switch_margin = *ambiguity_switch_margin_;
+  o.ambiguity.shadow_particles = static_cast<std::size_t>(*ambiguity_shadow_particles_);
+  o.global_search_covariance_scale = *global_covariance_scale_;
   o.pause_recovery.min_pause_s = *pause_min_;
   o.pause_recovery.sigma_heading_per_s = *pause_heading_per_s_;
   o.pause_recovery.max_sigma_heading_rad = *pause_heading_max_;

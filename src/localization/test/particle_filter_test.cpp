@@ -128,6 +128,40 @@ TEST(ParticleFilter, ConvergesFromGlobalInitialization) {
   EXPECT_GE(f.statistics().global_search_iterations, 3U);
 }
 
+// A tempered global search (observation covariances x 10 until the particles gather) still
+// converges as the plain one does (to within 1 m), and the option changes the search.
+TEST(ParticleFilter, TemperedGlobalSearchConverges) {
+  auto converge = [](double scale) {
+    const Synthetic sim(1);
+    ParticleFilterOptions o = test_options();
+    o.global_search_covariance_scale = scale;
+    ParticleFilter f(sim.map, o);
+    f.initialize_uniform(AreaOfInterest{0, Synthetic::kExtent, 0, Synthetic::kExtent});
+    Drive drive;
+    RandomStream obs_rng(9);
+    int converged_at = -1;
+    double first_spread = 0.0;
+    for (int k = 0; k < 80 && converged_at < 0; ++k) {
+      for (int s = 0; s < 5; ++s) drive.step(f, 0.1);
+      if (f.update(sim.observe(drive.truth, obs_rng)).converged) converged_at = k;
+      if (k == 0) first_spread = f.statistics().spread_xy_m;
+    }
+    return std::make_tuple(converged_at, position_error(f, drive.truth), first_spread);
+  };
+  const auto [plain_at, plain_error, plain_spread] = converge(1.0);
+  const auto [tempered_at, tempered_error, tempered_spread] = converge(10.0);
+  ASSERT_GE(plain_at, 0);
+  ASSERT_GE(tempered_at, 0);
+  EXPECT_LT(plain_error, 1.0);
+  EXPECT_LT(tempered_error, 1.0);
+  // The option acts on the search (measured spread after the first local map: 1.66 m plain,
+  // 0.60 m tempered - the survivors of the flatter likelihood are regenerated more evenly).
+  EXPECT_GT(std::abs(tempered_spread - plain_spread), 0.1) << plain_spread << " vs " << tempered_spread;
+  ParticleFilterOptions bad = test_options();
+  bad.global_search_covariance_scale = 0.5;
+  EXPECT_THROW(bad.validate(), InputError);
+}
+
 TEST(ParticleFilter, TrackingErrorIsBounded) {
   const Synthetic sim(2);
   ParticleFilter f(sim.map, test_options());

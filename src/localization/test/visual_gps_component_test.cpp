@@ -343,6 +343,8 @@ TEST(VisualGpsComponent, BadParametersAreInputErrors) {
   EXPECT_THROW(run("class_map: \"trunk\"", 0, 1.0), InputError);
   EXPECT_THROW(run("class_map: \"trunk=bush\"", 0, 1.0), InputError);  // the map has no bush
   EXPECT_THROW(run("init: gps", 0, 1.0), InputError);                 // gps input not connected
+  EXPECT_THROW(run("global_search_covariance_scale: 0.5", 0, 1.0), InputError);
+  EXPECT_THROW(run("pause_recovery_fraction: 1.5", 0, 1.0), InputError);
   // No map resource.
   const Scenario s = parse_scenario(scenario_text(""), "test.yaml");
   Resources empty;

@@ -187,6 +187,12 @@ struct ParticleFilterOptions {
   double convergence_spread_xy_m = 0.3;          ///< > 0
   double convergence_spread_heading_rad = 0.15;  ///< > 0
   std::size_t min_global_iterations = 3;         ///< iterations before convergence is accepted
+  /// During the global search every observation covariance is multiplied by this (>= 1): a
+  /// tempered likelihood, so that a sharp sighting model does not eliminate a mode whose
+  /// particles are merely a little off before the regeneration has refined it (with hidden
+  /// identities, the true mode against a well-placed mirror image). Tracking uses the covariances
+  /// as given. 1 = off.
+  double global_search_covariance_scale = 1.0;
 
   // --- Tracking
   ResamplingScheme resampling = ResamplingScheme::systematic;  ///< parse_resampling_scheme()

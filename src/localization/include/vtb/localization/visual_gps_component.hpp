@@ -162,6 +162,8 @@ class VisualGpsComponent final : public Component {
   Param<double>& range_bias_min_ratio_;
   Param<bool>& ambiguity_check_;
   Param<double>& ambiguity_switch_margin_;
+  Param<std::int64_t>& ambiguity_shadow_particles_;
+  Param<double>& global_covariance_scale_;
   Param<double>& pause_min_;
   Param<double>& pause_heading_per_s_;
   Param<double>& pause_heading_max_;
