@@ -8,7 +8,11 @@
 //   predict   odometry (v, omega over dt, or a relative pose increment) moves every particle,
 //             with noise proportional to the motion; a per-particle angular-rate scale absorbs
 //             the odometry's heading-rate scale error;
+//   recover   (optional) after a sighting pause, part of the cloud is spread by what the odometry
+//             may have got wrong in it (PauseRecoveryOptions);
 //   weight    each particle scores the local map against the global map (LandmarkLikelihood);
+//             during the global search optionally on a tempered likelihood
+//             (global_search_covariance_scale);
 //   monitor   short- vs long-term average likelihood detects a kidnapped robot -> re-initialize;
 //   global search (until the particles gather):
 //             eliminate the particles below an evaluation threshold that rises with every
