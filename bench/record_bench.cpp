@@ -130,6 +130,8 @@ BENCHMARK(BM_WriteLaser)
     ->Args({static_cast<int>(mcap::Compression::kLz4), -1})
     ->Args({static_cast<int>(mcap::Compression::kLz4), -2})
     ->Args({static_cast<int>(mcap::Compression::kLz4), -4})
+    ->Args({static_cast<int>(mcap::Compression::kLz4), -6})
+    ->Args({static_cast<int>(mcap::Compression::kLz4), -8})
     ->Args({static_cast<int>(mcap::Compression::kZstd), 0})
     ->Args({static_cast<int>(mcap::Compression::kNone), 0})
     ->Unit(benchmark::kMillisecond);
