@@ -65,6 +65,12 @@ components:
       # each mirrored alternative a tracked cloud of 300 particles (as mrclam_eval), not the fixed
       # grid, which is too coarse for the sharp sighting model
       ambiguity_shadow_particles: 300
+  # Scores the fixes against the recording's Vicon truth (interpolated to the fix times) into
+  # summary.json's metrics, report.html and metrics.csv.
+  - name: metrics
+    type: experiment.localization_metrics
 connections:
   - odometry.odom -> vgps.odometry
   - sightings.landmarks -> vgps.landmarks
+  - vgps.fix -> metrics.estimate
+  - truth.pose -> metrics.truth

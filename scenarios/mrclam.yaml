@@ -61,6 +61,12 @@ components:
       global_search_covariance_scale: 10.0
       ambiguity_check: true
       ambiguity_switch_margin: 8.0
+  # Scores the fixes against the recording's Vicon truth (interpolated to the fix times) into
+  # summary.json's metrics, report.html and metrics.csv.
+  - name: metrics
+    type: experiment.localization_metrics
 connections:
   - odometry.odom -> vgps.odometry
   - sightings.landmarks -> vgps.landmarks
+  - vgps.fix -> metrics.estimate
+  - truth.pose -> metrics.truth
