@@ -2,7 +2,7 @@
 // seed 42), from a mast 1.5 m above the terrain at the origin, looking 0.25 rad down.
 //  - BM_CameraFrame/W/H/shadows/threads: one frame (rgb8) through CameraRenderer::render — the
 //    rays of every pixel, Lambert shading, one shadow ray per sunlit pixel when shadows = 1.
-//    Counter: ms_per_frame. Target: 640 x 480 well under 100 ms on one thread.
+//    Counter: s_per_frame (57.5m = 57.5 ms). Target: 640 x 480 well under 100 ms on one thread.
 // Run with --benchmark_repetitions=3 on a shared machine and read the medians.
 
 #include <benchmark/benchmark.h>
@@ -43,8 +43,9 @@ void BM_CameraFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(frame.image.data.data());
     ++frames;
   }
-  state.counters["ms_per_frame"] =
-      benchmark::Counter(1e3 * static_cast<double>(frames), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  // Seconds per frame (kInvert of a rate): printed with an SI prefix, e.g. 57.5m = 57.5 ms.
+  state.counters["s_per_frame"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_CameraFrame)
     ->ArgNames({"w", "h", "shadows", "threads"})
