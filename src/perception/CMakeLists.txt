@@ -1,5 +1,5 @@
 vtb_module(perception
-  SOURCES landmarks.cpp circle_fit.cpp tree_detector.cpp rock_detector.cpp detection_score.cpp merge_landmarks.cpp register.cpp
+  SOURCES landmarks.cpp circle_fit.cpp laser_detector.cpp tree_detector.cpp rock_detector.cpp detection_score.cpp merge_landmarks.cpp register.cpp
   DEPS vtb::board vtb::sensors vtb::world vtb::robot
   PRIVATE_DEPS fmt::fmt)
 

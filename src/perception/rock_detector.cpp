@@ -8,7 +8,6 @@
 
 #include "vtb/core/error.hpp"
 #include "vtb/perception/tree_detector.hpp"
-#include "vtb/sensors/sim/mounted.hpp"
 
 namespace vtb::perception {
 
@@ -305,13 +304,7 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
 // ---- component ----
 
 LaserRockDetector::LaserRockDetector(const ComponentContext& ctx)
-    : Component(ctx),
-      x_(param<double>("x_m", 0.0).unit("m").range(-100.0, 100.0).doc("laser mount, forward (set to the laser's mounting)")),
-      y_(param<double>("y_m", 0.0).unit("m").range(-100.0, 100.0).doc("laser mount, left (set to the laser's mounting)")),
-      z_(param<double>("z_m", 0.0).unit("m").range(-100.0, 100.0).doc("laser mount, up (set to the laser's mounting)")),
-      roll_(param<double>("roll_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("laser mount roll (set to the laser's mounting)")),
-      pitch_(param<double>("pitch_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("laser mount pitch, positive looks down (set to the laser's mounting)")),
-      yaw_(param<double>("yaw_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("laser mount yaw (set to the laser's mounting)")),
+    : LaserLandmarkDetector(ctx, "3D or tilted 2D laser scan in the sensor frame", "detected rocks in the robot frame (class rock)"),
       max_range_(param<double>("max_range_m", 25.0).unit("m").range(1e-3, 1e5).doc("points farther (horizontally) are ignored")),
       ground_cell_(param<double>("ground_cell_m", 0.5).unit("m").range(1e-3, 100.0).doc("cell of the lowest-point ground grid")),
       ground_radius_(param<double>("ground_radius_m", 2.0).unit("m").range(1e-3, 1000.0).doc("neighbourhood of the local ground plane fit")),
@@ -338,19 +331,11 @@ void LaserRockDetector::configure() {
   config_.min_height_m = min_height_.value();
   config_.max_height_m = max_height_.value();
   config_.min_sigma_m = min_sigma_.value();
-  try {
-    config_.validate();
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{} ({}): {}", name(), type(), e.message()), std::nullopt, "fix the parameter");
-  }
-  T_robot_sensor_ =
-      sim::mount_transform(x_.value(), y_.value(), z_.value(), roll_.value(), pitch_.value(), yaw_.value());
+  configure_detector(config_);
 }
 
-void LaserRockDetector::react(TimeNs) {
-  scan_.consume([&](const Sample<LaserScan>& s) {
-    landmarks_.publish(s.stamp, detect_rocks(s.value(), T_robot_sensor_, config_, &stats_));
-  });
+LandmarkObservations LaserRockDetector::detect(const LaserScan& scan) {
+  return detect_rocks(scan, T_robot_sensor(), config_, &stats_);
 }
 
 nlohmann::json LaserRockDetector::report() const {

@@ -7,7 +7,6 @@
 
 #include "vtb/core/error.hpp"
 #include "vtb/perception/circle_fit.hpp"
-#include "vtb/sensors/sim/mounted.hpp"
 
 namespace vtb::perception {
 
@@ -181,13 +180,7 @@ LandmarkObservations detect_trees(const LaserScan& scan, const Isometry3& T_robo
 // ---- component ----
 
 LaserTreeDetector::LaserTreeDetector(const ComponentContext& ctx)
-    : Component(ctx),
-      x_(param<double>("x_m", 0.0).unit("m").range(-100.0, 100.0).doc("laser mount, forward (set to the laser's mounting)")),
-      y_(param<double>("y_m", 0.0).unit("m").range(-100.0, 100.0).doc("laser mount, left (set to the laser's mounting)")),
-      z_(param<double>("z_m", 0.0).unit("m").range(-100.0, 100.0).doc("laser mount, up (set to the laser's mounting)")),
-      roll_(param<double>("roll_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("laser mount roll (set to the laser's mounting)")),
-      pitch_(param<double>("pitch_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("laser mount pitch (set to the laser's mounting)")),
-      yaw_(param<double>("yaw_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("laser mount yaw (set to the laser's mounting)")),
+    : LaserLandmarkDetector(ctx, "2D laser scan in the sensor frame", "detected trunks in the robot frame (class tree)"),
       jump_(param<double>("jump_m", 0.10).unit("m").range(1e-4, 100.0).doc("segment break: fixed part of the point distance")),
       jump_per_m_(param<double>("jump_per_m", 0.03).range(0.0, 10.0).doc("segment break: growth of the break distance per metre of range")),
       max_gap_(param<std::int64_t>("max_gap_beams", 1).range(0, 1000).doc("beams without return tolerated inside a segment")),
@@ -214,19 +207,11 @@ void LaserTreeDetector::configure() {
   config_.max_radius_sigma_m = max_radius_sigma_.value();
   config_.noise_floor_m = noise_floor_.value();
   config_.min_sigma_m = min_sigma_.value();
-  try {
-    config_.validate();
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{} ({}): {}", name(), type(), e.message()), std::nullopt, "fix the parameter");
-  }
-  T_robot_sensor_ =
-      sim::mount_transform(x_.value(), y_.value(), z_.value(), roll_.value(), pitch_.value(), yaw_.value());
+  configure_detector(config_);
 }
 
-void LaserTreeDetector::react(TimeNs) {
-  scan_.consume([&](const Sample<LaserScan>& s) {
-    landmarks_.publish(s.stamp, detect_trees(s.value(), T_robot_sensor_, config_, &stats_));
-  });
+LandmarkObservations LaserTreeDetector::detect(const LaserScan& scan) {
+  return detect_trees(scan, T_robot_sensor(), config_, &stats_);
 }
 
 nlohmann::json LaserTreeDetector::report() const {

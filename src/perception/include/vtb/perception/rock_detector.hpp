@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "vtb/board/component.hpp"
+#include "vtb/perception/laser_detector.hpp"
 #include "vtb/core/geometry.hpp"
 #include "vtb/perception/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
@@ -66,23 +67,15 @@ struct RockDetectorStats {
 [[nodiscard]] LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robot_sensor,
                                                 const RockDetectorConfig& config, RockDetectorStats* stats = nullptr);
 
-class LaserRockDetector final : public Component {
+class LaserRockDetector final : public LaserLandmarkDetector {
  public:
   explicit LaserRockDetector(const ComponentContext& ctx);
   void configure() override;
-  void react(TimeNs now) override;
   [[nodiscard]] nlohmann::json report() const override;
 
  private:
-  Input<LaserScan>& scan_ = input<LaserScan>("scan", InputKind::kTrigger, "3D or tilted 2D laser scan in the sensor frame");
-  Output<LandmarkObservations>& landmarks_ =
-      output<LandmarkObservations>("landmarks", "detected rocks in the robot frame (class rock)", "base");
-  Param<double>& x_;
-  Param<double>& y_;
-  Param<double>& z_;
-  Param<double>& roll_;
-  Param<double>& pitch_;
-  Param<double>& yaw_;
+  [[nodiscard]] LandmarkObservations detect(const LaserScan& scan) override;
+
   Param<double>& max_range_;
   Param<double>& ground_cell_;
   Param<double>& ground_radius_;
@@ -96,7 +89,6 @@ class LaserRockDetector final : public Component {
   Param<double>& max_height_;
   Param<double>& min_sigma_;
   RockDetectorConfig config_;
-  Isometry3 T_robot_sensor_ = Isometry3::Identity();
   RockDetectorStats stats_;
 };
 

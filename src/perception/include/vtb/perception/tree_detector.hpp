@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "vtb/board/component.hpp"
+#include "vtb/perception/laser_detector.hpp"
 #include "vtb/core/geometry.hpp"
 #include "vtb/perception/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
@@ -74,23 +75,15 @@ struct ScanSegment {
 /// The majority non-zero object_id of some beams (0 if none); ties go to the smaller id.
 [[nodiscard]] std::uint32_t majority_object_id(const LaserScan& scan, const std::vector<std::size_t>& beams);
 
-class LaserTreeDetector final : public Component {
+class LaserTreeDetector final : public LaserLandmarkDetector {
  public:
   explicit LaserTreeDetector(const ComponentContext& ctx);
   void configure() override;
-  void react(TimeNs now) override;
   [[nodiscard]] nlohmann::json report() const override;
 
  private:
-  Input<LaserScan>& scan_ = input<LaserScan>("scan", InputKind::kTrigger, "2D laser scan in the sensor frame");
-  Output<LandmarkObservations>& landmarks_ =
-      output<LandmarkObservations>("landmarks", "detected trunks in the robot frame (class tree)", "base");
-  Param<double>& x_;
-  Param<double>& y_;
-  Param<double>& z_;
-  Param<double>& roll_;
-  Param<double>& pitch_;
-  Param<double>& yaw_;
+  [[nodiscard]] LandmarkObservations detect(const LaserScan& scan) override;
+
   Param<double>& jump_;
   Param<double>& jump_per_m_;
   Param<std::int64_t>& max_gap_;
@@ -104,7 +97,6 @@ class LaserTreeDetector final : public Component {
   Param<double>& noise_floor_;
   Param<double>& min_sigma_;
   TreeDetectorConfig config_;
-  Isometry3 T_robot_sensor_ = Isometry3::Identity();
   TreeDetectorStats stats_;
 };
 
