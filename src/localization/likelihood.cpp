@@ -173,21 +173,33 @@ double LandmarkLikelihood::best_ratio(const PreparedObservations::Item& o, doubl
   return scorer.best * match_scale_;
 }
 
-double LandmarkLikelihood::log_likelihood(const PreparedObservations& z, double x, double y, double theta) const {
-  const double c = std::cos(theta);
-  const double s = std::sin(theta);
+namespace {
+// log of prod_j (floor + ratio_j floor) for one pose: the product of (1 + ratio_j), folded into the
+// log now and then instead of a log per observation, plus m log(floor). `ratio(j)` gives
+// observation j's best ratio from the pose; the one place that sums them, so the batch and the
+// single-pose evaluation agree bit for bit.
+template <class Ratio>
+double fold_log_likelihood(std::size_t m, double log_floor, Ratio&& ratio) {
   double log_sum = 0.0;
   double product = 1.0;
-  for (const auto& o : z.items) {
-    const double mx = x + c * o.x - s * o.y;
-    const double my = y + s * o.x + c * o.y;
-    product *= 1.0 + best_ratio(o, mx, my, c, s);
-    if (product > 1e150) {  // fold into the log now and then instead of a log per observation
+  for (std::size_t j = 0; j < m; ++j) {
+    product *= 1.0 + ratio(j);
+    if (product > 1e150) {
       log_sum += std::log(product);
       product = 1.0;
     }
   }
-  return log_sum + std::log(product) + static_cast<double>(z.items.size()) * log_floor_;
+  return log_sum + std::log(product) + static_cast<double>(m) * log_floor;
+}
+}  // namespace
+
+double LandmarkLikelihood::log_likelihood(const PreparedObservations& z, double x, double y, double theta) const {
+  const double c = std::cos(theta);
+  const double s = std::sin(theta);
+  return fold_log_likelihood(z.items.size(), log_floor_, [&](std::size_t j) {
+    const auto& o = z.items[j];
+    return best_ratio(o, x + c * o.x - s * o.y, y + s * o.x + c * o.y, c, s);
+  });
 }
 
 void LandmarkLikelihood::log_likelihoods(const PreparedObservations& z, std::span<const double> x,
@@ -255,27 +267,15 @@ void LandmarkLikelihood::log_likelihoods_block(const PreparedObservations& z, st
     const double py = y[begin + i];
     const double c = cos_theta[i];
     const double s = sin_theta[i];
-    double log_sum = 0.0;
-    double product = 1.0;
-    for (std::size_t j = 0; j < m; ++j) {
+    out[begin + i] = fold_log_likelihood(m, log_floor_, [&](std::size_t j) {
       const auto& o = z.items[j];
       const double mx = px + c * o.x - s * o.y;
       const double my = py + s * o.x + c * o.y;
-      double ratio = 0.0;
-      if (use_list[j]) {
-        Scorer scorer{*this, o, mx, my, c, s};
-        for (std::size_t k = list_start[j]; k < list_start[j + 1]; ++k) scorer(candidates[k]);
-        ratio = scorer.best * match_scale_;
-      } else {
-        ratio = best_ratio(o, mx, my, c, s);
-      }
-      product *= 1.0 + ratio;
-      if (product > 1e150) {  // as in log_likelihood()
-        log_sum += std::log(product);
-        product = 1.0;
-      }
-    }
-    out[begin + i] = log_sum + std::log(product) + static_cast<double>(m) * log_floor_;
+      if (!use_list[j]) return best_ratio(o, mx, my, c, s);
+      Scorer scorer{*this, o, mx, my, c, s};
+      for (std::size_t k = list_start[j]; k < list_start[j + 1]; ++k) scorer(candidates[k]);
+      return scorer.best * match_scale_;
+    });
   }
 }
 
