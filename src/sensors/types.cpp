@@ -161,18 +161,14 @@ void PayloadTraits<LaserScan>::write_json(const LaserScan& v, std::string& out) 
   append_array(out, v.reflectivity);
   out += ",\"incidence_rad\":";
   append_array(out, v.incidence_rad);
-  // The integer arrays are written in place: room for the longest text, then trimmed.
-  constexpr std::string_view kIds = ",\"object_id\":[";
-  constexpr std::string_view kClasses = "],\"hit_class\":[";
+  out += ",\"object_id\":";
+  json_text::append_uint_array(out, v.object_id);
+  // The classes are single digits, written in place: room for all of them, then trimmed.
+  constexpr std::string_view kClasses = ",\"hit_class\":[";
   const std::size_t start = out.size();
-  out.resize(start + kIds.size() + kClasses.size() + 2 + v.object_id.size() * 11 + v.hit_class.size() * 2);
+  out.resize(start + kClasses.size() + 2 + v.hit_class.size() * 2);
   char* const begin = out.data() + start;
-  char* p = std::copy(kIds.begin(), kIds.end(), begin);
-  for (std::size_t i = 0; i < v.object_id.size(); ++i) {
-    if (i > 0) *p++ = ',';
-    p = json_text::write_uint(p, v.object_id[i]);
-  }
-  p = std::copy(kClasses.begin(), kClasses.end(), p);
+  char* p = std::copy(kClasses.begin(), kClasses.end(), begin);
   for (std::size_t i = 0; i < v.hit_class.size(); ++i) {
     if (i > 0) *p++ = ',';
     *p++ = static_cast<char>('0' + static_cast<int>(v.hit_class[i]));

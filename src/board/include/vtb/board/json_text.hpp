@@ -10,17 +10,17 @@
 #include <string_view>
 #include <vector>
 
+#include "vtb/board/float_text.hpp"
+
 namespace vtb::json_text {
 
-/// Room write_float needs at `out`: the longest text it produces ("-1.2345678e-38", 15 chars)
-/// plus the slack its fixed-size copies write past the end.
-inline constexpr std::size_t kMaxFloatChars = 32;
+/// Room write_float needs at `out` (see float_text::kMaxChars).
+inline constexpr std::size_t kMaxFloatChars = float_text::kMaxChars;
 
 /// Writes a float at `out` in exactly the form std::to_chars(out, end, value) writes it (shortest
 /// round-trip digits, the shorter of fixed and scientific notation, fixed on a tie), or "null"
 /// if it is not finite; returns the end. `out` needs kMaxFloatChars bytes of room (bytes past the
-/// returned end may be overwritten). About twice as
-/// fast as libstdc++'s to_chars (Dragonbox digits from fmt).
+/// returned end may be overwritten). See float_text.hpp.
 char* write_float(char* out, float value);
 /// Writes an unsigned integer in decimal at `out` (room for 10 chars needed); returns the end.
 char* write_uint(char* out, std::uint32_t value);
@@ -31,6 +31,8 @@ void append_number(std::string& out, double value);
 void append_number(std::string& out, float value);
 /// Appends "[a,b,...]" of floats in shortest float form; non-finite → null.
 void append_array(std::string& out, const std::vector<float>& values);
+/// Appends "[a,b,...]" of unsigned integers.
+void append_uint_array(std::string& out, const std::vector<std::uint32_t>& values);
 
 /// Remembers the text of the last few float arrays it wrote, so that an array that repeats from
 /// one message to the next (a scanner's beam azimuths and elevations) is copied, not re-encoded.
