@@ -2,6 +2,8 @@
 //  - BM_WriteLaser/<compression>: LaserScan samples (721 beams, as a 2D scanner at 0.25°) through
 //    RecordingWriter (JSON encoding + MCAP chunks); bytes_per_second = JSON payload bytes/s.
 //    Target (issue 5): >= 300 MB/s with lz4 on one core.
+//  - BM_FloatArrayText/<path>: the float arrays of those scans as JSON text, by std::to_chars
+//    (the baseline, same run), float_text's scalar path and its AVX2 path; items = floats.
 //  - BM_ReplayLaser: a 60 s, 10 Hz laser log played by playback.mcap into a consumer through the
 //    board and scheduler; the counter `x_real_time` = recorded seconds replayed per wall second.
 //    Target: >= 200x real time.
@@ -9,11 +11,15 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <filesystem>
+#include <string>
 
 #include <fmt/format.h>
 
 #include "vtb/board/board.hpp"
+#include "vtb/board/float_text.hpp"
 #include "vtb/board/scheduler.hpp"
 #include "vtb/record/playback.hpp"
 #include "vtb/record/recorder.hpp"
@@ -58,11 +64,18 @@ void BM_WriteLaser(benchmark::State& state) {
   std::filesystem::create_directories(kDir);
   std::int64_t bytes = 0;
   mcap::WriterSummary summary;
+  const auto path = kDir / "write.mcap";
   for (auto _ : state) {
+    // The previous iteration's file is removed untimed: a recording starts a new file, and
+    // truncating one full of dirty pages (and ext4's flush on closing a truncated file) is not
+    // part of writing it.
+    state.PauseTiming();
+    std::filesystem::remove(path);
+    state.ResumeTiming();
     mcap::WriterOptions options;
     options.compression = compression;
     options.compression_level = level;
-    record::RecordingWriter writer(kDir / "write.mcap", options);
+    record::RecordingWriter writer(path, options);
     const auto topic = writer.add_topic("laser.scan", payload_type<LaserScan>());
     for (const auto& s : scans) writer.write(topic, s);
     summary = writer.close();
@@ -77,6 +90,47 @@ void BM_WriteLaser(benchmark::State& state) {
                                                                                : "none",
                              level == 0 ? "" : fmt::format(" level {}", level)));
 }
+
+// Args: 0 = std::to_chars, 1 = float_text scalar, 2 = float_text AVX2.
+void BM_FloatArrayText(benchmark::State& state) {
+  const int path = static_cast<int>(state.range(0));
+  if (path == 2 && !float_text::available(float_text::Isa::kAvx2)) {
+    state.SkipWithError("no AVX2 on this CPU");
+    return;
+  }
+  std::vector<std::vector<float>> arrays;
+  for (const auto& s : make_scans(200)) {
+    arrays.push_back(s->range_m);
+    arrays.push_back(s->reflectivity);
+    arrays.push_back(s->incidence_rad);
+  }
+  std::string out(float_text::array_room(721) * arrays.size(), '\0');
+  std::int64_t floats = 0;
+  for (auto _ : state) {
+    char* p = out.data();
+    for (const auto& a : arrays) {
+      if (path == 0) {
+        *p++ = '[';
+        for (std::size_t i = 0; i < a.size(); ++i) {
+          if (i > 0) *p++ = ',';
+          if (std::isfinite(a[i])) {
+            p = std::to_chars(p, p + 32, a[i]).ptr;
+          } else {
+            p = std::copy_n("null", 4, p);
+          }
+        }
+        *p++ = ']';
+      } else {
+        p = float_text::write_array(p, a, path == 1 ? float_text::Isa::kScalar : float_text::Isa::kAvx2);
+      }
+      floats += static_cast<std::int64_t>(a.size());
+    }
+    benchmark::DoNotOptimize(p);
+  }
+  state.SetItemsProcessed(floats);
+  state.SetLabel(path == 0 ? "std::to_chars" : path == 1 ? "float_text scalar" : "float_text avx2");
+}
+BENCHMARK(BM_FloatArrayText)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 class ScanSink final : public Component {
  public:

@@ -22,6 +22,8 @@ namespace {
 // with g(k) = floor(10^-k * 2^(63 - b)) + 1, b = floor(log2(10^-k)), a 64-bit number in
 // [2^63, 2^64). The table is computed here at compile time with exact integers.
 
+__extension__ using u128 = unsigned __int128;
+
 struct Big {  // unsigned, 32-bit limbs, little endian; large enough for 10^45 * 2^64
   std::array<std::uint32_t, 8> limb{};
 };
@@ -52,37 +54,6 @@ constexpr int bit_length(const Big& b) {
 
 constexpr bool bit(const Big& b, int i) { return ((b.limb[static_cast<std::size_t>(i / 32)] >> (i % 32)) & 1U) != 0; }
 
-constexpr Big shifted_left_1(const Big& b) {
-  Big r;
-  std::uint32_t carry = 0;
-  for (std::size_t i = 0; i < b.limb.size(); ++i) {
-    r.limb[i] = (b.limb[i] << 1) | carry;
-    carry = b.limb[i] >> 31;
-  }
-  if (carry != 0) throw std::logic_error("shift overflow");
-  return r;
-}
-
-constexpr bool less(const Big& a, const Big& b) {
-  for (int i = static_cast<int>(a.limb.size()) - 1; i >= 0; --i) {
-    const auto u = static_cast<std::size_t>(i);
-    if (a.limb[u] != b.limb[u]) return a.limb[u] < b.limb[u];
-  }
-  return false;
-}
-
-constexpr Big minus(const Big& a, const Big& b) {
-  Big r;
-  std::int64_t borrow = 0;
-  for (std::size_t i = 0; i < a.limb.size(); ++i) {
-    std::int64_t v = std::int64_t{a.limb[i]} - b.limb[i] - borrow;
-    borrow = v < 0 ? 1 : 0;
-    if (v < 0) v += std::int64_t{1} << 32;
-    r.limb[i] = static_cast<std::uint32_t>(v);
-  }
-  return r;
-}
-
 constexpr int kMinK = -45;  // floor(log10(2^-149)), also for the 3/4 case
 constexpr int kMaxK = 31;   // floor(log10(2^104))
 
@@ -104,17 +75,18 @@ constexpr std::array<std::uint64_t, kMaxK - kMinK + 1> make_scales() {
         q = (q << 1) | (src >= 0 && bit(n, src) ? 1U : 0U);
       }
     } else {
-      // 10^e = 1 / d: q = floor(2^(63 + length(d)) / d) by long division.
-      const Big d = big_pow10(-e);
-      const int length = bit_length(d);
+      // 10^e = 1 / d: q = floor(2^(63 + length(d)) / d) by long division; d = 10^-e <= 10^31 < 2^104.
+      u128 d = 1;
+      for (int i = 0; i < -e; ++i) d *= 10;
+      int length = 0;
+      for (u128 x = d; x != 0; x >>= 1) ++length;
       b = -length;  // d is not a power of two, so floor(log2(1/d)) = -length(d)
-      Big r;
-      r.limb[0] = 1;
+      u128 r = 1;
       for (int i = 0; i < 63 + length; ++i) {
-        r = shifted_left_1(r);
+        r <<= 1;  // r < d before the shift
         q <<= 1;
-        if (!less(r, d)) {
-          r = minus(r, d);
+        if (r >= d) {
+          r -= d;
           q |= 1;
         }
       }
@@ -134,8 +106,6 @@ constexpr char kDigitPairs[] =
     "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
     "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
     "8081828384858687888990919293949596979899";
-
-__extension__ using u128 = unsigned __int128;
 
 // ---------------------------------------------------------------------------------------------
 // Scalar digits.
@@ -372,8 +342,9 @@ char* write_uint_array_scalar(char* out, std::span<const std::uint32_t> values) 
 }
 
 // ---------------------------------------------------------------------------------------------
-// AVX2: the digits of eight floats at once (the same arithmetic as to_decimal, lane by lane), the
-// text assembled per float by write_digits.
+// AVX2: the digits of eight floats at once (the same arithmetic as to_decimal, lane by lane).
+// The text of a plain decimal ("12.345", "-0.0012") is one byte shuffle of its digit row; other
+// floats (zero, non-finite, integers, scientific notation) go through write_digits.
 
 #if VTB_FLOAT_TEXT_AVX2
 #define VTB_AVX2 __attribute__((target("avx2"), always_inline)) inline
@@ -401,11 +372,49 @@ VTB_AVX2 __m256i load_constant(const std::array<T, N>& v) {
 #define VTB_SPLAT64(V) load_constant(Splat<std::uint64_t, static_cast<std::uint64_t>(V)>::v)
 #define VTB_SPLAT16(V) load_constant(Splat<std::uint16_t, static_cast<std::uint16_t>(V)>::v)
 
+// The plain-decimal shapes "ddd.ddd" and "0.000ddd", with or without a minus sign, as byte
+// shuffles of the left-aligned digits: shape = m + 3 + 13 * negative, where m (-3..9) is the
+// number of digits before the point (m <= 0: -m zeros after it). Output byte p is digit
+// index[shape][p] of the row (0x80: none) or'ed with chars[shape][p] ('-', '.', '0').
+constexpr int kShapes = 26;
+struct ShapeTables {
+  alignas(16) std::array<std::array<unsigned char, 16>, kShapes> index{};
+  alignas(16) std::array<std::array<unsigned char, 16>, kShapes> chars{};
+  constexpr ShapeTables() {
+    for (int shape = 0; shape < kShapes; ++shape) {
+      const int negative = shape / 13;
+      const int m = shape % 13 - 3;
+      for (int p = 0; p < 16; ++p) {
+        auto& index_byte = index[static_cast<std::size_t>(shape)][static_cast<std::size_t>(p)];
+        auto& char_byte = chars[static_cast<std::size_t>(shape)][static_cast<std::size_t>(p)];
+        index_byte = 0x80;
+        char_byte = 0;
+        const int q = p - negative;
+        int digit = -1;
+        if (q < 0) {
+          char_byte = '-';
+        } else if (m > 0) {
+          if (q < m) digit = q;
+          else if (q == m) char_byte = '.';
+          else digit = q - 1;
+        } else {
+          if (q == 1) char_byte = '.';
+          else if (q < 2 - m) char_byte = '0';
+          else digit = q - 2 + m;
+        }
+        if (digit >= 0 && digit < 16) index_byte = static_cast<unsigned char>(digit);
+      }
+    }
+  }
+};
+constexpr ShapeTables kShapeTables{};
+
 struct Batch {  // lane i: the digits of float i (unspecified for zero, infinite and NaN lanes)
   alignas(32) std::int32_t exponent[8];
   alignas(32) std::int32_t count[8];
-  alignas(32) std::uint32_t top[8];   // first character of the 9-digit left-aligned text
-  alignas(32) std::uint64_t rest[8];  // the next 8 characters
+  alignas(32) std::int32_t shape[8];   // index into kShapeTables, or -1: write_digits decides
+  alignas(32) std::int32_t length[8];  // of the text, where shape >= 0
+  alignas(32) std::uint64_t rows[8][2];  // the 9 digits left-aligned, then '0's
 };
 
 VTB_AVX2 __m256i mulhi_epu32(__m256i a, __m256i b) {  // high 32 bits of a * b per 32-bit lane
@@ -498,9 +507,23 @@ VTB_AVX2 __m256i eight_digits4(__m128i x) {  // eight_digits for 4 lanes
   return _mm256_or_si256(w, VTB_SPLAT32(0x30303030));
 }
 
+// Rows of 16 characters for lanes 4H..4H+3: the first digit, the next 8, then '0's.
+template <int H>
+VTB_AVX2 void store_rows(__m256i top_chars, __m256i low8, std::uint64_t (*rows)[2]) {
+  const __m256i rest = eight_digits4(half<H>(low8));
+  const __m256i first = _mm256_cvtepu32_epi64(half<H>(top_chars));
+  const __m256i lo = _mm256_or_si256(_mm256_slli_epi64(rest, 8), first);
+  const __m256i hi = _mm256_or_si256(_mm256_srli_epi64(rest, 56), VTB_SPLAT64(0x3030303030303000ULL));
+  const __m256i a = _mm256_unpacklo_epi64(lo, hi);  // rows 0 and 2 of these four
+  const __m256i b = _mm256_unpackhi_epi64(lo, hi);  // rows 1 and 3
+  _mm256_store_si256(reinterpret_cast<__m256i*>(rows[4 * H]), _mm256_permute2x128_si256(a, b, 0x20));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(rows[4 * H + 2]), _mm256_permute2x128_si256(a, b, 0x31));
+}
+
 VTB_AVX2 void digits8(const float* in, Batch& out) {
   const __m256i one = VTB_SPLAT32(1);
-  __m256i bits = _mm256_and_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(in)), VTB_SPLAT32(0x7FFFFFFF));
+  const __m256i sign_bits = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in));
+  __m256i bits = _mm256_and_si256(sign_bits, VTB_SPLAT32(0x7FFFFFFF));
   const __m256i special = _mm256_or_si256(_mm256_cmpeq_epi32(bits, _mm256_setzero_si256()),
                                           _mm256_cmpgt_epi32(bits, VTB_SPLAT32(0x7F7FFFFF)));
   bits = _mm256_blendv_epi8(bits, VTB_SPLAT32(0x3F800000), special);  // 1.0f; written by write_special
@@ -562,16 +585,40 @@ VTB_AVX2 void digits8(const float* in, Batch& out) {
   const __m256i low8 = _mm256_sub_epi32(nine, _mm256_mullo_epi32(top, VTB_SPLAT32(100000000)));
   _mm256_store_si256(reinterpret_cast<__m256i*>(out.exponent), exponent);
   _mm256_store_si256(reinterpret_cast<__m256i*>(out.count), count);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(out.top), _mm256_add_epi32(top, VTB_SPLAT32('0')));
-  _mm256_store_si256(reinterpret_cast<__m256i*>(out.rest), eight_digits4(_mm256_castsi256_si128(low8)));
-  _mm256_store_si256(reinterpret_cast<__m256i*>(out.rest + 4), eight_digits4(_mm256_extracti128_si256(low8, 1)));
+  // The plain-decimal lanes (fixed notation with a fraction: exponent < 0 and the fixed form no
+  // longer than the scientific one) get a shape and a length; the rest go through write_digits.
+  const __m256i m = _mm256_add_epi32(count, exponent);
+  const __m256i integer_part = _mm256_cmpgt_epi32(m, _mm256_setzero_si256());
+  const __m256i fixed_length = _mm256_add_epi32(_mm256_add_epi32(count, one), _mm256_andnot_si256(integer_part, _mm256_sub_epi32(one, m)));
+  const __m256i sci_length = _mm256_sub_epi32(_mm256_add_epi32(count, VTB_SPLAT32(4)), _mm256_cmpgt_epi32(count, one));
+  const __m256i plain = _mm256_andnot_si256(
+      _mm256_or_si256(special, _mm256_cmpgt_epi32(fixed_length, sci_length)),
+      _mm256_cmpgt_epi32(_mm256_setzero_si256(), exponent));
+  const __m256i negative = _mm256_srli_epi32(sign_bits, 31);
+  const __m256i shape = _mm256_add_epi32(_mm256_add_epi32(m, VTB_SPLAT32(3)), _mm256_mullo_epi32(negative, VTB_SPLAT32(13)));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(out.shape), _mm256_or_si256(_mm256_and_si256(plain, shape), _mm256_andnot_si256(plain, VTB_SPLAT32(-1))));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(out.length), _mm256_add_epi32(fixed_length, negative));
+  // Rows of 16 characters: the first digit, the next 8, then '0's.
+  const __m256i top_chars = _mm256_add_epi32(top, VTB_SPLAT32('0'));
+  store_rows<0>(top_chars, low8, out.rows);
+  store_rows<1>(top_chars, low8, out.rows);
 }
 
-[[gnu::always_inline]] inline char* write_lane(char* out, float value, const Batch& batch, int i) {
+__attribute__((target("avx2"), always_inline)) inline char* write_lane(char* out, float value, const Batch& batch, int i) {
+  const int shape = batch.shape[i];
+  if (shape >= 0) [[likely]] {  // one shuffle of the digit row
+    const __m128i row = _mm_load_si128(reinterpret_cast<const __m128i*>(batch.rows[i]));
+    const auto& tables = kShapeTables;
+    const __m128i text = _mm_or_si128(
+        _mm_shuffle_epi8(row, _mm_load_si128(reinterpret_cast<const __m128i*>(tables.index[static_cast<std::size_t>(shape)].data()))),
+        _mm_load_si128(reinterpret_cast<const __m128i*>(tables.chars[static_cast<std::size_t>(shape)].data())));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), text);
+    return out + batch.length[i];
+  }
   const auto bits = std::bit_cast<std::uint32_t>(value);
   if (char* end = write_special(out, bits)) return end;
   return write_digits(out, std::bit_cast<float>(bits & 0x7FFFFFFFU), batch.count[i], batch.exponent[i],
-                      digit_text(batch.top[i], batch.rest[i]));
+                      DigitText{batch.rows[i][0], batch.rows[i][1]});
 }
 
 __attribute__((target("avx2"))) char* write_array_avx2(char* out, std::span<const float> values) {
