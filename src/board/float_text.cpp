@@ -251,7 +251,7 @@ char* write_exact_integer(char* out, float magnitude) {
         out[int_digits] = '.';
         return out + n + 1;
       }
-      // 0.000ddd; fixed_length <= sci_length allows at most 4 zeros after the point.
+      // 0.000ddd; fixed_length <= sci_length allows at most 3 zeros after the point.
       std::memcpy(out, "0.000000", 8);
       std::memcpy(out + 2 - int_digits, &text.lo, 8);
       std::memcpy(out + 10 - int_digits, &text.hi, 8);

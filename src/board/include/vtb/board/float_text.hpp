@@ -16,8 +16,9 @@
 
 namespace vtb::float_text {
 
-/// Room write_float needs at `out`: the longest text it produces ("-1.2345678e-38", 15 chars)
-/// plus the slack its fixed-size stores write past the end.
+/// Room write_float needs at `out`: the longest text it produces (15 characters, a negative float
+/// with 9 digits in scientific notation such as "-1.00000075e-36") plus the slack its fixed-size
+/// stores write past the end.
 inline constexpr std::size_t kMaxChars = 32;
 
 /// value = significand * 10^exponent, significand without trailing decimal zeros (< 10^9).
