@@ -103,3 +103,8 @@ async function main() {
 }
 
 await main();
+// Exit explicitly: after @mcap/support has loaded its WebAssembly decompressors, Node can stay
+// alive after the last task while V8 finishes compiling them in the background (nodejs/node#36616);
+// on a loaded machine that took over 60 s and failed the interop test twice (2026-12-13).
+// Output to files and pipes is synchronous on Linux, so nothing printed is lost.
+process.exit(0);
