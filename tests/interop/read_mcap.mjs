@@ -104,7 +104,8 @@ async function main() {
 
 await main();
 // Exit explicitly: after @mcap/support has loaded its WebAssembly decompressors, Node can stay
-// alive after the last task while V8 finishes compiling them in the background (nodejs/node#36616);
-// on a loaded machine that took over 60 s and failed the interop test twice (2026-12-13).
+// alive after the last task while V8 finishes compiling them in the background (nodejs/node#36616,
+// the likely cause): on a loaded machine (CI, 2026-12-13) the reader printed its complete output
+// and then did not exit within the test's 60 s.
 // Output to files and pipes is synchronous on Linux, so nothing printed is lost.
 process.exit(0);
