@@ -5,8 +5,9 @@
 // float, the closest of those to the exact value, ties to even; the text is std::to_chars' plain
 // form (the shorter of fixed and scientific notation, fixed on a tie). The digits are found with
 // Giulietti's Schubfach method (one 64-bit scale factor per decimal exponent, three products per
-// float, no loops), the text is assembled in registers. Arrays are converted eight floats at a
-// time with AVX2 where the CPU has it (checked at run time); both paths write the same bytes, which
+// float, no loop but for the rare trailing zeros), the text is assembled in registers. Arrays are
+// converted eight floats at a time with AVX2 where the CPU has it (checked at run time; a plain
+// decimal is then one byte shuffle of its digits); both paths write the same bytes, which
 // is checked against std::to_chars for every one of the 2^32 bit patterns by the opt-in test
 // FloatText.EveryBitPatternAsToChars (VTB_FLOAT_TEXT_EXHAUSTIVE=1), and on a sweep in every run.
 

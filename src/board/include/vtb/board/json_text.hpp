@@ -1,7 +1,8 @@
 #pragma once
-// Fast JSON text for bulky payloads (laser scans): writing numbers with std::to_chars (shortest
-// round-trip form, as nlohmann::json writes them) and scanning flat objects of numbers and number
-// arrays with std::from_chars. The text is ordinary JSON; these are only faster paths to it.
+// Fast JSON text for bulky payloads (laser scans): writing numbers in std::to_chars' shortest
+// round-trip form (floats and integer arrays through float_text.hpp, doubles with std::to_chars)
+// and scanning flat objects of numbers and number arrays with std::from_chars. The text is
+// ordinary JSON; these are only faster paths to it.
 
 #include <charconv>
 #include <cmath>
