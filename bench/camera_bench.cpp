@@ -19,7 +19,7 @@ using namespace vtb;
 
 const std::shared_ptr<const world::World>& mars() {
   static const std::shared_ptr<const world::World> w = [] {
-    world::WorldConfig config;
+    world::WorldOptions config;
     config.generator = world::TerrainGenerator::mars;
     return std::make_shared<const world::World>(world::World::build(config, RandomStream(derive_seed(42, "world"))));
   }();

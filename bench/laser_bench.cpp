@@ -29,7 +29,7 @@ using Clock = std::chrono::steady_clock;
 
 const std::shared_ptr<const world::World>& mars() {
   static const std::shared_ptr<const world::World> w = [] {
-    world::WorldConfig config;
+    world::WorldOptions config;
     config.generator = world::TerrainGenerator::mars;
     return std::make_shared<const world::World>(world::World::build(config, RandomStream(derive_seed(42, "world"))));
   }();
@@ -103,7 +103,7 @@ void run_laser(benchmark::State& state, Laser& laser, int threads) {
   const float max_range = static_cast<float>(laser.find_param("max_range_m")->value_json().template get<double>());
   const std::vector<RTCRayHit> prepared = bare_rays(pattern, T, max_range);
   std::vector<float> tfar(prepared.size());
-  const world::SceneConfig scene_config{};
+  const world::SceneOptions scene_options{};
   RTCScene scene = mars()->scene().raw();
   double component_s = 0.0;
   double bare_s = 0.0;
@@ -112,7 +112,7 @@ void run_laser(benchmark::State& state, Laser& laser, int threads) {
     const auto t0 = Clock::now();
     const LaserScan scan = laser.scan_from(T);
     const auto t1 = Clock::now();
-    bare_cast(scene, prepared, tfar, scene_config.parallel_min_rays, scene_config.grain_rays);
+    bare_cast(scene, prepared, tfar, scene_options.parallel_min_rays, scene_options.grain_rays);
     const auto t2 = Clock::now();
     benchmark::DoNotOptimize(scan.range_m.data());
     benchmark::DoNotOptimize(tfar.data());

@@ -159,7 +159,7 @@ void BM_ReplayLaser(benchmark::State& state) {
   register_board_types(registry);
   register_sensor_types(registry);
   record::register_record_types(registry);
-  registry.add_component<ScanSink>("bench.scan_sink", "counts beams");
+  registry.add_component<ScanSink>("bench.scan_sink", ComponentKind::kUtility, "counts beams");
   Resources resources;
   resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));
   const Scenario scenario = parse_scenario("seed: 1\nduration: 60\ncomponents:\n  - name: play\n    type: playback.mcap\n"

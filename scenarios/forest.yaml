@@ -94,10 +94,10 @@ components:
   # Each detector scored against the truth catalogue: a trunk counts as in view when at least 4
   # beams of the ideal scan hit it.
   - name: score_trees_front
-    type: perception.detection_score
+    type: experiment.detection_score
     params: {classes: tree, gate_m: 1.0, min_beams: 4, detection_height_m: 1.5}
   - name: score_trees_rear
-    type: perception.detection_score
+    type: experiment.detection_score
     params: {classes: tree, gate_m: 1.0, min_beams: 4, detection_height_m: 1.5}
   # The Visual GPS: global initialization over the whole stand (position unknown; heading within
   # 3 sigma of the compass), then tracking on every local tree map.

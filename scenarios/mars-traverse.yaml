@@ -91,7 +91,7 @@ components:
     type: perception.laser_rock_detector
     params: {z_m: 1.6, max_range_m: 20}
   - name: score_rocks_lidar
-    type: perception.detection_score
+    type: experiment.detection_score
     params: {classes: rock, gate_m: 1.0, min_beams: 4, min_diameter_m: 0.3, max_range_m: 20,
              min_hit_height_m: 0.1, sensor_z_m: 1.6}
   # The Visual GPS on the detected rocks; odometry carries the pose between them.

@@ -62,8 +62,8 @@ void add_validate_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("validate", "check a scenario (types, parameters, connections, cycles) without running it");
   add_scenario_options(*cmd, *options);
   cmd->callback([options] {
-    Scenario scenario = prepare_scenario(*options);
     const Registry registry = full_registry();
+    Scenario scenario = prepare_scenario(*options, registry);
     Resources resources;
     apply_sections(registry, scenario, resources);
     const Board board(scenario, registry, &resources);

@@ -7,13 +7,13 @@
 
 #include "commands.hpp"
 #include "modules.hpp"
-#include "vtb/record/fit_noise.hpp"
+#include "vtb/errors/fit_noise.hpp"
 
 namespace vtb::app {
 
 void add_fit_noise_command(CLI::App& app) {
   auto path = std::make_shared<std::string>();
-  auto o = std::make_shared<record::FitNoiseOptions>();
+  auto o = std::make_shared<errors::FitNoiseOptions>();
   auto as_json = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
       "fit-noise", "estimate laser range noise (sigma, dropout rate) from scans taken while odometry stands still");
@@ -31,7 +31,7 @@ void add_fit_noise_command(CLI::App& app) {
   cmd->callback([path, o, as_json] {
     const Registry registry = full_registry();
     record::RecordingReader reader(*path, registry);
-    const record::NoiseFit fit = record::fit_range_noise(reader, *o);
+    const errors::NoiseFit fit = errors::fit_range_noise(reader, *o);
     if (*as_json) {
       nlohmann::json j = fit.to_json();
       j["log"] = *path;

@@ -21,13 +21,14 @@
 #include "vtb/core/error.hpp"
 #include "vtb/core/random.hpp"
 #include "vtb/localization/map_from_world.hpp"
+#include "vtb/localization/map_section.hpp"
 #include "vtb/world/world.hpp"
 
 namespace vtb::app {
 
 namespace {
 
-struct MapFromWorldOptions {
+struct MapFromWorldFlags {
   std::string scenario;
   std::string output;
   std::vector<std::string> sigma_m;     // VALUE or CLASS=VALUE, in order
@@ -88,7 +89,7 @@ std::string summary_table(const localization::MapFromWorldSummary& s) {
   return text;
 }
 
-void run_map_from_world(const MapFromWorldOptions& o) {
+void run_map_from_world(const MapFromWorldFlags& o) {
   const std::filesystem::path output(o.output);
   {
     std::string ext = output.extension().string();
@@ -104,19 +105,11 @@ void run_map_from_world(const MapFromWorldOptions& o) {
     throw InputError("the scenario has no 'world' section to make a map of", SourceLocation{scenario.path});
   }
 
-  // 1. The scenario's `map: from_world:` block, if any (the same file, so the same lines).
-  localization::MapFromWorldConfig config;
-  bool seed_given = false;
-  const YAML::Node root = YAML::Load(scenario.text);
-  if (const YAML::Node map_section = root["map"]) {
-    if (!map_section.IsMap()) {
-      throw InputError("the 'map' section must be a mapping (key: value)", location_of(map_section, scenario.path));
-    }
-    if (const YAML::Node block = map_section["from_world"]) {
-      localization::read_map_from_world_config(block, scenario.path, "map.from_world", config);
-      seed_given = block.IsMap() && block["seed"].IsDefined();
-    }
-  }
+  // 1. The scenario's `map: from_world:` block, if any, as `vtb run` reads it.
+  const localization::MapFromWorldSection section =
+      localization::read_from_world_section(scenario).value_or(localization::MapFromWorldSection{});
+  localization::MapFromWorldOptions config = section.config;
+  bool seed_given = section.seed_given;
   // 2. --set map.<field>=value (in order) and world.<field>=value (for the world section).
   for (const auto& s : o.sets) {
     Scenario scratch;
@@ -126,7 +119,7 @@ void run_map_from_world(const MapFromWorldOptions& o) {
       scenario.overrides.push_back(a);
     } else if (a.component == "map") {
       const std::string param = a.param.rfind("from_world.", 0) == 0 ? a.param.substr(11) : a.param;
-      localization::read_map_from_world_config(nested(param, a.value.node), a.where.file, "map.from_world", config);
+      localization::read_map_from_world_options(nested(param, a.value.node), a.where.file, "map.from_world", config);
       seed_given = seed_given || param == "seed";
     } else {
       throw InputError(fmt::format("`vtb map from-world` takes map.<field> and world.<field> overrides, not '{}.{}'",
@@ -197,7 +190,7 @@ void run_map_from_world(const MapFromWorldOptions& o) {
 void add_map_command(CLI::App& app) {
   CLI::App* map = app.add_subcommand("map", "make global landmark maps");
   map->require_subcommand(1);
-  auto o = std::make_shared<MapFromWorldOptions>();
+  auto o = std::make_shared<MapFromWorldFlags>();
   CLI::App* cmd = map->add_subcommand(
       "from-world",
       "make the \"remote sensing\" landmark map of a scenario's world: its ground-truth catalogue with the "

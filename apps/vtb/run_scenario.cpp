@@ -18,7 +18,6 @@
 #include "vtb/experiment/report.hpp"
 #include "vtb/experiment/run_trace.hpp"
 #include "vtb/localization/landmark_map.hpp"
-#include "vtb/record/map_section.hpp"
 #include "vtb/record/playback.hpp"
 #include "vtb/record/recorder.hpp"
 #include "vtb/world/world.hpp"
@@ -27,7 +26,7 @@ namespace vtb::app {
 
 using nlohmann::json;
 
-Scenario prepare_scenario(const RunOptions& options) {
+Scenario prepare_scenario(const RunOptions& options, const Registry& registry) {
   Scenario scenario = load_scenario(options.scenario_path);
   if (options.seed) scenario.seed = *options.seed;
   if (options.duration_s) {
@@ -39,7 +38,7 @@ Scenario prepare_scenario(const RunOptions& options) {
     scenario.realtime_factor = *options.realtime_factor;
   }
   for (const auto& s : options.sets) add_override(scenario, s);
-  if (options.ideal) disable_error_models(scenario);
+  if (options.ideal) disable_error_models(scenario, registry);
   return scenario;
 }
 
@@ -133,11 +132,11 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
   const auto wall_start = std::chrono::steady_clock::now();
   std::optional<tbb::global_control> thread_limit;
   if (options.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, options.threads);
-  Scenario scenario = prepare_scenario(options);
+  Scenario scenario = prepare_scenario(options, registry);
   Resources resources;
   resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));  // for playback
   if (!options.replay_path.empty()) {
-    resources.put(std::make_shared<const record::ReplaySource>(record::ReplaySource{options.replay_path}));  // map.attachment
+    resources.put(std::shared_ptr<const Attachments>(std::make_shared<const record::RecordingAttachments>(options.replay_path)));
   }
   apply_sections(registry, scenario, resources);
 

@@ -30,7 +30,7 @@ struct RunOptions {
 };
 
 /// Loads the scenario with all command-line overrides applied (throws InputError).
-[[nodiscard]] Scenario prepare_scenario(const RunOptions& options);
+[[nodiscard]] Scenario prepare_scenario(const RunOptions& options, const Registry& registry);
 
 /// Runs the scenario and writes DIR/summary.json; returns the summary.
 nlohmann::json run_scenario(const RunOptions& options, const Registry& registry);

@@ -9,6 +9,19 @@
 #include "vtb/core/error.hpp"
 
 namespace vtb {
+
+std::string_view to_string(OutputRole role) {
+  switch (role) {
+    case OutputRole::kData: return "data";
+    case OutputRole::kGroundTruth: return "ground_truth";
+  }
+  return "data";
+}
+
+OutputRole parse_output_role(std::string_view name) {
+  return name == "ground_truth" ? OutputRole::kGroundTruth : OutputRole::kData;
+}
+
 namespace {
 // Interned frame names live for the whole process; the set only grows (frame names are few).
 const std::string* intern(std::string_view name) {

@@ -9,6 +9,21 @@ namespace vtb {
 
 using nlohmann::json;
 
+std::string_view to_string(ComponentKind kind) {
+  switch (kind) {
+    case ComponentKind::kSimulatedSensor: return "simulated_sensor";
+    case ComponentKind::kRealSensor: return "real_sensor";
+    case ComponentKind::kVirtualSensor: return "virtual_sensor";
+    case ComponentKind::kErrorModel: return "error_model";
+    case ComponentKind::kPerception: return "perception";
+    case ComponentKind::kLocalization: return "localization";
+    case ComponentKind::kExperiment: return "experiment";
+    case ComponentKind::kSimulation: return "simulation";
+    case ComponentKind::kUtility: return "utility";
+  }
+  return "utility";
+}
+
 void Registry::add_component_type(ComponentTypeInfo info) {
   const std::string key = info.type;
   if (!components_.emplace(key, std::move(info)).second) {
@@ -59,6 +74,12 @@ void apply_sections(const Registry& registry, Scenario& scenario, Resources& res
 const ComponentTypeInfo* Registry::find_component(std::string_view type) const {
   auto it = components_.find(type);
   return it == components_.end() ? nullptr : &it->second;
+}
+
+std::optional<ComponentKind> Registry::kind_of(std::string_view type) const {
+  const ComponentTypeInfo* info = find_component(type);
+  if (info == nullptr) return std::nullopt;
+  return info->kind;
 }
 
 const PayloadType* Registry::find_payload(std::string_view name) const {
@@ -117,6 +138,7 @@ json Registry::describe(std::string_view type) const {
                       {"doc", p->doc_text()}});
   }
   return json{{"type", info->type},
+              {"kind", to_string(info->kind)},
               {"doc", info->doc},
               {"periodic", prototype->periodic()},
               {"inputs", inputs},

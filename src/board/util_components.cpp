@@ -78,15 +78,15 @@ void register_board_types(Registry& registry) {
   registry.add_payload<Pose2DWithCovariance>();
   registry.add_payload<Pose3DWithCovariance>();
   registry.add_payload<Event>();
-  registry.add_component<util::Constant>("util.constant", "Publishes a constant scalar at its rate.");
+  registry.add_component<util::Constant>("util.constant", ComponentKind::kUtility, "Publishes a constant scalar at its rate.");
   registry.add_component<util::RandomWalk>(
-      "util.random_walk", "A Gaussian random walk from the component's own random stream (a test signal).");
-  registry.add_component<util::Gain>("util.gain", "Multiplies every input sample by a runtime-changeable gain.");
-  registry.add_component<util::Pass>("util.pass", "Republishes every input sample unchanged (shares the payload).");
-  registry.add_component<util::Sum>("util.sum", "Adds the latest passive input b to every sample of the trigger input a.");
-  registry.add_component<util::Counter>("util.counter",
+      "util.random_walk", ComponentKind::kUtility, "A Gaussian random walk from the component's own random stream (a test signal).");
+  registry.add_component<util::Gain>("util.gain", ComponentKind::kUtility, "Multiplies every input sample by a runtime-changeable gain.");
+  registry.add_component<util::Pass>("util.pass", ComponentKind::kUtility, "Republishes every input sample unchanged (shares the payload).");
+  registry.add_component<util::Sum>("util.sum", ComponentKind::kUtility, "Adds the latest passive input b to every sample of the trigger input a.");
+  registry.add_component<util::Counter>("util.counter", ComponentKind::kUtility,
                                         "Counts the samples it receives and reports count, mean, min and max.");
-  registry.add_component<util::StopWhen>("util.stop_when",
+  registry.add_component<util::StopWhen>("util.stop_when", ComponentKind::kUtility,
                                          "Ends the run when the input's magnitude reaches a threshold.");
 }
 

@@ -12,7 +12,7 @@ namespace {
 template <Payload T>
 void add_timing(Registry& r, const std::string& suffix) {
   r.add_component<Timing<T>>(
-      "error.timing." + suffix,
+      "error.timing." + suffix, ComponentKind::kErrorModel,
       "Latency (delivery and, by default, stamps delayed by latency_s; delivered on a periodic grid of rate_hz), "
       "Gaussian stamp jitter and random sample drops for " + std::string(PayloadTraits<T>::name) + " samples.");
 }
@@ -20,39 +20,39 @@ void add_timing(Registry& r, const std::string& suffix) {
 
 void register_error_models(Registry& r) {
   r.add_component<RangeNoise>(
-      "error.range_noise",
+      "error.range_noise", ComponentKind::kErrorModel,
       "Laser range noise: white noise per beam with σ = sigma_m + sigma_per_m·range, bias, Gauss–Markov drift and "
       "random walk shared by the scan, quantization.");
-  r.add_component<RangeLimits>("error.range_limits",
+  r.add_component<RangeLimits>("error.range_limits", ComponentKind::kErrorModel,
                                "Laser minimum/maximum range (invalidate or clamp) and maximum incidence angle.");
-  r.add_component<BeamDropout>("error.beam_dropout",
+  r.add_component<BeamDropout>("error.beam_dropout", ComponentKind::kErrorModel,
                                "Random loss of single beams, and bursts of whole-scan loss (rate, mean duration).");
   r.add_component<WindowDirt>(
-      "error.window_dirt",
+      "error.window_dirt", ComponentKind::kErrorModel,
       "Dirt on the sensor window: a persistent azimuth-elevation occlusion mask (blotches drawn at start, growing "
       "over time, plus fixed sectors); blocked beams return nothing or a return from the window.");
   r.add_component<ReflectivityErrors>(
-      "error.reflectivity",
+      "error.reflectivity", ComponentKind::kErrorModel,
       "Return probability and range noise from each beam's reflectivity and incidence angle: dark and grazing "
       "surfaces return less often and noisier.");
-  r.add_component<ClassNoise>("error.class_noise",
+  r.add_component<ClassNoise>("error.class_noise", ComponentKind::kErrorModel,
                               "Range noise σ and dropout probability per hit class (ground, rock, tree, clutter, other).");
-  r.add_component<MedianFilter>("error.median_filter", "Median of the ranges over neighbouring beams of a row.");
-  r.add_component<MovingAverage>("error.moving_average", "Mean of the ranges over neighbouring beams of a row.");
+  r.add_component<MedianFilter>("error.median_filter", ComponentKind::kErrorModel, "Median of the ranges over neighbouring beams of a row.");
+  r.add_component<MovingAverage>("error.moving_average", ComponentKind::kErrorModel, "Mean of the ranges over neighbouring beams of a row.");
   r.add_component<MixedPixels>(
-      "error.mixed_pixels",
+      "error.mixed_pixels", ComponentKind::kErrorModel,
       "Mixed-pixel artefacts: at a depth discontinuity a beam returns a range between foreground and background.");
-  r.add_component<ScalarNoise>("error.scalar_noise",
+  r.add_component<ScalarNoise>("error.scalar_noise", ComponentKind::kErrorModel,
                                "The full noise model (white, density, bias, Gauss–Markov drift, random walk, "
                                "quantization) on a scalar.");
-  r.add_component<GpsErrors>("error.gps",
+  r.add_component<GpsErrors>("error.gps", ComponentKind::kErrorModel,
                              "GPS white noise and drift, outages (rate, mean duration) and multipath jumps.");
-  r.add_component<CompassErrors>("error.compass",
+  r.add_component<CompassErrors>("error.compass", ComponentKind::kErrorModel,
                                  "Compass noise, bias, drift, bias steps and a sinusoidal disturbance.");
   r.add_component<OdometryErrors>(
-      "error.odometry",
+      "error.odometry", ComponentKind::kErrorModel,
       "Odometry scale error and heading-rate bias (plus noise) on v and ω, with the pose re-integrated from them.");
-  r.add_component<ImuErrors>("error.imu",
+  r.add_component<ImuErrors>("error.imu", ComponentKind::kErrorModel,
                              "IMU noise per axis: white noise density, bias, bias instability (Gauss–Markov), "
                              "random walk, quantization for gyro and accelerometer.");
   add_timing<LaserScan>(r, "laser_scan");
@@ -68,10 +68,10 @@ void register_error_models(Registry& r) {
   add_timing<Pose3DWithCovariance>(r, "pose3d");
 }
 
-std::size_t disable_error_models(Scenario& scenario) {
+std::size_t disable_error_models(Scenario& scenario, const Registry& registry) {
   std::size_t n = 0;
   for (const auto& c : scenario.components) {
-    if (c.type.starts_with("error.")) {
+    if (registry.kind_of(c.type) == ComponentKind::kErrorModel) {
       add_override(scenario, c.name + ".enabled=false");
       ++n;
     }

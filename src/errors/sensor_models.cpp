@@ -147,17 +147,7 @@ std::optional<Odometry> OdometryErrors::process(const Sample<Odometry>& in) {
   } else if (dt > 0.0) {
     // Exact integration of a constant (v, ω) over dt: an arc (a straight line for ω = 0).
     const double v = out.linear_velocity_mps;
-    const double w = out.angular_velocity_radps;
-    const double dtheta = w * dt;
-    double dx = v * dt;
-    double dy = 0.0;
-    if (std::abs(dtheta) > 1e-9) {
-      dx = v / w * std::sin(dtheta);
-      dy = v / w * (1.0 - std::cos(dtheta));
-    } else {
-      dy = 0.5 * v * dt * dtheta;  // second-order term of the arc
-    }
-    pose_ = pose_ * Pose2{dx, dy, dtheta};
+    pose_ = pose_ * arc_increment(v, out.angular_velocity_radps, dt);
     distance_m_ += std::abs(v) * dt;
   }
   out.pose = pose_;

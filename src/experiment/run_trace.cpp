@@ -8,7 +8,7 @@
 #include "vtb/board/types.hpp"
 #include "vtb/core/geometry.hpp"
 #include "vtb/experiment/metrics.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::experiment {
@@ -35,12 +35,11 @@ TraceCollector::TraceCollector(Board& board, TimeNs start_time, TraceOptions opt
   RunTrace* trace = &trace_;
   const std::size_t max_detections = options_.max_detections;
 
-  // Truth: rover.truth-like outputs first, then a component named "truth" (replay).
+  // Truth: the first true pose (rover.truth, or a replayed recording's truth topic).
   OutputBase* truth = nullptr;
   for (Component* c : board.order())
     for (const auto& out : c->outputs())
-      if (out->type().cpp_type == typeid(Pose3DWithCovariance) && !truth &&
-          (out->name() == "truth" || c->name() == "truth"))
+      if (out->type().cpp_type == typeid(Pose3DWithCovariance) && !truth && out->role() == OutputRole::kGroundTruth)
         truth = out.get();
   if (truth) {
     trace_.truth_topic = topic_of(*truth);

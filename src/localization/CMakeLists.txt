@@ -4,8 +4,8 @@
 
 vtb_module(localization
   SOURCES landmark_map.cpp landmark_index.cpp resampling.cpp likelihood.cpp particle_filter.cpp
-          map_from_world.cpp odometry_input.cpp visual_gps_component.cpp
-  DEPS vtb::core vtb::world vtb::board vtb::sensors vtb::perception TBB::tbb Eigen3::Eigen
+          map_from_world.cpp map_section.cpp odometry_input.cpp visual_gps_component.cpp
+  DEPS vtb::core vtb::world vtb::board vtb::sensors TBB::tbb Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json fmt::fmt)
 
 # MRCLAM (UTIAS multi-robot dataset) reader and evaluation, shared by the development tool and
@@ -24,5 +24,5 @@ vtb_warnings(mrclam_eval)
 vtb_unit_test(localization_test
   SOURCES test/landmark_map_test.cpp test/landmark_index_test.cpp test/resampling_test.cpp
           test/particle_filter_test.cpp test/odometry_input_test.cpp test/mrclam_test.cpp test/map_from_world_test.cpp
-          test/visual_gps_component_test.cpp
-  DEPS vtb::localization vtb_localization_mrclam TBB::tbb)
+          test/visual_gps_component_test.cpp test/map_section_test.cpp
+  DEPS vtb::localization vtb_localization_mrclam vtb::record TBB::tbb)

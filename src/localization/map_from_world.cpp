@@ -37,17 +37,17 @@ double perturbed_size(double size_m, double relative_noise) {
 
 }  // namespace
 
-double MapFromWorldConfig::sigma_for(const std::string& class_name) const {
+double MapFromWorldOptions::sigma_for(const std::string& class_name) const {
   const auto it = sigma_m_per_class.find(class_name);
   return it == sigma_m_per_class.end() ? sigma_m : it->second;
 }
 
-double MapFromWorldConfig::min_size_for(const std::string& class_name) const {
+double MapFromWorldOptions::min_size_for(const std::string& class_name) const {
   const auto it = min_size_m_per_class.find(class_name);
   return it == min_size_m_per_class.end() ? min_size_m : it->second;
 }
 
-void MapFromWorldConfig::validate() const {
+void MapFromWorldOptions::validate() const {
   if (classes.empty()) throw InputError("classes must name at least one landmark class (tree, rock, crater, hill, clutter)");
   for (std::size_t i = 0; i < classes.size(); ++i) {
     check_class_name(classes[i], "classes");
@@ -76,7 +76,7 @@ void MapFromWorldConfig::validate() const {
 }
 
 MapFromWorldResult map_from_catalogue(const world::LandmarkCatalogue& catalogue, const world::Extents2& area,
-                                      const MapFromWorldConfig& config,
+                                      const MapFromWorldOptions& config,
                                       const std::function<double(double, double)>& ground_height_m) {
   config.validate();
   if (config.commission_rate > 0.0 && !(area.width() > 0.0 && area.height() > 0.0)) {
@@ -195,13 +195,13 @@ MapFromWorldResult map_from_catalogue(const world::LandmarkCatalogue& catalogue,
   return result;
 }
 
-MapFromWorldResult map_from_world(const world::World& world, const MapFromWorldConfig& config) {
+MapFromWorldResult map_from_world(const world::World& world, const MapFromWorldOptions& config) {
   return map_from_catalogue(world.catalogue(), world.extents(), config,
                             [&world](double x, double y) { return world.height_at(x, y); });
 }
 
-void read_map_from_world_config(const YAML::Node& block, const std::string& file, const std::string& path,
-                                MapFromWorldConfig& config) {
+void read_map_from_world_options(const YAML::Node& block, const std::string& file, const std::string& path,
+                                MapFromWorldOptions& config) {
   world::YamlMap m(block, file, path);
   if (const YAML::Node classes = m.node("classes")) {
     if (!classes.IsSequence() || classes.size() == 0) {

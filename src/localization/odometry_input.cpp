@@ -61,9 +61,7 @@ void OdometryInput::advance_to(double t_s, ParticleFilter& filter, const std::fu
     }
     const double t_next = std::min({t_s, change, t + step - pending_dt_});
     const double dt = t_next - t;
-    const double half = 0.5 * omega_ * dt;
-    const double chord = std::abs(half) > 1e-12 ? v_ * dt * std::sin(half) / half : v_ * dt;
-    pending_ = pending_ * Pose2{chord * std::cos(half), chord * std::sin(half), omega_ * dt};
+    pending_ = pending_ * arc_increment(v_, omega_, dt);
     pending_dt_ += dt;
     t_ = t_next;
     if (pending_dt_ >= step - 1e-6) {

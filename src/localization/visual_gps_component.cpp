@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -12,75 +11,12 @@
 #include "vtb/board/types.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/suggest.hpp"
+#include "vtb/localization/map_section.hpp"
 
-namespace vtb {
-
-using nlohmann::json;
-
-json PayloadTraits<FilterStatistics>::to_json(const FilterStatistics& v) {
-  return json{{"mode", v.mode},
-              {"particle_count", v.particle_count},
-              {"ess", v.ess},
-              {"spread_xy_m", v.spread_xy_m},
-              {"spread_heading_rad", v.spread_heading_rad},
-              {"global_iterations", v.global_iterations},
-              {"matched_landmarks", v.matched_landmarks},
-              {"observations_used", v.observations_used},
-              {"observations_skipped", v.observations_skipped},
-              {"update_time_s", v.update_time_s},
-              {"updates", v.updates},
-              {"kidnaps", v.kidnaps},
-              {"jumps", v.jumps}};
-}
-
-FilterStatistics PayloadTraits<FilterStatistics>::from_json(const json& j) {
-  FilterStatistics v;
-  const json& mode = json_member(j, "mode");
-  if (!mode.is_string()) throw InputError("FilterStatistics 'mode' must be a string");
-  v.mode = mode.get<std::string>();
-  const auto count = [&](std::string_view key) {
-    const json& c = json_member(j, key);
-    if (!c.is_number_unsigned()) throw InputError(fmt::format("FilterStatistics '{}' must be a count", key));
-    return c.get<std::uint64_t>();
-  };
-  v.particle_count = count("particle_count");
-  v.ess = json_number(j, "ess");
-  v.spread_xy_m = json_number(j, "spread_xy_m");
-  v.spread_heading_rad = json_number(j, "spread_heading_rad");
-  v.global_iterations = count("global_iterations");
-  v.matched_landmarks = count("matched_landmarks");
-  v.observations_used = count("observations_used");
-  v.observations_skipped = count("observations_skipped");
-  v.update_time_s = json_number(j, "update_time_s");
-  v.updates = count("updates");
-  v.kidnaps = count("kidnaps");
-  v.jumps = count("jumps");
-  return v;
-}
-
-json PayloadTraits<FilterStatistics>::schema() {
-  return json_schema::object(
-      {{"mode", json_schema::string("uninitialized, global_search or tracking")},
-       {"particle_count", json_schema::integer()},
-       {"ess", json_schema::number("effective sample size after weighting")},
-       {"spread_xy_m", json_schema::number()},
-       {"spread_heading_rad", json_schema::number()},
-       {"global_iterations", json_schema::integer("global-search iterations so far")},
-       {"matched_landmarks", json_schema::integer("observations explained better than clutter")},
-       {"observations_used", json_schema::integer()},
-       {"observations_skipped", json_schema::integer("non-finite, unknown class / identity, ignored")},
-       {"update_time_s", json_schema::number("wall time of the update")},
-       {"updates", json_schema::integer()},
-       {"kidnaps", json_schema::integer("re-initializations so far")},
-       {"jumps", json_schema::integer("estimates inconsistent with GPS / compass so far")}},
-      {"mode", "particle_count", "ess", "spread_xy_m", "spread_heading_rad", "global_iterations", "matched_landmarks",
-       "observations_used", "observations_skipped", "update_time_s", "updates", "kidnaps", "jumps"},
-      "vtb.FilterStatistics");
-}
-
-}  // namespace vtb
 
 namespace vtb::localization {
+
+using nlohmann::json;
 
 namespace {
 
@@ -769,9 +705,7 @@ void VisualGpsComponent::on_landmarks(const Sample<LandmarkObservations>& sample
     return;
   }
   flush_prediction();
-  const auto wall0 = std::chrono::steady_clock::now();
   const UpdateReport r = filter_->update(local);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   ++updates_;
   observations_used_ += r.used;
   if (r.mode == FilterMode::tracking && !convergence_time_s_) convergence_time_s_ = t - first_input_s_.value_or(t);
@@ -789,7 +723,6 @@ void VisualGpsComponent::on_landmarks(const Sample<LandmarkObservations>& sample
   fs.matched_landmarks = r.matched;
   fs.observations_used = r.used;
   fs.observations_skipped = skipped + r.skipped_nonfinite + r.skipped_unknown_class;
-  fs.update_time_s = wall;
   fs.updates = updates_;
   fs.kidnaps = s.kidnaps + s.mode_switches;
   fs.jumps = jumps_;
@@ -902,9 +835,9 @@ json VisualGpsComponent::report() const {
 }
 
 void register_localization_types(Registry& registry) {
-  registry.add_payload<::vtb::FilterStatistics>();
+  registry.add_section("map", handle_map_section);
   registry.add_component<VisualGpsComponent>(
-      "localization.visual_gps",
+      "localization.visual_gps", ComponentKind::kLocalization,
       "The Visual GPS: a particle filter that matches each local landmark map (robot frame) against the global "
       "landmark map (the scenario's `map:` section) by class or identity; global initialization over an area (or "
       "around a GPS fix / compass heading), odometry prediction with held commands, tracking with resampling, "

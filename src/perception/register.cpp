@@ -1,8 +1,6 @@
 #include "vtb/perception/register.hpp"
 
 #include "vtb/board/registry.hpp"
-#include "vtb/perception/detection_score.hpp"
-#include "vtb/perception/landmarks.hpp"
 #include "vtb/perception/merge_landmarks.hpp"
 #include "vtb/perception/rock_detector.hpp"
 #include "vtb/perception/tree_detector.hpp"
@@ -10,27 +8,21 @@
 namespace vtb {
 
 void register_perception_types(Registry& registry) {
-  registry.add_payload<LandmarkObservations>();
   registry.add_component<perception::LaserTreeDetector>(
-      "perception.laser_tree_detector",
+      "perception.laser_tree_detector", ComponentKind::kPerception,
       "Tree trunks in a 2D laser scan: segments at range discontinuities (break distance growing with range), "
       "circle fit per segment (algebraic, then geometric Gauss-Newton), rejection by diameter, fit residual, point "
       "count and arc; trunk centres with diameter and covariance in the robot frame (set the mount parameters to "
       "the laser's mounting).");
   registry.add_component<perception::LaserRockDetector>(
-      "perception.laser_rock_detector",
+      "perception.laser_rock_detector", ComponentKind::kPerception,
       "Rocks in a 3D or tilted 2D laser scan: points into the robot frame by the full mount pose, a local ground "
       "plane per cell from the lowest points (lower envelope), points above it clustered on a grid, PCA ellipse "
       "footprint, diameter, height and centre, rejection by size.");
   registry.add_component<perception::MergeLandmarks>(
-      "perception.merge_landmarks",
+      "perception.merge_landmarks", ComponentKind::kPerception,
       "One local landmark map from several detectors: all detections published on inputs a-d in one instant, "
       "as one sample stamped with that instant (robot frame).");
-  registry.add_component<perception::DetectionScore>(
-      "perception.detection_score",
-      "Scores a detector against the simulation truth: detections matched one-to-one to the nearest catalogue "
-      "landmark of their class within a gate; landmarks in view (enough ideal-scan beams) count for recall. "
-      "Reports precision, recall, position and diameter RMSE per class as metrics.");
 }
 
 }  // namespace vtb

@@ -49,7 +49,7 @@ struct GroundCell {
 
 // The local plane for one cell from the minima of the cells around it.
 Eigen::Vector3d fit_local_plane(const Grid& grid, const std::vector<GroundCell>& cells, std::int64_t ix,
-                                std::int64_t iy, const RockDetectorConfig& config) {
+                                std::int64_t iy, const RockDetectorOptions& config) {
   const auto reach = static_cast<std::int64_t>(std::ceil(config.ground_radius_m / config.ground_cell_m));
   const Vec2 centre = grid.centre(ix, iy);
   struct Sample {
@@ -104,7 +104,7 @@ Eigen::Vector3d fit_local_plane(const Grid& grid, const std::vector<GroundCell>&
 
 }  // namespace
 
-void RockDetectorConfig::validate() const {
+void RockDetectorOptions::validate() const {
   require(max_range_m > 0.0, fmt::format("max_range_m must be > 0 (got {})", max_range_m));
   require(ground_cell_m > 0.0, fmt::format("ground_cell_m must be > 0 (got {})", ground_cell_m));
   require(ground_radius_m >= ground_cell_m,
@@ -121,7 +121,7 @@ void RockDetectorConfig::validate() const {
 }
 
 LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robot_sensor,
-                                  const RockDetectorConfig& config, RockDetectorStats* stats) {
+                                  const RockDetectorOptions& config, RockDetectorStats* stats) {
   RockDetectorStats local;
   RockDetectorStats& st = stats != nullptr ? *stats : local;
   ++st.scans;

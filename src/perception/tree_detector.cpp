@@ -44,7 +44,7 @@ double arc_extent(const std::vector<Vec2>& points, const Vec2& c) {
 
 }  // namespace
 
-void TreeDetectorConfig::validate() const {
+void TreeDetectorOptions::validate() const {
   require(jump_m > 0.0 && std::isfinite(jump_m), fmt::format("jump_m must be > 0 (got {})", jump_m));
   require(jump_per_m >= 0.0 && std::isfinite(jump_per_m), fmt::format("jump_per_m must be >= 0 (got {})", jump_per_m));
   require(max_gap_beams >= 0, fmt::format("max_gap_beams must be >= 0 (got {})", max_gap_beams));
@@ -80,7 +80,7 @@ std::uint32_t majority_object_id(const LaserScan& scan, const std::vector<std::s
   return best;
 }
 
-std::vector<ScanSegment> segment_scan(const LaserScan& scan, const TreeDetectorConfig& config,
+std::vector<ScanSegment> segment_scan(const LaserScan& scan, const TreeDetectorOptions& config,
                                       TreeDetectorStats* stats) {
   std::vector<ScanSegment> segments;
   const std::size_t n = std::min(scan.range_m.size(), scan.azimuth_rad.size());
@@ -113,7 +113,7 @@ std::vector<ScanSegment> segment_scan(const LaserScan& scan, const TreeDetectorC
 }
 
 LandmarkObservations detect_trees(const LaserScan& scan, const Isometry3& T_robot_sensor,
-                                  const TreeDetectorConfig& config, TreeDetectorStats* stats) {
+                                  const TreeDetectorOptions& config, TreeDetectorStats* stats) {
   TreeDetectorStats local;
   TreeDetectorStats& st = stats != nullptr ? *stats : local;
   ++st.scans;

@@ -16,21 +16,17 @@ target_link_libraries(vtb_mcap PUBLIC vtb::core PRIVATE fmt::fmt PkgConfig::ZSTD
 vtb_warnings(vtb_mcap)
 
 vtb_module(record
-  SOURCES recording.cpp recorder.cpp playback.cpp foxglove.cpp map_section.cpp
-          fit_noise.cpp importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp
-          importers/victoria_park.cpp
-  DEPS vtb::core vtb::mcap vtb::board vtb::sensors vtb::perception vtb::localization vtb::world
+  SOURCES recording.cpp recorder.cpp playback.cpp foxglove.cpp
+          importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp importers/victoria_park.cpp
+  DEPS vtb::core vtb::mcap vtb::board vtb::sensors
   PRIVATE_DEPS fmt::fmt BZip2::BZip2 ${OpenCV_LIBS})
 target_include_directories(vtb_record SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 vtb_unit_test(mcap_test
   SOURCES test/mcap_test.cpp test/foxglove_test.cpp
   DEPS vtb::record)
-vtb_unit_test(map_section_test
-  SOURCES test/map_section_test.cpp
-  DEPS vtb::record)
 vtb_unit_test(importers_test
-  SOURCES test/importers_test.cpp test/fit_noise_test.cpp
+  SOURCES test/importers_test.cpp
   DEPS vtb::record BZip2::BZip2)
 if(TARGET importers_test)
   target_include_directories(importers_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # importers/import_support.hpp

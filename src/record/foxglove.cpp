@@ -14,7 +14,7 @@
 #include "vtb/core/base64.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/suggest.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::record {
@@ -301,11 +301,11 @@ GeodeticPosition to_geodetic(const GeodeticOrigin& origin, const std::array<doub
   return g;
 }
 
-std::vector<FoxgloveView> foxglove_views(const AnySample& first, std::string_view component, std::string_view port,
+std::vector<FoxgloveView> foxglove_views(const AnySample& first, std::string_view component, OutputRole role,
                                          const FoxgloveOptions& options) {
   std::vector<FoxgloveView> views;
   if (auto view = foxglove_view(first)) views.push_back(std::move(*view));
-  if (first.type == &payload_type<Pose3DWithCovariance>() && port == "truth") views.push_back(transforms_view(options));
+  if (first.type == &payload_type<Pose3DWithCovariance>() && role == OutputRole::kGroundTruth) views.push_back(transforms_view(options));
   if (first.type == &payload_type<GpsFix>()) views.push_back(location_view(options, std::string(component)));
   if (first.type == &payload_type<Image>()) {
     const auto& image = *static_cast<const Image*>(first.payload.get());

@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "vtb/core/error.hpp"
-#include "vtb/record/map_section.hpp"
 #include "vtb/record/recorder.hpp"
 
 namespace vtb::record {
@@ -30,6 +29,7 @@ void Playback::configure() {
     const RecordedTopic& t = reader_->topics()[i];
     if (t.type == nullptr || (!wanted.empty() && wanted.count(t.topic) == 0)) continue;
     ports_[i] = &adopt_output(registry->make_output(*t.type, *this, t.topic, "recorded " + t.schema_name, Frame(t.topic)));
+    ports_[i]->set_role(t.role);
     played_.push_back(t.topic);
     missing.erase(t.topic);
   }
@@ -88,10 +88,12 @@ std::vector<std::string> apply_replay(Scenario& scenario, const std::string& rec
   for (const auto& t : reader.topics()) {
     if (t.type != nullptr) topics.insert(t.topic);
   }
-  // Replace simulated sources whose outputs were recorded.
+  // Replace the simulation's sources (simulated sensors, the simulated robot) whose outputs were
+  // recorded.
   std::set<std::string> replaced;
   for (const auto& c : scenario.components) {
-    if (c.type.rfind("sim.", 0) != 0) continue;
+    const auto kind = registry.kind_of(c.type);
+    if (kind != ComponentKind::kSimulatedSensor && kind != ComponentKind::kSimulation) continue;
     for (const auto& t : topics) {
       if (t.rfind(c.name + ".", 0) == 0) replaced.insert(c.name);
     }
@@ -141,10 +143,9 @@ std::vector<std::string> apply_replay(Scenario& scenario, const std::string& rec
 }
 
 void register_record_types(Registry& registry) {
-  registry.add_component<Playback>("playback.mcap",
+  registry.add_component<Playback>("playback.mcap", ComponentKind::kVirtualSensor,
                                    "Plays a vtb recording (MCAP): one output per recorded topic (port name = topic), "
                                    "samples published at their recorded times; a virtual sensor.");
-  registry.add_section("map", handle_map_section);
   registry.add_section("record", [](const ScenarioValue& section, Scenario& scenario, Resources& resources) {
     resources.put(std::make_shared<RecordOptions>(parse_record_section(section, scenario.path)));
   });

@@ -186,7 +186,7 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
       const std::string topic = c->name() + "." + out->name();
       known.push_back(topic);
       if (!selected(options.topics, topic, c->name())) continue;
-      const std::size_t id = state_->writer.add_topic(topic, out->type());
+      const std::size_t id = state_->writer.add_topic(topic, out->type(), out->role());
       ++state_->topics;
       std::weak_ptr<State> weak = state_;
       struct Views {
@@ -197,10 +197,10 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
       auto views = std::make_shared<Views>();
       const bool foxglove = options.foxglove;
       const std::string component = c->name();
-      const std::string port = out->name();
+      const OutputRole role = out->role();
       const TimeNs min_interval = options.max_rate_hz > 0.0 ? seconds_to_ns(1.0 / options.max_rate_hz) : 0;
       auto last = std::make_shared<TimeNs>(std::numeric_limits<TimeNs>::min());
-      out->add_tap([weak, id, topic, views, foxglove, foxglove_options, component, port, min_interval, last](
+      out->add_tap([weak, id, topic, views, foxglove, foxglove_options, component, role, min_interval, last](
                        const OutputBase&, const AnySample& sample) {
         auto s = weak.lock();
         if (!s || s->closed) return;
@@ -213,7 +213,7 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
         if (!foxglove) return;
         if (!views->tried) {
           views->tried = true;
-          views->views = foxglove_views(sample, component, port, *foxglove_options);
+          views->views = foxglove_views(sample, component, role, *foxglove_options);
           for (const auto& v : views->views) {
             views->topics.push_back(s->writer.add_view_topic(topic + v.topic_suffix, v.schema_name, v.schema));
           }

@@ -20,7 +20,7 @@ RecordingWriter::RecordingWriter(const std::filesystem::path& path, mcap::Writer
 
 RecordingWriter::~RecordingWriter() = default;
 
-std::size_t RecordingWriter::add_topic(const std::string& topic, const PayloadType& type) {
+std::size_t RecordingWriter::add_topic(const std::string& topic, const PayloadType& type, OutputRole role) {
   auto it = schemas_.find(type.name);
   if (it == schemas_.end()) {
     const json schema = json{{"$schema", "https://json-schema.org/draft/2020-12/schema"},
@@ -30,7 +30,9 @@ std::size_t RecordingWriter::add_topic(const std::string& topic, const PayloadTy
                              {"required", {"frame", "data"}}};
     it = schemas_.emplace(type.name, writer_.add_schema(type.name, "jsonschema", schema.dump())).first;
   }
-  const auto channel = writer_.add_channel(topic, "json", it->second, {{"vtb.payload", type.name}});
+  std::map<std::string, std::string> metadata{{"vtb.payload", type.name}};
+  if (role != OutputRole::kData) metadata.emplace("vtb.role", std::string(to_string(role)));
+  const auto channel = writer_.add_channel(topic, "json", it->second, metadata);
   topics_.push_back(Topic{channel});
   return topics_.size() - 1;
 }
@@ -118,6 +120,8 @@ RecordingReader::RecordingReader(const std::filesystem::path& path, const Regist
     t.message_count = channel.message_count;
     const bool view = channel.channel.metadata.count("vtb.view") > 0;
     if (!view && channel.channel.message_encoding == "json") t.type = registry.find_payload(channel.schema_name);
+    if (const auto role = channel.channel.metadata.find("vtb.role"); role != channel.channel.metadata.end())
+      t.role = parse_output_role(role->second);
     channel_to_topic_[id] = topics_.size();
     topics_.push_back(std::move(t));
   }
@@ -173,6 +177,20 @@ std::optional<RecordedSample> RecordingReader::Cursor::next() {
     throw InputError(fmt::format("{}: topic '{}', message at {} ns: {}", reader_->path_.string(), t.topic,
                                  message->log_time, e.message()));
   }
+}
+
+std::string RecordingAttachments::read(const std::string& name) const {
+  auto reader = mcap::IndexedReader::open(path_);
+  std::string names;
+  for (const auto& index : reader.summary().attachments) {
+    if (index.name == name) {
+      const auto attachment = reader.read_attachment(index);
+      return std::string(reinterpret_cast<const char*>(attachment.data.data()), attachment.data.size());
+    }
+    names += (names.empty() ? "" : ", ") + index.name;
+  }
+  throw InputError(fmt::format("{} has no attachment '{}'", path_.string(), name), std::nullopt,
+                   names.empty() ? std::string("the recording has no attachments") : "attachments there: " + names);
 }
 
 }  // namespace vtb::record

@@ -24,7 +24,7 @@ void RoverGeometry::validate() const {
   require(finite_positive(wheelbase_m), "wheelbase_m", wheelbase_m, "> 0");
 }
 
-void SlipConfig::validate() const {
+void SlipOptions::validate() const {
   require(finite_positive(soil_friction), "slip.soil_friction", soil_friction, "> 0");
   require(finite_positive(shear_slip), "slip.shear_slip", shear_slip, "> 0");
   require(rolling_resistance >= 0.0 && std::isfinite(rolling_resistance), "slip.rolling_resistance",
@@ -34,7 +34,7 @@ void SlipConfig::validate() const {
   require(max_slip > 0.0 && max_slip <= 1.0, "slip.max_slip", max_slip, "in (0, 1]");
 }
 
-double longitudinal_slip(const SlipConfig& slip, double tan_uphill) {
+double longitudinal_slip(const SlipOptions& slip, double tan_uphill) {
   if (!slip.enabled) return 0.0;
   const double mu = tan_uphill + slip.rolling_resistance;
   if (mu == 0.0) return 0.0;
@@ -44,14 +44,14 @@ double longitudinal_slip(const SlipConfig& slip, double tan_uphill) {
   return mu > 0.0 ? s : -s;
 }
 
-void PathFollowerConfig::validate() const {
+void PathFollowerOptions::validate() const {
   require(finite_positive(lookahead_m), "lookahead_m", lookahead_m, "> 0");
   require(finite_positive(max_yaw_rate_radps), "max_yaw_rate_radps", max_yaw_rate_radps, "> 0");
   require(finite_positive(goal_tolerance_m), "goal_tolerance_m", goal_tolerance_m, "> 0");
   require(finite_positive(turn_in_place_rad), "turn_in_place_rad", turn_in_place_rad, "> 0");
 }
 
-PathFollower::PathFollower(std::vector<Vec2> waypoints, PathFollowerConfig config)
+PathFollower::PathFollower(std::vector<Vec2> waypoints, PathFollowerOptions config)
     : path_(std::move(waypoints)), config_(config) {
   assert(path_.size() >= 2);
   if (config_.loop && (path_.front() - path_.back()).norm() > 1e-9) path_.push_back(path_.front());
@@ -216,7 +216,7 @@ Pose2 default_start(const std::vector<Vec2>& waypoints) {
   return {waypoints[0].x(), waypoints[0].y(), std::atan2(d.y(), d.x())};
 }
 
-void RoverConfig::validate() const {
+void RoverOptions::validate() const {
   geometry.validate();
   slip.validate();
   follower.validate();
@@ -245,7 +245,7 @@ Pose2 integrate_wheels(const Pose2& pose, double d_left_m, double d_right_m, dou
   return integrate_motion(pose, 0.5 * (d_left_m + d_right_m), (d_right_m - d_left_m) / track_width_m, 0.0);
 }
 
-RoverModel::RoverModel(const world::Heightfield& terrain, RoverConfig config)
+RoverModel::RoverModel(const world::Heightfield& terrain, RoverOptions config)
     : terrain_(&terrain), config_(std::move(config)), follower_(config_.waypoints, config_.follower),
       planar_(config_.start) {
   contact_ = rest_on_terrain(*terrain_, planar_, config_.geometry);
@@ -266,7 +266,7 @@ RoverStepInfo RoverModel::step(double dt_s) {
   wheel_left_m_ += d_left;
   wheel_right_m_ += d_right;
 
-  const SlipConfig& slip = config_.slip;
+  const SlipOptions& slip = config_.slip;
   const double direction = v >= 0.0 ? 1.0 : -1.0;
   const double s = longitudinal_slip(slip, direction * contact_.tan_forward);
   const double yaw_keep = slip.enabled ? (1.0 - slip.yaw_slip) * (1.0 - std::abs(s)) : 1.0;

@@ -34,7 +34,10 @@ Pose3DWithCovariance pose_of(const TerrainContact& c) {
 }
 }  // namespace
 
-RoverComponent::RoverComponent(const ComponentContext& ctx) : Component(ctx) { periodic(100.0, 10000.0); }
+RoverComponent::RoverComponent(const ComponentContext& ctx) : Component(ctx) {
+  periodic(100.0, 10000.0);
+  truth_.set_role(OutputRole::kGroundTruth);
+}
 
 void RoverComponent::configure() {
   const auto* world = resources() != nullptr ? resources()->find<const world::World>() : nullptr;
@@ -44,7 +47,7 @@ void RoverComponent::configure() {
   const world::Heightfield& terrain = world->heightfield();
   const auto& w = waypoints_.value();
   if (w.size() % 2 != 0) throw InputError(fmt::format("'waypoints' has {} numbers; it needs x, y pairs", w.size()));
-  config_ = RoverConfig{};
+  config_ = RoverOptions{};
   for (std::size_t i = 0; i + 1 < w.size(); i += 2) config_.waypoints.emplace_back(w[i], w[i + 1]);
   config_.geometry.track_width_m = track_.value();
   config_.geometry.wheelbase_m = wheelbase_.value();

@@ -23,7 +23,7 @@ using world::yaml_location;
 const std::vector<std::string>& pose_consumer_types() {
   static const std::vector<std::string> types{"sim.laser_2d", "sim.laser_3d", "sim.odometry",   "sim.imu",
                                               "sim.gps",      "sim.compass",  "sim.sun_sensor", "sim.inclinometer", "sim.camera",
-                                              "perception.detection_score"};
+                                              "experiment.detection_score"};
   return types;
 }
 
@@ -312,7 +312,7 @@ namespace vtb {
 void register_robot_types(Registry& registry) {
   registry.add_payload<WheelEncoders>();
   registry.add_component<robot::RoverComponent>(
-      "sim.rover",
+      "sim.rover", ComponentKind::kSimulation,
       "A skid-steer rover resting on the terrain (height, roll and pitch from its four wheel contacts), following a "
       "waypoint path by pure pursuit at a commanded speed. Wheel slip grows with the slope and the soil (a "
       "Janosi-Hanamoto traction curve), so the ground moves less than the wheels uphill and more downhill; side "

@@ -7,6 +7,8 @@
 #include "vtb/board/json_text.hpp"
 #include "vtb/board/registry.hpp"
 #include "vtb/board/types.hpp"
+#include "vtb/sensors/filter_statistics.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/core/base64.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/sensors/sim/pose_sensors.hpp"
@@ -469,6 +471,8 @@ void register_sensor_types(Registry& registry) {
   registry.add_payload<CompassHeading>();
   registry.add_payload<SunDirection>();
   registry.add_payload<Inclination>();
+  registry.add_payload<LandmarkObservations>();
+  registry.add_payload<FilterStatistics>();
   sim::register_sim_sensors(registry);
 }
 

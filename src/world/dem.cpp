@@ -17,7 +17,7 @@
 
 namespace vtb::world {
 
-void DemConfig::validate() const {
+void DemOptions::validate() const {
   if (path.empty()) throw InputError("dem.path is empty", std::nullopt, "give the path of a GDAL-readable raster");
   if (band < 1) throw InputError(fmt::format("dem.band = {} must be >= 1 (bands are 1-based)", band));
   if (pixel_window && crs_window) {
@@ -82,7 +82,7 @@ GDALRIOResampleAlg to_gdal(DemResampling r) {
 
 }  // namespace
 
-Dem load_dem(const DemConfig& config) {
+Dem load_dem(const DemOptions& config) {
   config.validate();
   const detail::Stopwatch watch;
   register_gdal();

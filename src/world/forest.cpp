@@ -16,7 +16,7 @@ namespace {
 constexpr double kBreastHeight = 1.3;
 }
 
-void ForestConfig::validate() const {
+void ForestOptions::validate() const {
   require(finite_positive(resolution_m) && resolution_m <= 100.0, "forest.resolution_m", resolution_m, "in (0, 100]");
   require(finite_positive(size_x_m) && size_x_m >= 2.0 * resolution_m, "forest.size_x_m", size_x_m, ">= 2 * resolution_m");
   require(finite_positive(size_y_m) && size_y_m >= 2.0 * resolution_m, "forest.size_y_m", size_y_m, ">= 2 * resolution_m");
@@ -134,7 +134,7 @@ double unit_grid_nn_spacing(double jitter) {
   return sum / count;
 }
 
-double draw_dbh(const ForestConfig& config, RandomStream& rng) {
+double draw_dbh(const ForestOptions& config, RandomStream& rng) {
   if (config.dbh_distribution == DiameterDistribution::uniform) return rng.uniform(config.dbh_min_m, config.dbh_max_m);
   // Truncated lognormal by rejection (the bounds hold most of the mass for sensible parameters).
   for (int attempt = 0; attempt < 1000; ++attempt) {
@@ -146,7 +146,7 @@ double draw_dbh(const ForestConfig& config, RandomStream& rng) {
 
 }  // namespace
 
-ForestTerrain generate_forest(const ForestConfig& config, const RandomStream& rng) {
+ForestTerrain generate_forest(const ForestOptions& config, const RandomStream& rng) {
   config.validate();
   const detail::Stopwatch total;
   ForestTerrain out;

@@ -14,7 +14,7 @@ namespace vtb::world {
 using detail::finite_positive;
 using detail::require;
 
-void HillConfig::validate() const {
+void HillOptions::validate() const {
   require(count >= 0 && count <= 1000, "mars.hills.count", count, "in [0, 1000]");
   require(height_min_m >= 0.0, "mars.hills.height_min_m", height_min_m, ">= 0");
   require(height_max_m >= height_min_m, "mars.hills.height_max_m", height_max_m, ">= height_min_m");
@@ -22,7 +22,7 @@ void HillConfig::validate() const {
   require(width_max_m >= width_min_m, "mars.hills.width_max_m", width_max_m, ">= width_min_m");
 }
 
-void CraterConfig::validate() const {
+void CraterOptions::validate() const {
   require(density_per_m2 >= 0.0 && density_per_m2 <= 1.0, "mars.craters.density_per_m2", density_per_m2,
           "in [0, 1] (craters per m^2 larger than min_diameter_m)");
   require(finite_positive(min_diameter_m), "mars.craters.min_diameter_m", min_diameter_m, "> 0");
@@ -35,7 +35,7 @@ void CraterConfig::validate() const {
   require(min_freshness > 0.0 && min_freshness <= 1.0, "mars.craters.min_freshness", min_freshness, "in (0, 1]");
 }
 
-void RockConfig::validate() const {
+void RockOptions::validate() const {
   require(k >= 0.0 && k <= 0.5, "mars.rocks.k", k, "in [0, 0.5] (0.02-0.2 is typical for Mars)");
   require(finite_positive(min_diameter_m), "mars.rocks.min_diameter_m", min_diameter_m, "> 0");
   require(max_diameter_m >= min_diameter_m, "mars.rocks.max_diameter_m", max_diameter_m, ">= min_diameter_m");
@@ -47,7 +47,7 @@ void RockConfig::validate() const {
   require(irregularity >= 0.0 && irregularity <= 0.5, "mars.rocks.irregularity", irregularity, "in [0, 0.5]");
 }
 
-void MarsTerrainConfig::validate() const {
+void MarsTerrainOptions::validate() const {
   require(finite_positive(resolution_m) && resolution_m <= 100.0, "mars.resolution_m", resolution_m, "in (0, 100]");
   require(finite_positive(size_x_m) && size_x_m >= 2.0 * resolution_m, "mars.size_x_m", size_x_m,
           ">= 2 * resolution_m");
@@ -93,7 +93,7 @@ double cumulative_number(double k, double d_min_m, double d_max_m) {
 }
 }  // namespace golombek_rapp
 
-std::vector<double> sample_rock_diameters(const RockConfig& config, double area_m2, RandomStream& rng) {
+std::vector<double> sample_rock_diameters(const RockOptions& config, double area_m2, RandomStream& rng) {
   std::vector<double> diameters;
   if (config.k <= 0.0 || area_m2 <= 0.0) return diameters;
   // Tabulated CDF of n(D) over ln D (trapezoids), inverted by linear interpolation in ln D.
@@ -124,7 +124,7 @@ std::vector<double> sample_rock_diameters(const RockConfig& config, double area_
   return diameters;
 }
 
-std::vector<double> sample_crater_diameters(const CraterConfig& config, double area_m2, RandomStream& rng) {
+std::vector<double> sample_crater_diameters(const CraterOptions& config, double area_m2, RandomStream& rng) {
   std::vector<double> diameters;
   if (config.density_per_m2 <= 0.0 || area_m2 <= 0.0) return diameters;
   const double b = config.sfd_exponent;
@@ -138,7 +138,7 @@ std::vector<double> sample_crater_diameters(const CraterConfig& config, double a
   return diameters;
 }
 
-double crater_profile(const CraterConfig& config, double d_m, double freshness, double r_m) {
+double crater_profile(const CraterOptions& config, double d_m, double freshness, double r_m) {
   const double radius = 0.5 * d_m;
   const double depth = config.depth_ratio * d_m * freshness;
   const double rim = config.rim_height_ratio * d_m * freshness;
@@ -191,7 +191,7 @@ struct Hill {
 
 }  // namespace
 
-MarsTerrain generate_mars(const MarsTerrainConfig& config, const RandomStream& rng) {
+MarsTerrain generate_mars(const MarsTerrainOptions& config, const RandomStream& rng) {
   config.validate();
   const detail::Stopwatch total;
   MarsTerrain out;
@@ -249,7 +249,7 @@ MarsTerrain generate_mars(const MarsTerrainConfig& config, const RandomStream& r
     }
     // Larger (older on average) craters first, so small fresh craters sit on top of them.
     std::stable_sort(craters.begin(), craters.end(), [](const Crater& a, const Crater& b) { return a.diameter > b.diameter; });
-    const CraterConfig& cc = config.craters;
+    const CraterOptions& cc = config.craters;
     apply_features(hf, craters, [&cc](const Crater& c) { return 0.5 * c.diameter * cc.ejecta_extent; },
                    [&cc](const Crater& c, double r) { return crater_profile(cc, c.diameter, c.freshness, r); });
     summary.craters_s = watch.seconds();
@@ -280,7 +280,7 @@ MarsTerrain generate_mars(const MarsTerrainConfig& config, const RandomStream& r
   {
     const detail::Stopwatch watch;
     RandomStream rock_rng = rng.fork("rocks");
-    const RockConfig& rc = config.rocks;
+    const RockOptions& rc = config.rocks;
     const std::vector<double> diameters = sample_rock_diameters(rc, ext.area(), rock_rng);
     double rock_area = 0.0;
     content.objects.meshes.reserve(diameters.size());

@@ -64,7 +64,7 @@ double gradient_noise(double x, double y, std::uint64_t seed) {
 
 }  // namespace
 
-void FractalReliefConfig::validate(const char* prefix) const {
+void FractalReliefOptions::validate(const char* prefix) const {
   if (!(amplitude_m >= 0.0) || !std::isfinite(amplitude_m)) {
     throw InputError(fmt::format("{}.amplitude_m = {} must be >= 0", prefix, amplitude_m));
   }
@@ -73,7 +73,7 @@ void FractalReliefConfig::validate(const char* prefix) const {
   if (!(hurst > 0.0 && hurst <= 1.5)) throw InputError(fmt::format("{}.hurst = {} must be in (0, 1.5]", prefix, hurst));
 }
 
-double fractal_height(const FractalReliefConfig& config, std::uint64_t seed, double x, double y) {
+double fractal_height(const FractalReliefOptions& config, std::uint64_t seed, double x, double y) {
   if (config.amplitude_m == 0.0) return 0.0;
   double sum = 0.0;
   double frequency = 1.0 / config.wavelength_m;
@@ -91,7 +91,7 @@ double fractal_height(const FractalReliefConfig& config, std::uint64_t seed, dou
   return sum;
 }
 
-void add_fractal_relief(const FractalReliefConfig& config, std::uint64_t seed, Heightfield& heightfield) {
+void add_fractal_relief(const FractalReliefOptions& config, std::uint64_t seed, Heightfield& heightfield) {
   if (config.amplitude_m == 0.0) return;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, heightfield.ny(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t j = r.begin(); j != r.end(); ++j) {

@@ -156,7 +156,7 @@ RTCRayHit make_rayhit(const Ray& ray) {
 
 }  // namespace
 
-void SceneConfig::validate() const {
+void SceneOptions::validate() const {
   detail::require(grain_rays >= 1, "scene.grain_rays", static_cast<double>(grain_rays), ">= 1");
 }
 
@@ -177,7 +177,7 @@ struct Scene::Impl {
   std::vector<MeshInfo> mesh_info;
   std::vector<CylinderObject> cylinders;  // user data of the cylinder geometry (address stays fixed)
   std::vector<Material> materials;
-  SceneConfig config;
+  SceneOptions config;
   SceneSummary summary;
   std::mutex error_mutex;
   std::string errors;
@@ -198,7 +198,7 @@ struct Scene::Impl {
 };
 
 Scene::Scene(const Heightfield& heightfield, const ObjectSet& objects, const MaterialTable& materials,
-             const SceneConfig& config)
+             const SceneOptions& config)
     : impl_(std::make_unique<Impl>()) {
   config.validate();
   const detail::Stopwatch watch;

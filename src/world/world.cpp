@@ -23,7 +23,7 @@ TerrainGenerator parse_terrain_generator(std::string_view name) {
   throw InputError(fmt::format("unknown terrain generator '{}'", name), std::nullopt, suggestion_for(name, known));
 }
 
-void FlatConfig::validate() const {
+void FlatOptions::validate() const {
   detail::require(detail::finite_positive(resolution_m), "flat.resolution_m", resolution_m, "> 0");
   detail::require(detail::finite_positive(size_x_m) && size_x_m >= 2.0 * resolution_m, "flat.size_x_m", size_x_m,
                   ">= 2 * resolution_m");
@@ -39,7 +39,7 @@ void FlatConfig::validate() const {
   }
 }
 
-void WorldConfig::validate() const {
+void WorldOptions::validate() const {
   switch (generator) {
     case TerrainGenerator::flat: flat.validate(); break;
     case TerrainGenerator::mars: mars.validate(); break;
@@ -60,9 +60,9 @@ void count_landmarks(const LandmarkCatalogue& catalogue, WorldSummary& s) {
 }
 }  // namespace
 
-World::World(WorldContent content, const SceneConfig& scene_config) : content_(std::move(content)) {
+World::World(WorldContent content, const SceneOptions& scene_options) : content_(std::move(content)) {
   const detail::Stopwatch watch;
-  scene_ = std::make_unique<Scene>(content_.heightfield, content_.objects, content_.materials, scene_config);
+  scene_ = std::make_unique<Scene>(content_.heightfield, content_.objects, content_.materials, scene_options);
   summary_.scene_s = watch.seconds();
   summary_.nx = content_.heightfield.nx();
   summary_.ny = content_.heightfield.ny();
@@ -71,7 +71,7 @@ World::World(WorldContent content, const SceneConfig& scene_config) : content_(s
   summary_.total_s = summary_.scene_s;
 }
 
-World World::build(const WorldConfig& config, const RandomStream& rng) {
+World World::build(const WorldOptions& config, const RandomStream& rng) {
   config.validate();
   const detail::Stopwatch watch;
   WorldContent content;
@@ -81,7 +81,7 @@ World World::build(const WorldConfig& config, const RandomStream& rng) {
   std::optional<Georeference> georeference;
   switch (config.generator) {
     case TerrainGenerator::flat: {
-      const FlatConfig& f = config.flat;
+      const FlatOptions& f = config.flat;
       const auto nx = static_cast<std::size_t>(std::llround(f.size_x_m / f.resolution_m)) + 1;
       const auto ny = static_cast<std::size_t>(std::llround(f.size_y_m / f.resolution_m)) + 1;
       const double w = f.resolution_m * static_cast<double>(nx - 1);

@@ -118,7 +118,7 @@ void read_material(YamlMap m, Material& material) {
   m.finish();
 }
 
-void read_relief(YamlMap m, FractalReliefConfig& r) {
+void read_relief(YamlMap m, FractalReliefOptions& r) {
   m.get("amplitude_m", r.amplitude_m);
   m.get("wavelength_m", r.wavelength_m);
   m.get("octaves", r.octaves);
@@ -126,7 +126,7 @@ void read_relief(YamlMap m, FractalReliefConfig& r) {
   m.finish();
 }
 
-void read_flat(YamlMap m, FlatConfig& f) {
+void read_flat(YamlMap m, FlatOptions& f) {
   m.get("size_x_m", f.size_x_m);
   m.get("size_y_m", f.size_y_m);
   m.get("resolution_m", f.resolution_m);
@@ -135,7 +135,7 @@ void read_flat(YamlMap m, FlatConfig& f) {
   m.finish();
 }
 
-void read_mars(YamlMap m, MarsTerrainConfig& c) {
+void read_mars(YamlMap m, MarsTerrainOptions& c) {
   m.get("size_x_m", c.size_x_m);
   m.get("size_y_m", c.size_y_m);
   m.get("resolution_m", c.resolution_m);
@@ -178,7 +178,7 @@ void read_mars(YamlMap m, MarsTerrainConfig& c) {
   m.finish();
 }
 
-void read_forest(YamlMap m, ForestConfig& c) {
+void read_forest(YamlMap m, ForestOptions& c) {
   m.get("size_x_m", c.size_x_m);
   m.get("size_y_m", c.size_y_m);
   m.get("resolution_m", c.resolution_m);
@@ -227,7 +227,7 @@ E read_enum(YamlMap& m, const std::string& key, E value, const std::vector<std::
   m.fail(key, fmt::format("'{}' cannot be '{}'", m.field(key), text), suggestion_for(text, known));
 }
 
-void read_dem(YamlMap m, DemConfig& c, const std::filesystem::path& base_dir) {
+void read_dem(YamlMap m, DemOptions& c, const std::filesystem::path& base_dir) {
   m.get("path", c.path);
   if (!c.path.empty() && std::filesystem::path(c.path).is_relative() && !base_dir.empty()) {
     c.path = (base_dir / c.path).lexically_normal().string();
@@ -271,7 +271,7 @@ void read_dem(YamlMap m, DemConfig& c, const std::filesystem::path& base_dir) {
   m.finish();
 }
 
-void read_scene(YamlMap m, SceneConfig& c) {
+void read_scene(YamlMap m, SceneOptions& c) {
   m.get("robust", c.robust);
   m.get("high_quality_bvh", c.high_quality_bvh);
   m.get("terrain_as_grid", c.terrain_as_grid);

@@ -25,7 +25,7 @@
 #include "vtb/board/types.hpp"
 #include "vtb/core/geometry.hpp"
 #include "vtb/localization/visual_gps_component.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/record/recording.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -46,6 +46,7 @@ vtb::Registry registry() {
   r.add_payload<vtb::Odometry>();
   r.add_payload<vtb::GpsFix>();
   r.add_payload<vtb::LandmarkObservations>();
+  r.add_payload<vtb::FilterStatistics>();
   vtb::localization::register_localization_types(r);
   return r;
 }

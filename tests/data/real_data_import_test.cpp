@@ -19,7 +19,7 @@
 #include <string>
 
 #include "vtb/board/registry.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/record/recording.hpp"
 #include "vtb/sensors/types.hpp"
 

@@ -114,7 +114,7 @@ TEST(Scheduler, ComponentFailureIsARuntimeErrorNamingIt) {
     void tick(TimeNs) override { throw std::runtime_error("sensor unplugged"); }
   };
   Registry registry = test::test_registry();
-  registry.add_component<Failing>("test.failing", "fails");
+  registry.add_component<Failing>("test.failing", ComponentKind::kUtility, "fails");
   const Scenario s = parse_scenario("seed: 1\nduration: 1\ncomponents:\n  - name: bad\n    type: test.failing\n", "t.yaml");
   Board board(s, registry);
   try {
@@ -161,7 +161,7 @@ class Irregular final : public Component {
 
 TEST(Scheduler, WakeupsRunAComponentAtExactRequestedTimes) {
   Registry registry = test::test_registry();
-  registry.add_component<Irregular>("test.irregular", "wakes itself");
+  registry.add_component<Irregular>("test.irregular", ComponentKind::kUtility, "wakes itself");
   const Scenario s = parse_scenario(
       "seed: 1\nduration: 2\ncomponents:\n  - name: src\n    type: test.irregular\n  - name: sink\n    type: test.sink\n"
       "connections:\n  - src.out -> sink.in\n",

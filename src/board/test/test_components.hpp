@@ -48,9 +48,9 @@ class NeedsParam final : public Component {
 inline Registry test_registry() {
   Registry r;
   register_board_types(r);
-  r.add_component<Sink>("test.sink", "keeps samples");
-  r.add_component<SlowReader>("test.slow_reader", "reads passively");
-  r.add_component<NeedsParam>("test.needs_param", "has a required parameter");
+  r.add_component<Sink>("test.sink", ComponentKind::kUtility, "keeps samples");
+  r.add_component<SlowReader>("test.slow_reader", ComponentKind::kUtility, "reads passively");
+  r.add_component<NeedsParam>("test.needs_param", ComponentKind::kUtility, "has a required parameter");
   return r;
 }
 

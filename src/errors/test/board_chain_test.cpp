@@ -103,7 +103,7 @@ TEST(ErrorBoard, DisabledModelsPassTheSamePayloadsThrough) {
 TEST(ErrorBoard, IdealSwitchesAllErrorModelsOff) {
   Scenario s = parse_scenario(chain({{"error.range_noise", "sigma_m: 1.0"}, {"error.range_limits", "max_range_m: 5"}}),
                               "test.yaml");
-  EXPECT_EQ(disable_error_models(s), 2U);
+  EXPECT_EQ(disable_error_models(s, test::registry()), 2U);
   ASSERT_EQ(s.overrides.size(), 2U);
   EXPECT_EQ(s.overrides[0].component, "m0");
   EXPECT_EQ(s.overrides[0].param, "enabled");

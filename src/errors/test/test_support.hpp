@@ -124,10 +124,10 @@ inline const Registry& registry() {
     register_board_types(reg);
     register_sensor_types(reg);
     register_error_models(reg);
-    reg.add_component<Source<LaserScan>>("test.scan_source", "");
-    reg.add_component<Sink<LaserScan>>("test.scan_sink", "");
-    reg.add_component<Source<Scalar>>("test.scalar_source", "");
-    reg.add_component<Sink<Scalar>>("test.scalar_sink", "");
+    reg.add_component<Source<LaserScan>>("test.scan_source", ComponentKind::kUtility, "");
+    reg.add_component<Sink<LaserScan>>("test.scan_sink", ComponentKind::kUtility, "");
+    reg.add_component<Source<Scalar>>("test.scalar_source", ComponentKind::kUtility, "");
+    reg.add_component<Sink<Scalar>>("test.scalar_sink", ComponentKind::kUtility, "");
     return reg;
   }();
   return r;

@@ -71,8 +71,8 @@ Registry registry() {
   register_board_types(r);
   register_sensor_types(r);
   register_experiment_types(r);
-  r.add_component<CircleTruth>("test.circle_truth", "truth");
-  r.add_component<NoisyEstimate>("test.noisy_estimate", "estimate");
+  r.add_component<CircleTruth>("test.circle_truth", ComponentKind::kUtility, "truth");
+  r.add_component<NoisyEstimate>("test.noisy_estimate", ComponentKind::kUtility, "estimate");
   return r;
 }
 

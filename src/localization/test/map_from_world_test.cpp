@@ -12,7 +12,7 @@
 using vtb::InputError;
 using vtb::RandomStream;
 using vtb::localization::map_from_catalogue;
-using vtb::localization::MapFromWorldConfig;
+using vtb::localization::MapFromWorldOptions;
 using vtb::localization::MapFromWorldResult;
 using vtb::world::Extents2;
 using vtb::world::LandmarkCatalogue;
@@ -23,7 +23,7 @@ namespace {
 // A 300 m x 300 m stand: about 7 400 trees at 2.5 m spacing (no clutter), generated once.
 const vtb::world::ForestTerrain& big_forest() {
   static const vtb::world::ForestTerrain forest = [] {
-    vtb::world::ForestConfig c;
+    vtb::world::ForestOptions c;
     c.size_x_m = 300.0;
     c.size_y_m = 300.0;
     c.resolution_m = 1.0;
@@ -33,7 +33,7 @@ const vtb::world::ForestTerrain& big_forest() {
   return forest;
 }
 
-MapFromWorldResult forest_map(const MapFromWorldConfig& config) {
+MapFromWorldResult forest_map(const MapFromWorldOptions& config) {
   const auto& f = big_forest();
   return map_from_catalogue(f.content.catalogue, f.content.heightfield.extents(), config,
                             [&f](double x, double y) { return f.content.heightfield.height_at(x, y); });
@@ -65,7 +65,7 @@ const Extents2 kSquare{-50.0, -50.0, 50.0, 50.0};
 }  // namespace
 
 TEST(MapFromWorld, OmissionCommissionAndNoiseHaveTheConfiguredStatistics) {
-  MapFromWorldConfig config;
+  MapFromWorldOptions config;
   config.omission_rate = 0.2;
   config.commission_rate = 0.1;
   config.sigma_m = 0.5;
@@ -116,7 +116,7 @@ TEST(MapFromWorld, OmissionCommissionAndNoiseHaveTheConfiguredStatistics) {
 }
 
 TEST(MapFromWorld, SameSeedSameMapOtherSeedOtherMap) {
-  MapFromWorldConfig config;
+  MapFromWorldOptions config;
   config.omission_rate = 0.1;
   config.commission_rate = 0.05;
   config.size_error = 0.1;
@@ -131,7 +131,7 @@ TEST(MapFromWorld, SameSeedSameMapOtherSeedOtherMap) {
 }
 
 TEST(MapFromWorld, ChangingOneRateDoesNotReshuffleTheOtherErrors) {
-  MapFromWorldConfig config;
+  MapFromWorldOptions config;
   config.seed = 4;
   const auto all = map_from_catalogue(rocks_and_trees(), kSquare, config);
   config.omission_rate = 0.5;
@@ -147,7 +147,7 @@ TEST(MapFromWorld, ChangingOneRateDoesNotReshuffleTheOtherErrors) {
 
 TEST(MapFromWorld, LandmarksBelowTheMinimumSizeAreNotMapped) {
   const LandmarkCatalogue catalogue = rocks_and_trees();
-  MapFromWorldConfig config;  // default: rocks under 1 m are not in the map
+  MapFromWorldOptions config;  // default: rocks under 1 m are not in the map
   config.size_error = 0.2;
   const auto r = map_from_catalogue(catalogue, kSquare, config);
   std::size_t small_rocks = 0;
@@ -167,7 +167,7 @@ TEST(MapFromWorld, LandmarksBelowTheMinimumSizeAreNotMapped) {
 }
 
 TEST(MapFromWorld, ClassConfusionSwapsToAnotherPresentClass) {
-  MapFromWorldConfig config;
+  MapFromWorldOptions config;
   config.min_size_m_per_class.clear();
   config.confusion_rate = 0.3;
   config.sigma_m_per_class = {{"rock", 1.5}};
@@ -189,7 +189,7 @@ TEST(MapFromWorld, ClassConfusionSwapsToAnotherPresentClass) {
 }
 
 TEST(MapFromWorld, ConfigValidationNamesTheField) {
-  MapFromWorldConfig config;
+  MapFromWorldOptions config;
   config.omission_rate = 1.5;
   try {
     config.validate();
@@ -218,8 +218,8 @@ TEST(MapFromWorld, ReadsTheFromWorldBlock) {
       "sigma_m_per_class: {rock: 1.2}\n"
       "min_size_m_per_class: {rock: 0.5}\n"
       "seed: 12\n");
-  MapFromWorldConfig config;
-  vtb::localization::read_map_from_world_config(block, "s.yaml", "map.from_world", config);
+  MapFromWorldOptions config;
+  vtb::localization::read_map_from_world_options(block, "s.yaml", "map.from_world", config);
   EXPECT_EQ(config.sigma_m, 0.8);
   EXPECT_EQ(config.omission_rate, 0.1);
   EXPECT_EQ(config.classes, (std::vector<std::string>{"tree", "rock"}));
@@ -229,9 +229,9 @@ TEST(MapFromWorld, ReadsTheFromWorldBlock) {
   EXPECT_EQ(config.seed, 12U);
 
   const auto error_of = [](const std::string& text) -> std::string {
-    MapFromWorldConfig c;
+    MapFromWorldOptions c;
     try {
-      vtb::localization::read_map_from_world_config(YAML::Load(text), "s.yaml", "map.from_world", c);
+      vtb::localization::read_map_from_world_options(YAML::Load(text), "s.yaml", "map.from_world", c);
     } catch (const InputError& e) {
       return e.what();
     }

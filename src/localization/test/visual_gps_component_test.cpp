@@ -135,12 +135,13 @@ const Registry& registry() {
     reg.add_payload<GpsFix>();
     reg.add_payload<CompassHeading>();
     reg.add_payload<LandmarkObservations>();
+    reg.add_payload<::vtb::FilterStatistics>();
     register_localization_types(reg);
-    reg.add_component<FakeOdometry>("test.odometry", "");
-    reg.add_component<FakeDetector>("test.detector", "");
-    reg.add_component<Sink<GpsFix>>("test.fix_sink", "");
-    reg.add_component<FakeGps>("test.gps", "");
-    reg.add_component<Sink<::vtb::FilterStatistics>>("test.stats_sink", "");
+    reg.add_component<FakeOdometry>("test.odometry", ComponentKind::kUtility, "");
+    reg.add_component<FakeDetector>("test.detector", ComponentKind::kUtility, "");
+    reg.add_component<Sink<GpsFix>>("test.fix_sink", ComponentKind::kUtility, "");
+    reg.add_component<FakeGps>("test.gps", ComponentKind::kUtility, "");
+    reg.add_component<Sink<::vtb::FilterStatistics>>("test.stats_sink", ComponentKind::kUtility, "");
     return reg;
   }();
   return r;
@@ -313,9 +314,7 @@ TEST(VisualGpsComponent, SameOutputsWithOneAndTwoThreads) {
   }
   ASSERT_EQ(one.stats.size(), two.stats.size());
   for (std::size_t i = 0; i < one.stats.size(); ++i) {
-    auto a = *one.stats[i].payload, b = *two.stats[i].payload;
-    a.update_time_s = b.update_time_s = 0.0;  // wall time
-    EXPECT_EQ(a, b) << "statistics " << i;
+    EXPECT_EQ(*one.stats[i].payload, *two.stats[i].payload) << "statistics " << i;  // no wall time in it
   }
 }
 

@@ -128,7 +128,7 @@ TEST(TreeDetector, IdealCirclesCentreAndDiameter) {
   const std::vector<Circle> trees{{{6.0, 1.5}, 0.15, 11}, {{10.0, -4.0}, 0.25, 12}, {{-3.0, 5.0}, 0.1, 13}};
   const LaserScan scan = planar_scan(trees, {});
   TreeDetectorStats stats;
-  const auto obs = detect_trees(scan, Isometry3::Identity(), TreeDetectorConfig{}, &stats);
+  const auto obs = detect_trees(scan, Isometry3::Identity(), TreeDetectorOptions{}, &stats);
   ASSERT_EQ(obs.landmarks.size(), 3u);
   for (const auto& t : trees) {
     const auto* o = nearest(obs, t.centre);
@@ -160,7 +160,7 @@ TEST(TreeDetector, NoisyCirclesStatistics) {
   int n = 0;
   for (int k = 0; k < 200; ++k) {
     const LaserScan scan = planar_scan({tree}, {}, 0.01, &rng);
-    const auto obs = detect_trees(scan, Isometry3::Identity(), TreeDetectorConfig{});
+    const auto obs = detect_trees(scan, Isometry3::Identity(), TreeDetectorOptions{});
     const auto* o = nearest(obs, tree.centre);
     if (o == nullptr || (Vec2(o->x_m, o->y_m) - tree.centre).norm() > 0.5) continue;
     ++n;
@@ -182,11 +182,11 @@ TEST(TreeDetector, RejectsWallsAndLargeCurves) {
   const std::vector<Wall> walls{{{4.0, -3.0}, {4.0, 3.0}}, {{-2.0, 3.0}, {2.0, 6.0}}};
   const std::vector<Circle> big{{{-6.0, -6.0}, 2.0, 20}};  // a 4 m "trunk": too large
   TreeDetectorStats stats;
-  const auto obs = detect_trees(planar_scan(big, walls), Isometry3::Identity(), TreeDetectorConfig{}, &stats);
+  const auto obs = detect_trees(planar_scan(big, walls), Isometry3::Identity(), TreeDetectorOptions{}, &stats);
   EXPECT_TRUE(obs.landmarks.empty());
   EXPECT_GT(stats.segments, 0u);
   // A trunk in front of a wall is still found, the wall is not.
-  const auto obs2 = detect_trees(planar_scan({{{3.0, 0.5}, 0.2, 7}}, walls), Isometry3::Identity(), TreeDetectorConfig{});
+  const auto obs2 = detect_trees(planar_scan({{{3.0, 0.5}, 0.2, 7}}, walls), Isometry3::Identity(), TreeDetectorOptions{});
   ASSERT_EQ(obs2.landmarks.size(), 1u);
   EXPECT_EQ(obs2.landmarks[0].truth_id, 7u);
 }
@@ -194,7 +194,7 @@ TEST(TreeDetector, RejectsWallsAndLargeCurves) {
 TEST(TreeDetector, MountPoseMovesDetectionsIntoTheRobotFrame) {
   // The rear laser of the forest harvester: x −2.4 m, z 1.5 m, looking backwards.
   const Isometry3 T = sim::mount_transform(-2.4, 0.0, 1.5, 0.0, 0.0, kPi);
-  const auto obs = detect_trees(planar_scan({{{5.0, 1.0}, 0.2, 3}}, {}), T, TreeDetectorConfig{});
+  const auto obs = detect_trees(planar_scan({{{5.0, 1.0}, 0.2, 3}}, {}), T, TreeDetectorOptions{});
   ASSERT_EQ(obs.landmarks.size(), 1u);
   EXPECT_NEAR(obs.landmarks[0].x_m, -7.4, 0.003);
   EXPECT_NEAR(obs.landmarks[0].y_m, -1.0, 0.003);
@@ -206,15 +206,15 @@ TEST(TreeDetector, BadRangesNeverCrash) {
   for (std::size_t i = 3; i < scan.size(); i += 11) scan.range_m[i] = -1.0F;
   for (std::size_t i = 5; i < scan.size(); i += 13) scan.range_m[i] = std::numeric_limits<float>::infinity();
   TreeDetectorStats stats;
-  const auto obs = detect_trees(scan, Isometry3::Identity(), TreeDetectorConfig{}, &stats);
+  const auto obs = detect_trees(scan, Isometry3::Identity(), TreeDetectorOptions{}, &stats);
   EXPECT_GT(stats.invalid_ranges, 0u);
   for (const auto& o : obs.landmarks) {
     EXPECT_TRUE(std::isfinite(o.x_m) && std::isfinite(o.y_m) && std::isfinite(o.diameter_m));
   }
   LaserScan all_nan = scan;
   for (auto& r : all_nan.range_m) r = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_TRUE(detect_trees(all_nan, Isometry3::Identity(), TreeDetectorConfig{}).landmarks.empty());
-  EXPECT_TRUE(detect_trees(LaserScan{}, Isometry3::Identity(), TreeDetectorConfig{}).landmarks.empty());
+  EXPECT_TRUE(detect_trees(all_nan, Isometry3::Identity(), TreeDetectorOptions{}).landmarks.empty());
+  EXPECT_TRUE(detect_trees(LaserScan{}, Isometry3::Identity(), TreeDetectorOptions{}).landmarks.empty());
 }
 
 TEST(TreeDetector, MajorityObjectId) {
@@ -228,7 +228,7 @@ TEST(TreeDetector, MajorityObjectId) {
 }
 
 TEST(TreeDetector, BadConfigIsAnInputError) {
-  TreeDetectorConfig c;
+  TreeDetectorOptions c;
   c.min_points = 2;
   EXPECT_THROW(c.validate(), InputError);
   c = {};
@@ -238,7 +238,7 @@ TEST(TreeDetector, BadConfigIsAnInputError) {
   c = {};
   c.jump_m = 0.0;
   EXPECT_THROW(c.validate(), InputError);
-  EXPECT_NO_THROW(TreeDetectorConfig{}.validate());
+  EXPECT_NO_THROW(TreeDetectorOptions{}.validate());
 
   LaserTreeDetector d(ComponentContext{"trees", "perception.laser_tree_detector", 1, nullptr});
   d.find_param("min_diameter_m")->set_json(0.9);
@@ -361,7 +361,7 @@ TEST(RockDetector, SlopedPlaneWithEllipsoidsAndBoxes) {
   const std::vector<Box> boxes{{{6.5, -5.5, ground.z(7.0, -5.0) - 0.2}, {7.5, -4.5, ground.z(7.0, -5.0) + 0.5}, 4}};
   const LaserScan scan = lidar_scan(ground, rocks, boxes, h);
   RockDetectorStats stats;
-  const auto obs = detect_rocks(scan, sim::mount_transform(0.0, 0.0, h, 0.0, 0.0, 0.0), RockDetectorConfig{}, &stats);
+  const auto obs = detect_rocks(scan, sim::mount_transform(0.0, 0.0, h, 0.0, 0.0, 0.0), RockDetectorOptions{}, &stats);
   EXPECT_EQ(obs.landmarks.size(), 4u) << "obstacle points " << stats.obstacle_points << ", clusters " << stats.clusters;
   struct Expect {
     Vec2 centre;
@@ -380,7 +380,7 @@ TEST(RockDetector, SlopedPlaneWithEllipsoidsAndBoxes) {
   }
   // The slope alone makes no rocks.
   const auto empty = detect_rocks(lidar_scan(ground, {}, {}, h), sim::mount_transform(0.0, 0.0, h, 0.0, 0.0, 0.0),
-                                  RockDetectorConfig{});
+                                  RockDetectorOptions{});
   EXPECT_TRUE(empty.landmarks.empty());
 }
 
@@ -416,7 +416,7 @@ TEST(RockDetector, TiltedMountIsUndone) {
       }
     }
   }
-  const auto obs = detect_rocks(s, T, RockDetectorConfig{});
+  const auto obs = detect_rocks(s, T, RockDetectorOptions{});
   ASSERT_EQ(obs.landmarks.size(), 1u);
   EXPECT_LT((Vec2(obs.landmarks[0].x_m, obs.landmarks[0].y_m) - Vec2(9.0, 1.0)).norm(), 0.3);
   EXPECT_EQ(obs.landmarks[0].truth_id, 8u);
@@ -427,12 +427,12 @@ TEST(RockDetector, BadRangesAndConfig) {
   for (std::size_t i = 0; i < s.size(); i += 5) s.range_m[i] = std::numeric_limits<float>::quiet_NaN();
   for (std::size_t i = 1; i < s.size(); i += 9) s.range_m[i] = -3.0F;
   RockDetectorStats stats;
-  const auto obs = detect_rocks(s, sim::mount_transform(0, 0, 1.6, 0, 0, 0), RockDetectorConfig{}, &stats);
+  const auto obs = detect_rocks(s, sim::mount_transform(0, 0, 1.6, 0, 0, 0), RockDetectorOptions{}, &stats);
   EXPECT_GT(stats.invalid_ranges, 0u);
   for (const auto& o : obs.landmarks) EXPECT_TRUE(std::isfinite(o.x_m) && std::isfinite(o.diameter_m));
-  EXPECT_TRUE(detect_rocks(LaserScan{}, Isometry3::Identity(), RockDetectorConfig{}).landmarks.empty());
+  EXPECT_TRUE(detect_rocks(LaserScan{}, Isometry3::Identity(), RockDetectorOptions{}).landmarks.empty());
 
-  RockDetectorConfig c;
+  RockDetectorOptions c;
   c.ground_radius_m = 0.1;  // smaller than the cell
   EXPECT_THROW(c.validate(), InputError);
   c = {};

@@ -271,22 +271,6 @@ TimeNs parse_time_ns(std::string_view text, const SourceLocation& where, std::st
   return seconds_to_ns(value);
 }
 
-Pose2 integrate_arc(const Pose2& pose, double v_mps, double w_radps, double dt_s) {
-  const double dtheta = w_radps * dt_s;
-  Pose2 next = pose;
-  if (std::abs(dtheta) < 1e-9) {
-    const double mid = pose.theta + 0.5 * dtheta;
-    next.x += v_mps * dt_s * std::cos(mid);
-    next.y += v_mps * dt_s * std::sin(mid);
-  } else {
-    const double r = v_mps / w_radps;
-    next.x += r * (std::sin(pose.theta + dtheta) - std::sin(pose.theta));
-    next.y -= r * (std::cos(pose.theta + dtheta) - std::cos(pose.theta));
-  }
-  next.theta = wrap_angle(pose.theta + dtheta);
-  return next;
-}
-
 // ---- ImportSink -----------------------------------------------------------------------------------
 
 ImportSink::ImportSink(const ImportOptions& options, std::string format)
@@ -311,11 +295,12 @@ ImportSink::~ImportSink() {
   std::filesystem::remove(options_.output, ec);
 }
 
-std::size_t ImportSink::add_topic_of(const std::string& topic, const PayloadType& type, std::string frame) {
+std::size_t ImportSink::add_topic_of(const std::string& topic, const PayloadType& type, std::string frame,
+                                     OutputRole role) {
   Topic t;
   t.name = topic;
   t.frame = Frame(frame);
-  t.handle = writer_->add_topic(topic, type);
+  t.handle = writer_->add_topic(topic, type, role);
   topics_.push_back(std::move(t));
   summary_.messages[topic] = 0;
   return topics_.size() - 1;

@@ -68,9 +68,6 @@ void expect_fields(const std::vector<std::string_view>& fields, std::size_t expe
 /// must not be negative.
 [[nodiscard]] TimeNs parse_time_ns(std::string_view text, const SourceLocation& where, std::string_view column);
 
-/// Moves a planar pose along the arc of a constant (v, w) command for dt seconds (exact).
-[[nodiscard]] Pose2 integrate_arc(const Pose2& pose, double v_mps, double w_radps, double dt_s);
-
 /// Throws InputError naming `path` if it is not a readable regular file.
 void require_file(const std::filesystem::path& path);
 
@@ -84,8 +81,8 @@ class ImportSink {
   ImportSink& operator=(const ImportSink&) = delete;
 
   template <Payload T>
-  std::size_t add_topic(const std::string& topic, std::string frame) {
-    return add_topic_of(topic, payload_type<T>(), std::move(frame));
+  std::size_t add_topic(const std::string& topic, std::string frame, OutputRole role = OutputRole::kData) {
+    return add_topic_of(topic, payload_type<T>(), std::move(frame), role);
   }
 
   /// Writes a sample; checks that it is not stamped more than the tolerance before the previous
@@ -125,7 +122,7 @@ class ImportSink {
     TimeNs last = 0;
     std::uint64_t count = 0;
   };
-  std::size_t add_topic_of(const std::string& topic, const PayloadType& type, std::string frame);
+  std::size_t add_topic_of(const std::string& topic, const PayloadType& type, std::string frame, OutputRole role);
   void check_time(std::size_t topic, TimeNs stamp, const SourceLocation& where);
   void count(Topic& topic, TimeNs stamp);
 

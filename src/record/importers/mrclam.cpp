@@ -7,7 +7,7 @@
 
 #include "import_support.hpp"
 #include "vtb/board/types.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::record {
@@ -125,7 +125,7 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
   for (const auto& p : {barcodes_path, landmarks_path, odometry_path, measurement_path, truth_path}) sink.add_source(p);
   const std::size_t odom_topic = sink.add_topic<Odometry>("odometry.odom", "odom");
   const std::size_t sight_topic = sink.add_topic<LandmarkObservations>("sightings.landmarks", "robot");
-  const std::size_t truth_topic = sink.add_topic<Pose3DWithCovariance>("truth.pose", "map");
+  const std::size_t truth_topic = sink.add_topic<Pose3DWithCovariance>("truth.pose", "map", OutputRole::kGroundTruth);
   std::string line;
 
   // Ground truth (kept in memory for the optional odometry origin).
@@ -167,7 +167,7 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
       } else {
         const double dt = ns_to_seconds(t - last_t);
         if (dt > 0.0) {
-          odo.pose = detail::integrate_arc(odo.pose, last_v, last_w, dt);
+          odo.pose = odo.pose * arc_increment(last_v, last_w, dt);
           odo.distance_m += std::abs(last_v) * dt;
         }
       }
@@ -221,7 +221,7 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
         open = true;
       }
       LandmarkObservation o =
-          observation_from_range_bearing(cls, range, bearing, options.range_sigma_m, options.bearing_sigma_rad);
+          LandmarkObservation::from_range_bearing(cls, range, bearing, options.range_sigma_m, options.bearing_sigma_rad);
       o.identity = subject;
       group.landmarks.push_back(std::move(o));
       sink.count(fmt::format("sightings of {}s", cls));

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "import_support.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::record {
@@ -67,7 +67,7 @@ ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
       if (!first) {
         const double dt = ns_to_seconds(t - last_t);
         if (dt > 0.0) {
-          odo.pose = detail::integrate_arc(odo.pose, last_v, last_w, dt);
+          odo.pose = odo.pose * arc_increment(last_v, last_w, dt);
           odo.distance_m += std::abs(last_v) * dt;
         }
       }
@@ -151,7 +151,7 @@ ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
       }
       if (diameter < 0.0) throw InputError(fmt::format("diameter {} is negative", diameter), in.where());
       const double laser_bearing = bearing - 0.5 * std::numbers::pi;
-      LandmarkObservation o = observation_from_range_bearing("tree", range, laser_bearing, options.tree_range_sigma_m,
+      LandmarkObservation o = LandmarkObservation::from_range_bearing("tree", range, laser_bearing, options.tree_range_sigma_m,
                                                              options.tree_bearing_sigma_rad);
       if (!options.trees_in_laser_frame) {
         o.x_m += options.laser_x_m;

@@ -62,7 +62,7 @@ TEST(FoxgloveViews, TruePoseGivesFrameTransformsWithTheSensorMounts) {
   truth.orientation = {yaw_90.w(), yaw_90.x(), yaw_90.y(), yaw_90.z()};
 
   const auto first = sample(1'500'000'000, "world", truth);
-  const auto views = foxglove_views(first, "rover", "truth", options);
+  const auto views = foxglove_views(first, "rover", OutputRole::kGroundTruth, options);
   ASSERT_EQ(views.size(), 2U);
   ASSERT_NE(find_view(views, "foxglove.PoseInFrame"), nullptr);
   const FoxgloveView* tf = find_view(views, "foxglove.FrameTransforms");
@@ -89,7 +89,7 @@ TEST(FoxgloveViews, TruePoseGivesFrameTransformsWithTheSensorMounts) {
   EXPECT_EQ(tf->convert(sample(2'500'000'000, "world", truth))["transforms"].size(), 3U);
 
   // A pose on another port (an estimate) is a PoseInFrame only, not a transform.
-  const auto estimate_views = foxglove_views(first, "localizer", "pose", options);
+  const auto estimate_views = foxglove_views(first, "localizer", OutputRole::kData, options);
   ASSERT_EQ(estimate_views.size(), 1U);
   EXPECT_EQ(estimate_views[0].schema_name, "foxglove.PoseInFrame");
   EXPECT_EQ(estimate_views[0].topic_suffix, "/foxglove");
@@ -107,7 +107,7 @@ TEST(FoxgloveViews, GpsFixGivesLocationFixAboutTheGeodeticOrigin) {
   fix.covariance = {4.0, 0, 0, 0, 9.0, 0, 0, 0, 16.0};
 
   const auto first = sample(2'000'000'000, "world", fix);
-  const auto views = foxglove_views(first, "gps", "fix", options);
+  const auto views = foxglove_views(first, "gps", OutputRole::kData, options);
   ASSERT_EQ(views.size(), 2U);
   ASSERT_NE(find_view(views, "foxglove.PoseInFrame"), nullptr);
   const FoxgloveView* location = find_view(views, "foxglove.LocationFix");
@@ -196,7 +196,7 @@ std::vector<std::uint8_t> decode_base64_json(const nlohmann::json& j) { return b
 TEST(FoxgloveViews, ImageGivesRawImageInTheOpticalFrame) {
   const Image image = test_image("rgb8");
   const auto first = AnySample::from(make_sample(2'250'000'000, Frame("cam"), image));
-  const auto views = foxglove_views(first, "cam", "image", FoxgloveOptions{});
+  const auto views = foxglove_views(first, "cam", OutputRole::kData, FoxgloveOptions{});
   ASSERT_EQ(views.size(), 1U);
   EXPECT_EQ(views[0].topic_suffix, "/foxglove");
   EXPECT_EQ(views[0].schema_name, "foxglove.RawImage");
@@ -221,7 +221,7 @@ TEST(FoxgloveViews, ImageGivesCompressedImageWhenAskedFor) {
   for (const char* encoding : {"rgb8", "mono8"}) {
     const Image image = test_image(encoding);
     const auto first = AnySample::from(make_sample(0, Frame("cam"), image));
-    const auto views = foxglove_views(first, "cam", "image", png);
+    const auto views = foxglove_views(first, "cam", OutputRole::kData, png);
     ASSERT_EQ(views.size(), 1U);
     EXPECT_EQ(views[0].schema_name, "foxglove.CompressedImage");
     const nlohmann::json m = views[0].convert(first);
@@ -248,7 +248,7 @@ TEST(FoxgloveViews, ImageGivesCompressedImageWhenAskedFor) {
   FoxgloveOptions jpeg;
   jpeg.images = ImageViewFormat::kJpeg;
   const auto first = AnySample::from(make_sample(0, Frame("cam"), test_image("rgb8")));
-  const nlohmann::json m = foxglove_views(first, "cam", "image", jpeg)[0].convert(first);
+  const nlohmann::json m = foxglove_views(first, "cam", OutputRole::kData, jpeg)[0].convert(first);
   EXPECT_EQ(m["format"], "jpeg");
   const auto bytes = decode_base64_json(m["data"]);
   ASSERT_GT(bytes.size(), 2U);
@@ -256,7 +256,7 @@ TEST(FoxgloveViews, ImageGivesCompressedImageWhenAskedFor) {
   EXPECT_EQ(bytes[1], 0xD8);
   // A depth image cannot be a PNG or JPEG view here: it stays a RawImage (32FC1).
   const auto depth = AnySample::from(make_sample(0, Frame("cam"), test_image("32FC1")));
-  const auto depth_views = foxglove_views(depth, "cam", "depth", png);
+  const auto depth_views = foxglove_views(depth, "cam", OutputRole::kData, png);
   ASSERT_EQ(depth_views.size(), 1U);
   EXPECT_EQ(depth_views[0].schema_name, "foxglove.RawImage");
   EXPECT_EQ(depth_views[0].convert(depth)["encoding"], "32FC1");

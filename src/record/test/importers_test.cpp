@@ -14,7 +14,7 @@
 #include "vtb/board/registry.hpp"
 #include "vtb/board/types.hpp"
 #include "vtb/core/error.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/record/importers.hpp"
 #include "vtb/record/recording.hpp"
 #include "vtb/sensors/types.hpp"

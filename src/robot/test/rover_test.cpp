@@ -25,8 +25,8 @@ world::Heightfield plane(double slope_x, double size = 200.0, double res = 0.5) 
   return h;
 }
 
-RoverConfig config_for(std::vector<Vec2> waypoints, bool slip) {
-  RoverConfig c;
+RoverOptions config_for(std::vector<Vec2> waypoints, bool slip) {
+  RoverOptions c;
   c.waypoints = std::move(waypoints);
   c.start = default_start(c.waypoints);
   c.speed_mps = 0.5;
@@ -42,7 +42,7 @@ struct Drive {
   bool done = false;
 };
 
-Drive drive(const world::Heightfield& terrain, const RoverConfig& config, double seconds, double dt = 0.01) {
+Drive drive(const world::Heightfield& terrain, const RoverOptions& config, double seconds, double dt = 0.01) {
   RoverModel model(terrain, config);
   Pose2 odo = config.start;
   double left = 0.0;
@@ -78,7 +78,7 @@ TEST(Rover, RestsOnAPlaneWithItsSlope) {
 }
 
 TEST(Rover, SlipGrowsWithSlopeAndSoil) {
-  SlipConfig s;
+  SlipOptions s;
   EXPECT_GT(longitudinal_slip(s, 0.0), 0.0);  // rolling resistance
   double previous = longitudinal_slip(s, 0.0);
   for (double grade = 0.05; grade < 0.5; grade += 0.05) {
@@ -88,10 +88,10 @@ TEST(Rover, SlipGrowsWithSlopeAndSoil) {
   }
   EXPECT_DOUBLE_EQ(longitudinal_slip(s, 2.0), s.max_slip);  // digs in
   EXPECT_LT(longitudinal_slip(s, -0.3), 0.0);                // skids downhill
-  SlipConfig loose = s;
+  SlipOptions loose = s;
   loose.soil_friction = 0.4;
   EXPECT_GT(longitudinal_slip(loose, 0.2), longitudinal_slip(s, 0.2));
-  SlipConfig off = s;
+  SlipOptions off = s;
   off.enabled = false;
   EXPECT_EQ(longitudinal_slip(off, 0.3), 0.0);
 }
@@ -106,7 +106,7 @@ TEST(Rover, FollowsAPathToItsEnd) {
 
 TEST(Rover, OnFlatGroundWithoutSlipOdometryEqualsTruth) {
   const auto terrain = plane(0.0);
-  RoverConfig config = config_for({{0, 0}, {30, 0}, {30, 20}, {-10, 25}, {-20, -10}}, true);
+  RoverOptions config = config_for({{0, 0}, {30, 0}, {30, 20}, {-10, 25}, {-20, -10}}, true);
   config.slip.rolling_resistance = 0.0;  // level ground then demands no traction: zero slip
   config.slip.yaw_slip = 0.0;
   const Drive run = drive(terrain, config, 150.0);
@@ -143,7 +143,7 @@ TEST(Rover, UphillSlipMakesOdometryOverestimateDownhillUnderestimate) {
 TEST(Rover, SideSlopeSlidesTheRoverDownhill) {
   const auto terrain = plane(0.3);
   // Driving north across a slope that falls to the west: the rover drifts west (-x).
-  RoverConfig config = config_for({{0, -40}, {0, 60}}, true);
+  RoverOptions config = config_for({{0, -40}, {0, 60}}, true);
   config.follower.lookahead_m = 50.0;  // a lazy controller, so the drift shows
   RoverModel model(terrain, config);
   for (int k = 0; k < 2000; ++k) model.step(0.01);

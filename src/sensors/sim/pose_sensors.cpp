@@ -84,37 +84,37 @@ void Inclinometer::tick(TimeNs now) {
 
 void register_sim_sensors(Registry& registry) {
   registry.add_component<Laser2D>(
-      "sim.laser_2d",
+      "sim.laser_2d", ComponentKind::kSimulatedSensor,
       "Ideal 2D laser scanner on the rover: beams spread over a field of view in the sensor's x-y plane, cast through "
       "the world's Embree scene. Each beam returns range, hit object id and class, surface reflectivity and incidence "
       "angle; no return nearer than min_range_m or beyond max_range_m.");
   registry.add_component<Laser3D>(
-      "sim.laser_3d",
+      "sim.laser_3d", ComponentKind::kSimulatedSensor,
       "Ideal 3D laser scanner: a multi-layer spinning pattern (layers x columns) or an arbitrary list of beam "
       "directions (a scanner with an adjustable pattern). Large scans are cast in parallel (oneTBB); per-beam data as "
       "sim.laser_2d.");
   registry.add_component<OdometrySensor>(
-      "sim.odometry",
+      "sim.odometry", ComponentKind::kSimulatedSensor,
       "Ideal wheel odometry: dead reckoning of the rover's wheel encoders (the commanded wheel motion), so blind to "
       "slip. Publishes the integrated planar pose, distance and velocities.");
   registry.add_component<ImuSensor>(
-      "sim.imu",
+      "sim.imu", ComponentKind::kSimulatedSensor,
       "Ideal IMU: angular rate and specific force of its mount point in the IMU frame, from the rover's true motion "
       "(finite differences of the truth stream).");
-  registry.add_component<GpsSensor>("sim.gps",
+  registry.add_component<GpsSensor>("sim.gps", ComponentKind::kSimulatedSensor,
                                     "Ideal GPS receiver: the antenna's true position in the map frame (status fix).");
-  registry.add_component<CompassSensor>("sim.compass",
+  registry.add_component<CompassSensor>("sim.compass", ComponentKind::kSimulatedSensor,
                                         "Ideal compass: heading of the sensor's x axis in the map frame.");
   registry.add_component<SunSensor>(
-      "sim.sun_sensor",
+      "sim.sun_sensor", ComponentKind::kSimulatedSensor,
       "Ideal sun sensor: the sun direction (from a configured azimuth and elevation) in the sensor frame, when it is "
       "in the field of view and not hidden by the terrain.");
   registry.add_component<Camera>(
-      "sim.camera",
+      "sim.camera", ComponentKind::kSimulatedSensor,
       "Ideal pinhole camera on the rover: one ray per pixel through the world's Embree scene (oneTBB, deterministic), "
       "Lambertian shading under a configured sun (material albedo x per-class tint, ambient sky light, cast shadows), "
       "a sky colour where nothing is hit, optional distance haze; mono8 or rgb8, and optionally a 32FC1 depth image.");
-  registry.add_component<Inclinometer>("sim.inclinometer",
+  registry.add_component<Inclinometer>("sim.inclinometer", ComponentKind::kSimulatedSensor,
                                        "Ideal inclinometer: roll and pitch of the sensor frame with respect to gravity.");
 }
 

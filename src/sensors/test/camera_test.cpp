@@ -34,7 +34,7 @@ const Registry& registry() {
     register_board_types(reg);
     register_robot_types(reg);
     register_sensor_types(reg);
-    reg.add_component<FixedPose>("test.fixed_pose", "the origin");
+    reg.add_component<FixedPose>("test.fixed_pose", ComponentKind::kUtility, "the origin");
     return reg;
   }();
   return r;

@@ -42,7 +42,7 @@ Registry sim_registry() {
   register_board_types(r);
   register_robot_types(r);
   register_sensor_types(r);
-  r.add_component<PoseSource>("test.pose", "a fixed pose");
+  r.add_component<PoseSource>("test.pose", ComponentKind::kUtility, "a fixed pose");
   return r;
 }
 

@@ -47,7 +47,7 @@ fs::path temp_dir() {
 
 TEST(Dem, NativeWindowKeepsPixelValuesTimesScale) {
   REQUIRE_MOON_DEM(path);
-  DemConfig config;
+  DemOptions config;
   config.path = path;
   config.pixel_window = PixelWindow{500, 240, 32, 24};
   const Dem dem = load_dem(config);
@@ -73,7 +73,7 @@ TEST(Dem, NativeWindowKeepsPixelValuesTimesScale) {
 
 TEST(Dem, GeoreferenceIsKept) {
   REQUIRE_MOON_DEM(path);
-  DemConfig config;
+  DemOptions config;
   config.path = path;
   config.pixel_window = PixelWindow{500, 240, 32, 24};
   const Dem dem = load_dem(config);
@@ -97,7 +97,7 @@ TEST(Dem, GeoreferenceIsKept) {
 
 TEST(Dem, WholeRasterAndCrsWindow) {
   REQUIRE_MOON_DEM(path);
-  DemConfig config;
+  DemOptions config;
   config.path = path;
   const Dem all = load_dem(config);
   EXPECT_EQ(all.heightfield.nx(), 1024u);
@@ -115,7 +115,7 @@ TEST(Dem, WholeRasterAndCrsWindow) {
 
 TEST(Dem, ResamplesToTheRequestedResolution) {
   REQUIRE_MOON_DEM(path);
-  DemConfig config;
+  DemOptions config;
   config.path = path;
   config.pixel_window = PixelWindow{500, 240, 32, 24};
   const Dem native = load_dem(config);
@@ -134,7 +134,7 @@ TEST(Dem, ResamplesToTheRequestedResolution) {
 }
 
 TEST(Dem, MissingFileIsInputErrorNamingPathAndReason) {
-  DemConfig config;
+  DemOptions config;
   config.path = (temp_dir() / "no_such_dem.tif").string();
   try {
     (void)load_dem(config);
@@ -146,7 +146,7 @@ TEST(Dem, MissingFileIsInputErrorNamingPathAndReason) {
 }
 
 TEST(Dem, CorruptFileIsInputErrorNamingPath) {
-  DemConfig config;
+  DemOptions config;
   config.path = (temp_dir() / "corrupt.tif").string();
   {
     std::ofstream out(config.path, std::ios::binary);
@@ -162,7 +162,7 @@ TEST(Dem, CorruptFileIsInputErrorNamingPath) {
 
 TEST(Dem, WindowOutsideRasterIsInputError) {
   REQUIRE_MOON_DEM(path);
-  DemConfig config;
+  DemOptions config;
   config.path = path;
   config.pixel_window = PixelWindow{1000, 10, 64, 64};
   try {
@@ -209,7 +209,7 @@ std::string write_projected_tiff(const std::string& name) {
 }
 
 TEST(Dem, NoDataFilledByNearestOrValueAndCounted) {
-  DemConfig config;
+  DemOptions config;
   config.path = write_projected_tiff("projected.tif");
   const Dem dem = load_dem(config);
   EXPECT_EQ(dem.summary.nodata_filled, 3u);
@@ -239,7 +239,7 @@ TEST(Dem, NoDataFilledByNearestOrValueAndCounted) {
 }
 
 TEST(Dem, ValidateRejectsBadConfigs) {
-  DemConfig config;
+  DemOptions config;
   EXPECT_THROW(config.validate(), InputError);  // empty path
   config.path = "x.tif";
   config.pixel_window = PixelWindow{0, 0, 1, 10};

@@ -7,8 +7,8 @@
 namespace vtb::world {
 namespace {
 
-ForestConfig small_forest() {
-  ForestConfig c;
+ForestOptions small_forest() {
+  ForestOptions c;
   c.size_x_m = 60.0;
   c.size_y_m = 60.0;
   c.resolution_m = 0.5;
@@ -25,7 +25,7 @@ std::vector<Vec2> trunk_positions(const ForestTerrain& t) {
 
 TEST(Forest, MeanNearestNeighbourSpacingMatchesConfig) {
   for (double spacing : {2.5, 4.0}) {
-    ForestConfig config = small_forest();
+    ForestOptions config = small_forest();
     config.mean_spacing_m = spacing;
     const ForestTerrain t = generate_forest(config, RandomStream(31));
     const std::vector<Vec2> trees = trunk_positions(t);
@@ -37,7 +37,7 @@ TEST(Forest, MeanNearestNeighbourSpacingMatchesConfig) {
 }
 
 TEST(Forest, TrunkDiametersHeightsAndTaper) {
-  ForestConfig config = small_forest();
+  ForestOptions config = small_forest();
   const ForestTerrain t = generate_forest(config, RandomStream(8));
   double sum = 0.0;
   const auto trees = t.content.catalogue.of_class(ObjectClass::tree);
@@ -61,7 +61,7 @@ TEST(Forest, TrunkDiametersHeightsAndTaper) {
 }
 
 TEST(Forest, LognormalDiametersStayInRange) {
-  ForestConfig config = small_forest();
+  ForestOptions config = small_forest();
   config.dbh_distribution = DiameterDistribution::lognormal;
   const ForestTerrain t = generate_forest(config, RandomStream(8));
   for (const Landmark& l : t.content.catalogue.of_class(ObjectClass::tree)) {
@@ -93,13 +93,13 @@ TEST(Forest, DeterministicFromSeed) {
 }
 
 TEST(Forest, ValidateRejectsBadValues) {
-  ForestConfig config;
+  ForestOptions config;
   config.mean_spacing_m = 0.0;
   EXPECT_THROW(config.validate(), InputError);
-  config = ForestConfig{};
+  config = ForestOptions{};
   config.dbh_min_m = 0.7;
   EXPECT_THROW(config.validate(), InputError);
-  config = ForestConfig{};
+  config = ForestOptions{};
   config.jitter = 0.6;
   EXPECT_THROW(config.validate(), InputError);
 }

@@ -10,8 +10,8 @@
 namespace vtb::world {
 namespace {
 
-MarsTerrainConfig small_config() {
-  MarsTerrainConfig c;
+MarsTerrainOptions small_options() {
+  MarsTerrainOptions c;
   c.size_x_m = 48.0;
   c.size_y_m = 40.0;
   c.resolution_m = 0.5;
@@ -40,7 +40,7 @@ TEST(GolombekRapp, ModelFunctions) {
 
 TEST(GolombekRapp, SampledRocksFollowCumulativeFractionalArea) {
   // 20000 m^2 at k = 0.1 (fixed seed): ~36000 rocks >= 0.1 m.
-  RockConfig config;
+  RockOptions config;
   config.k = 0.1;
   config.min_diameter_m = 0.1;
   config.max_diameter_m = 3.0;
@@ -64,7 +64,7 @@ TEST(GolombekRapp, SampledRocksFollowCumulativeFractionalArea) {
 }
 
 TEST(Craters, PowerLawSizeFrequency) {
-  CraterConfig config;
+  CraterOptions config;
   config.density_per_m2 = 0.05;
   config.min_diameter_m = 1.0;
   config.max_diameter_m = 100.0;
@@ -78,7 +78,7 @@ TEST(Craters, PowerLawSizeFrequency) {
 }
 
 TEST(Craters, ProfileBowlRimEjecta) {
-  const CraterConfig c;
+  const CraterOptions c;
   const double d = 10.0;
   EXPECT_NEAR(crater_profile(c, d, 1.0, 0.0), -0.2 * d, 1e-12);  // depth/diameter 0.2
   EXPECT_NEAR(crater_profile(c, d, 1.0, 5.0), 0.04 * d, 1e-12);  // rim 0.04 D at r = R
@@ -90,7 +90,7 @@ TEST(Craters, ProfileBowlRimEjecta) {
 }
 
 TEST(MarsTerrain, SameSeedSameTerrainDifferentSeedDifferent) {
-  const MarsTerrainConfig config = small_config();
+  const MarsTerrainOptions config = small_options();
   const MarsTerrain a = generate_mars(config, RandomStream(11));
   const MarsTerrain b = generate_mars(config, RandomStream(11));
   const MarsTerrain c = generate_mars(config, RandomStream(12));
@@ -108,7 +108,7 @@ TEST(MarsTerrain, SameSeedSameTerrainDifferentSeedDifferent) {
 
 TEST(MarsTerrain, StreamsAreIndependentPerStage) {
   // More craters change the ground heights, but not where the rocks are or how large they are.
-  MarsTerrainConfig config = small_config();
+  MarsTerrainOptions config = small_options();
   const MarsTerrain a = generate_mars(config, RandomStream(5));
   config.craters.density_per_m2 = 0.02;
   const MarsTerrain b = generate_mars(config, RandomStream(5));
@@ -123,7 +123,7 @@ TEST(MarsTerrain, StreamsAreIndependentPerStage) {
 
 TEST(MarsTerrain, CataloguedRocksFollowGolombekRappOverALargeArea) {
   // A generated world (not just the sampler): 120 m x 120 m, k = 0.1, fixed seed.
-  MarsTerrainConfig config;
+  MarsTerrainOptions config;
   config.size_x_m = 120.0;
   config.size_y_m = 120.0;
   config.resolution_m = 1.0;
@@ -144,7 +144,7 @@ TEST(MarsTerrain, CataloguedRocksFollowGolombekRappOverALargeArea) {
 }
 
 TEST(MarsTerrain, CratersAreDepressionsWithRaisedRims) {
-  MarsTerrainConfig config = small_config();
+  MarsTerrainOptions config = small_options();
   config.relief.amplitude_m = 0.0;
   config.hills.count = 0;
   config.rocks.k = 0.0;
@@ -164,7 +164,7 @@ TEST(MarsTerrain, CratersAreDepressionsWithRaisedRims) {
 }
 
 TEST(MarsTerrain, ValidateNamesTheField) {
-  MarsTerrainConfig config;
+  MarsTerrainOptions config;
   config.rocks.k = -0.1;
   try {
     config.validate();
@@ -172,13 +172,13 @@ TEST(MarsTerrain, ValidateNamesTheField) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("mars.rocks.k"), std::string::npos) << e.what();
   }
-  config = MarsTerrainConfig{};
+  config = MarsTerrainOptions{};
   config.craters.max_diameter_m = 0.5;
   EXPECT_THROW(config.validate(), InputError);
-  config = MarsTerrainConfig{};
+  config = MarsTerrainOptions{};
   config.resolution_m = 0.0;
   EXPECT_THROW(config.validate(), InputError);
-  config = MarsTerrainConfig{};
+  config = MarsTerrainOptions{};
   config.regolith.reflectivity = 2.0;
   EXPECT_THROW(config.validate(), InputError);
 }

@@ -15,8 +15,8 @@
 namespace vtb::world {
 namespace {
 
-WorldConfig small_mars() {
-  WorldConfig config;
+WorldOptions small_mars() {
+  WorldOptions config;
   config.generator = TerrainGenerator::mars;
   config.mars.size_x_m = 40.0;
   config.mars.size_y_m = 40.0;
@@ -26,7 +26,7 @@ WorldConfig small_mars() {
 }
 
 TEST(World, FlatWorldQueries) {
-  WorldConfig config;
+  WorldOptions config;
   config.generator = TerrainGenerator::flat;
   config.flat.height_m = 2.5;
   const World world = World::build(config, RandomStream(1));
@@ -45,7 +45,7 @@ TEST(World, FlatWorldQueries) {
 }
 
 TEST(World, MarsSameSeedSameWorldDifferentSeedDifferent) {
-  const WorldConfig config = small_mars();
+  const WorldOptions config = small_mars();
   const World a = World::build(config, RandomStream(42));
   const World b = World::build(config, RandomStream(42));
   const World c = World::build(config, RandomStream(43));
@@ -81,7 +81,7 @@ TEST(World, RaysFindCataloguedRocks) {
 }
 
 TEST(World, ForestWorldHitsTrees) {
-  WorldConfig config;
+  WorldOptions config;
   config.generator = TerrainGenerator::forest;
   config.forest.size_x_m = 30.0;
   config.forest.size_y_m = 30.0;
@@ -103,7 +103,7 @@ TEST(World, DemWorldKeepsGeoreference) {
   const char* dir = std::getenv("VTB_DATA_DIR");
   const std::filesystem::path path = dir != nullptr ? std::filesystem::path(dir) / "planetary" / "images_moon_dem.tif" : "";
   if (dir == nullptr || !std::filesystem::exists(path)) GTEST_SKIP() << "VTB_DATA_DIR unset or Moon DEM missing";
-  WorldConfig config;
+  WorldOptions config;
   config.generator = TerrainGenerator::dem;
   config.dem.path = path.string();
   config.dem.pixel_window = PixelWindow{500, 240, 32, 24};
@@ -122,10 +122,10 @@ TEST(World, GeneratorNamesAndValidation) {
   } catch (const InputError& e) {
     EXPECT_NE(e.suggestion().find("mars"), std::string::npos);
   }
-  WorldConfig config = small_mars();
+  WorldOptions config = small_mars();
   config.mars.rocks.k = 5.0;
   EXPECT_THROW((void)World::build(config, RandomStream(1)), InputError);
-  config = WorldConfig{};
+  config = WorldOptions{};
   config.generator = TerrainGenerator::dem;  // no path
   EXPECT_THROW((void)World::build(config, RandomStream(1)), InputError);
 }
@@ -133,7 +133,7 @@ TEST(World, GeneratorNamesAndValidation) {
 // Not run by default: the default 256 m x 256 m, 0.25 m Mars scenario (timings for the report).
 // Run with: world_test --gtest_also_run_disabled_tests --gtest_filter='*DefaultMars*'
 TEST(World, DISABLED_DefaultMarsGenerationTime) {
-  const WorldConfig config;  // defaults
+  const WorldOptions config;  // defaults
   const World world = World::build(config, RandomStream(derive_seed(1, "world")));
   const WorldSummary& s = world.summary();
   std::cout << "nodes " << s.nx << "x" << s.ny << ", rocks " << s.rocks << ", craters " << s.craters << ", hills "

@@ -1,4 +1,4 @@
-// The `world` section: YAML -> WorldConfig, located errors, clearings.
+// The `world` section: YAML -> WorldOptions, located errors, clearings.
 
 #include "vtb/world/world_yaml.hpp"
 
@@ -24,7 +24,7 @@ TEST(WorldYaml, ReadsNestedBlocksAndKeepsDefaults) {
 )");
   EXPECT_EQ(s.config.generator, TerrainGenerator::mars);
   EXPECT_DOUBLE_EQ(s.config.mars.size_x_m, 64.0);
-  EXPECT_DOUBLE_EQ(s.config.mars.size_y_m, MarsTerrainConfig{}.size_y_m);
+  EXPECT_DOUBLE_EQ(s.config.mars.size_y_m, MarsTerrainOptions{}.size_y_m);
   EXPECT_DOUBLE_EQ(s.config.mars.rocks.k, 0.1);
   EXPECT_DOUBLE_EQ(s.config.mars.craters.density_per_m2, 0.001);
   EXPECT_FALSE(s.config.scene.robust);

@@ -29,6 +29,17 @@ enum class InputKind {
   kPassive,  ///< read when the component runs; never schedules it
 };
 
+/// What an output's samples are for, beyond their type. Consumers that need "the ground truth"
+/// (metrics, the report, the recording's frame tree) find it by role, never by a port's name.
+enum class OutputRole : std::uint8_t {
+  kData = 0,         ///< ordinary data
+  kGroundTruth = 1,  ///< the true pose of the robot (a simulation's, or a data set's reference)
+};
+/// "data" | "ground_truth"
+[[nodiscard]] std::string_view to_string(OutputRole role);
+/// The role named by to_string(); kData for anything else.
+[[nodiscard]] OutputRole parse_output_role(std::string_view name);
+
 class OutputBase {
  public:
   OutputBase(Component& owner, std::string name, const PayloadType& type, std::string doc, Frame frame)
@@ -44,6 +55,8 @@ class OutputBase {
   /// The frame of samples published without an explicit frame.
   [[nodiscard]] Frame default_frame() const { return frame_; }
   void set_default_frame(Frame f) { frame_ = f; }
+  [[nodiscard]] OutputRole role() const { return role_; }
+  void set_role(OutputRole role) { role_ = role; }
 
   /// Samples published so far (= the sequence number of the next sample).
   [[nodiscard]] std::uint64_t published() const { return published_; }
@@ -79,6 +92,7 @@ class OutputBase {
   const PayloadType* type_;
   std::string doc_;
   Frame frame_;
+  OutputRole role_ = OutputRole::kData;
   std::uint64_t published_ = 0;
   std::uint64_t suppressed_ = 0;
   std::size_t capacity_ = 1;

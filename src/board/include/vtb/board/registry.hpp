@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,8 +20,26 @@ namespace vtb {
 /// to the scenario (the rover). It throws InputError, located in the section, on bad input.
 using SectionHandler = std::function<void(const ScenarioValue& section, Scenario& scenario, Resources& resources)>;
 
+/// What a component type is in the method's picture of a testbed. Code that must treat a family
+/// of components alike (`--ideal` switches every error model off, playback replaces the simulated
+/// sensors, a view groups the palette) asks the registry for the kind, never the type's name.
+enum class ComponentKind {
+  kSimulatedSensor,  ///< an ideal sensor on the simulated world (sim.laser_2d, sim.gps, ...)
+  kRealSensor,       ///< a real device's API
+  kVirtualSensor,    ///< recorded data or algorithm results presented as sensor data (playback)
+  kErrorModel,       ///< ideal -> realistic samples (error.*); a disabled one passes data through
+  kPerception,       ///< detectors and other perception on sensor data
+  kLocalization,     ///< the localization unit and its filters
+  kExperiment,       ///< scoring against ground truth, metrics
+  kSimulation,       ///< the simulated robot itself (rover motion, truth)
+  kUtility,          ///< plumbing: constants, gains, counters, stop conditions
+};
+/// "simulated_sensor", "error_model", ...
+[[nodiscard]] std::string_view to_string(ComponentKind kind);
+
 struct ComponentTypeInfo {
   std::string type;
+  ComponentKind kind = ComponentKind::kUtility;
   std::string doc;  ///< one paragraph: what the component does
   std::function<std::unique_ptr<Component>(const ComponentContext&)> create;
 };
@@ -29,8 +48,8 @@ class Registry {
  public:
   template <class C>
     requires std::derived_from<C, Component> && std::constructible_from<C, const ComponentContext&>
-  void add_component(std::string type, std::string doc) {
-    add_component_type(ComponentTypeInfo{std::move(type), std::move(doc), [](const ComponentContext& ctx) {
+  void add_component(std::string type, ComponentKind kind, std::string doc) {
+    add_component_type(ComponentTypeInfo{std::move(type), kind, std::move(doc), [](const ComponentContext& ctx) {
                                            return std::unique_ptr<Component>(std::make_unique<C>(ctx));
                                          }});
   }
@@ -56,6 +75,8 @@ class Registry {
   [[nodiscard]] const SectionHandler* find_section(std::string_view section) const;
 
   [[nodiscard]] const ComponentTypeInfo* find_component(std::string_view type) const;
+  /// The kind of a registered type; nullopt for an unknown one.
+  [[nodiscard]] std::optional<ComponentKind> kind_of(std::string_view type) const;
   [[nodiscard]] const PayloadType* find_payload(std::string_view name) const;
   [[nodiscard]] std::vector<std::string> component_types() const;
   [[nodiscard]] std::vector<std::string> payload_names() const;

@@ -4,10 +4,23 @@
 
 #include <any>
 #include <memory>
+#include <string>
 #include <typeindex>
 #include <unordered_map>
 
 namespace vtb {
+
+/// Files that came with the run's input, by name: the attachments of a recording being replayed
+/// (`vtb replay`; record::RecordingAttachments reads them), which the scenario's sections may use
+/// (`map: {attachment: map.csv}`). Put into Resources as `Attachments`.
+class Attachments {
+ public:
+  virtual ~Attachments() = default;
+  /// Where they come from, for messages (the recording's path).
+  [[nodiscard]] virtual std::string source() const = 0;
+  /// The bytes of attachment `name`; throws InputError naming the attachments there are.
+  [[nodiscard]] virtual std::string read(const std::string& name) const = 0;
+};
 
 class Resources {
  public:

@@ -53,4 +53,18 @@ struct Pose2 {
   friend bool operator==(const Pose2&, const Pose2&) = default;
 };
 
+/// The motion of a body that drives at a constant forward speed v [m/s] and turn rate omega
+/// [rad/s] for dt [s], as a pose increment in its own frame at the start (compose it:
+/// pose * arc_increment(...)). Exact for any turn rate: the chord of the arc,
+///   chord = v dt sin(omega dt / 2) / (omega dt / 2),   along the heading turned by omega dt / 2,
+/// and a straight line when |omega dt / 2| <= 1e-12 (where sin(h) / h is 1 in double precision).
+/// Every odometry integrator of vtb (wheel-odometry error model, importers' dead reckoning, the
+/// Visual GPS motion input, the particle filter) uses this one.
+[[nodiscard]] inline Pose2 arc_increment(double v_mps, double omega_radps, double dt_s) {
+  const double dtheta = omega_radps * dt_s;
+  const double half = 0.5 * dtheta;
+  const double chord = std::abs(half) > 1e-12 ? v_mps * dt_s * std::sin(half) / half : v_mps * dt_s;
+  return Pose2{chord * std::cos(half), chord * std::sin(half), dtheta};
+}
+
 }  // namespace vtb

@@ -14,9 +14,10 @@ namespace vtb::errors {
 void register_error_models(Registry& registry);
 
 /// Switches all error models of a scenario off at once (`vtb run --ideal`): adds the override
-/// `<name>.enabled=false` for every component whose type starts with "error.". Disabled error
-/// models pass their input through bit-identically. Returns the number of models switched off.
-std::size_t disable_error_models(Scenario& scenario);
+/// `<name>.enabled=false` for every component whose type the registry knows as an error model
+/// (ComponentKind::kErrorModel). Disabled error models pass their input through bit-identically.
+/// Returns the number of models switched off.
+std::size_t disable_error_models(Scenario& scenario, const Registry& registry);
 
 }  // namespace vtb::errors
 

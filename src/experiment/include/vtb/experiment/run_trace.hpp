@@ -4,8 +4,8 @@
 // reckoning, landmark detections and numeric filter statistics while the scheduler runs.
 //
 // Which outputs are collected is decided by payload type, not by component names:
-//   truth       the first vtb.Pose3DWithCovariance output named "truth" (rover.truth) or of a
-//               component named "truth" (a replayed recording's truth topic, e.g. truth.pose);
+//   truth       the first vtb.Pose3DWithCovariance output with the ground-truth role (rover.truth,
+//               or a replayed recording's truth topic, e.g. truth.pose);
 //   fixes       every vtb.GpsFix output;
 //   odometry    every vtb.Odometry output (its integrated pose, odometry frame);
 //   detections  every vtb.LandmarkObservations output (robot frame);

@@ -42,7 +42,7 @@ class World;
 
 namespace vtb::localization {
 
-struct MapFromWorldConfig {
+struct MapFromWorldOptions {
   // Catalogue classes copied into the map (names as in the catalogue: tree, rock, crater, hill,
   // clutter). Clutter (bushes, stumps) is left out by default: maps do not show it.
   std::vector<std::string> classes{"tree", "rock", "crater", "hill"};
@@ -102,18 +102,18 @@ struct MapFromWorldResult {
 };
 
 /// The map of `world`: its catalogue over its terrain extents, false landmarks on its ground.
-[[nodiscard]] MapFromWorldResult map_from_world(const world::World& world, const MapFromWorldConfig& config);
+[[nodiscard]] MapFromWorldResult map_from_world(const world::World& world, const MapFromWorldOptions& config);
 
 /// The same from a bare catalogue: false landmarks are drawn over `area`; `ground_height_m`
 /// gives their z (0 when empty). Validates the config (throws InputError).
 [[nodiscard]] MapFromWorldResult map_from_catalogue(const world::LandmarkCatalogue& catalogue,
-                                                    const world::Extents2& area, const MapFromWorldConfig& config,
+                                                    const world::Extents2& area, const MapFromWorldOptions& config,
                                                     const std::function<double(double, double)>& ground_height_m = {});
 
 /// Reads a `from_world` block (keys = the config's field names; per-class maps as
 /// `{class: value}`) over `config`'s current values. Unknown keys, wrong types and invalid values
 /// throw InputError at file:line. `path` names the block in messages ("map.from_world").
-void read_map_from_world_config(const YAML::Node& block, const std::string& file, const std::string& path,
-                                MapFromWorldConfig& config);
+void read_map_from_world_options(const YAML::Node& block, const std::string& file, const std::string& path,
+                                MapFromWorldOptions& config);
 
 }  // namespace vtb::localization

@@ -32,40 +32,12 @@
 #include "vtb/board/payload.hpp"
 #include "vtb/localization/landmark_map.hpp"
 #include "vtb/localization/particle_filter.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/filter_statistics.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb {
-
 class Registry;
-
-/// What the Visual GPS filter did in its latest update (payload "vtb.FilterStatistics").
-/// update_time_s is wall time (the only field that is not reproducible).
-struct FilterStatistics {
-  std::string mode;                        ///< "uninitialized", "global_search", "tracking"
-  std::uint64_t particle_count = 0;
-  double ess = 0.0;                        ///< effective sample size after weighting
-  double spread_xy_m = 0.0;                ///< position spread of the particles
-  double spread_heading_rad = 0.0;
-  std::uint64_t global_iterations = 0;     ///< global-search iterations so far
-  std::uint64_t matched_landmarks = 0;     ///< observations of this update explained better than clutter
-  std::uint64_t observations_used = 0;     ///< in this update
-  std::uint64_t observations_skipped = 0;  ///< in this update: non-finite, unknown class / identity, ignored
-  double update_time_s = 0.0;              ///< wall time of this update
-  std::uint64_t updates = 0;               ///< updates so far
-  std::uint64_t kidnaps = 0;               ///< re-initializations so far (kidnap + ambiguity switches)
-  std::uint64_t jumps = 0;                 ///< estimates inconsistent with GPS / compass so far
-  friend bool operator==(const FilterStatistics&, const FilterStatistics&) = default;
-};
-
-template <>
-struct PayloadTraits<FilterStatistics> {
-  static constexpr std::string_view name = "vtb.FilterStatistics";
-  static nlohmann::json to_json(const FilterStatistics& v);
-  static FilterStatistics from_json(const nlohmann::json& j);
-  static nlohmann::json schema();
-};
-
 }  // namespace vtb
 
 namespace vtb::localization {

@@ -14,7 +14,7 @@
 #include "vtb/board/component.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/geometry.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::perception {
@@ -29,10 +29,10 @@ class LaserLandmarkDetector : public Component {
 
   /// Checks `config` (its validate() throws InputError naming the field), with this component's
   /// name and type in the message, and builds T_robot_sensor from the mount parameters.
-  template <class Config>
-  void configure_detector(const Config& config) {
+  template <class Options>
+  void configure_detector(const Options& options) {
     try {
-      config.validate();
+      options.validate();
     } catch (const InputError& e) {
       throw InputError(fmt::format("{} ({}): {}", name(), type(), e.message()), std::nullopt, "fix the parameter");
     }

@@ -8,7 +8,7 @@
 #include <cstdint>
 
 #include "vtb/board/component.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 
 namespace vtb::perception {
 

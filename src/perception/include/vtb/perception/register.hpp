@@ -1,6 +1,6 @@
 #pragma once
-// Registration of the perception module: the LandmarkObservations payload and the components
-// perception.laser_tree_detector, perception.laser_rock_detector and perception.detection_score.
+// Registration of the perception module: the components
+// perception.laser_tree_detector, perception.laser_rock_detector and perception.merge_landmarks.
 
 namespace vtb {
 

@@ -31,12 +31,12 @@
 #include "vtb/board/component.hpp"
 #include "vtb/perception/laser_detector.hpp"
 #include "vtb/core/geometry.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::perception {
 
-struct RockDetectorConfig {
+struct RockDetectorOptions {
   double max_range_m = 25.0;       // rocks farther (horizontally, from the laser) are not looked for
   double ground_cell_m = 0.5;      // cell of the lowest-point grid
   double ground_radius_m = 2.0;    // neighbourhood of the local ground plane fit
@@ -65,7 +65,7 @@ struct RockDetectorStats {
 
 /// The detector on one scan. `T_robot_sensor` is the laser's mount pose on the base.
 [[nodiscard]] LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robot_sensor,
-                                                const RockDetectorConfig& config, RockDetectorStats* stats = nullptr);
+                                                const RockDetectorOptions& config, RockDetectorStats* stats = nullptr);
 
 class LaserRockDetector final : public LaserLandmarkDetector {
  public:
@@ -88,7 +88,7 @@ class LaserRockDetector final : public LaserLandmarkDetector {
   Param<double>& min_height_;
   Param<double>& max_height_;
   Param<double>& min_sigma_;
-  RockDetectorConfig config_;
+  RockDetectorOptions config_;
   RockDetectorStats stats_;
 };
 

@@ -25,12 +25,12 @@
 #include "vtb/board/component.hpp"
 #include "vtb/perception/laser_detector.hpp"
 #include "vtb/core/geometry.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::perception {
 
-struct TreeDetectorConfig {
+struct TreeDetectorOptions {
   double jump_m = 0.10;            // segmentation: fixed part of the break distance (m)
   double jump_per_m = 0.03;        // segmentation: break distance growth per metre of range (m/m)
   std::int64_t max_gap_beams = 1;  // beams without return tolerated inside a segment
@@ -65,12 +65,12 @@ struct ScanSegment {
 };
 
 /// Step 1 alone (tests): segments of a scan, points from range, azimuth and elevation.
-[[nodiscard]] std::vector<ScanSegment> segment_scan(const LaserScan& scan, const TreeDetectorConfig& config,
+[[nodiscard]] std::vector<ScanSegment> segment_scan(const LaserScan& scan, const TreeDetectorOptions& config,
                                                     TreeDetectorStats* stats = nullptr);
 
 /// The whole detector on one scan. `T_robot_sensor` is the laser's mount pose on the base.
 [[nodiscard]] LandmarkObservations detect_trees(const LaserScan& scan, const Isometry3& T_robot_sensor,
-                                                const TreeDetectorConfig& config, TreeDetectorStats* stats = nullptr);
+                                                const TreeDetectorOptions& config, TreeDetectorStats* stats = nullptr);
 
 /// The majority non-zero object_id of some beams (0 if none); ties go to the smaller id.
 [[nodiscard]] std::uint32_t majority_object_id(const LaserScan& scan, const std::vector<std::size_t>& beams);
@@ -96,7 +96,7 @@ class LaserTreeDetector final : public LaserLandmarkDetector {
   Param<double>& max_radius_sigma_;
   Param<double>& noise_floor_;
   Param<double>& min_sigma_;
-  TreeDetectorConfig config_;
+  TreeDetectorOptions config_;
   TreeDetectorStats stats_;
 };
 

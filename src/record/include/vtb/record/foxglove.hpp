@@ -27,6 +27,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vtb/board/port.hpp"
 #include "vtb/board/sample.hpp"
 #include "vtb/core/geometry.hpp"
 
@@ -93,8 +94,9 @@ struct FoxgloveView {
 };
 
 /// The Foxglove views for samples like `first` (its type; for laser scans, planar or 3D)
-/// published by `component`.`port`; empty if there are none.
+/// published by an output of `component` with `role` (the true pose gets the frame transforms);
+/// empty if there are none.
 [[nodiscard]] std::vector<FoxgloveView> foxglove_views(const AnySample& first, std::string_view component,
-                                                       std::string_view port, const FoxgloveOptions& options);
+                                                       OutputRole role, const FoxgloveOptions& options);
 
 }  // namespace vtb::record

@@ -4,7 +4,8 @@
 // Conventions (profile "vtb"):
 //  - topic = "component.port" of the output (the name a connection uses);
 //  - message encoding "json", schema encoding "jsonschema", schema name = the payload type's
-//    stable name ("vtb.LaserScan"); channel metadata "vtb.payload" = that name;
+//    stable name ("vtb.LaserScan"); channel metadata "vtb.payload" = that name, and "vtb.role" =
+//    "ground_truth" for the true pose (OutputRole; absent for ordinary data);
 //  - a message is {"frame": <frame name>, "data": <the payload as PayloadTraits::to_json>} with
 //    log time = publish time = the sample's stamp (ns, must not be negative);
 //  - Foxglove view channels (topic + "/foxglove", a foxglove.* schema) are for viewers only and
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "vtb/board/registry.hpp"
+#include "vtb/board/resources.hpp"
 #include "vtb/board/sample.hpp"
 #include "vtb/record/mcap_reader.hpp"
 #include "vtb/record/mcap_writer.hpp"
@@ -39,8 +41,9 @@ class RecordingWriter {
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
-  /// Adds a topic of the given payload type; returns its handle. Topics are unique.
-  std::size_t add_topic(const std::string& topic, const PayloadType& type);
+  /// Adds a topic of the given payload type; returns its handle. Topics are unique. A role other
+  /// than data is kept in the channel metadata ("vtb.role") and restored by playback.
+  std::size_t add_topic(const std::string& topic, const PayloadType& type, OutputRole role = OutputRole::kData);
   /// Adds a view-only channel with a foreign (e.g. foxglove.*) JSON schema.
   std::size_t add_view_topic(const std::string& topic, const std::string& schema_name, const nlohmann::json& schema);
 
@@ -79,6 +82,7 @@ struct RecordedTopic {
   const PayloadType* type = nullptr;  ///< null for view channels and unknown payload types
   std::string schema_name;
   std::uint64_t message_count = 0;
+  OutputRole role = OutputRole::kData;  ///< channel metadata "vtb.role"
 };
 
 /// A decoded recorded sample.
@@ -120,6 +124,19 @@ class RecordingReader {
   mcap::IndexedReader reader_;
   std::vector<RecordedTopic> topics_;
   std::map<mcap::ChannelId, std::size_t> channel_to_topic_;
+};
+
+/// The attachments of a recording, as the run's Attachments resource (`vtb replay` puts it, so
+/// that `map: {attachment: map.csv}` reads the map that came with the recording).
+class RecordingAttachments final : public Attachments {
+ public:
+  explicit RecordingAttachments(std::filesystem::path recording) : path_(std::move(recording)) {}
+  [[nodiscard]] std::string source() const override { return path_.string(); }
+  /// Throws InputError (listing the attachments there are) when the recording has none of that name.
+  [[nodiscard]] std::string read(const std::string& name) const override;
+
+ private:
+  std::filesystem::path path_;
 };
 
 /// Decodes one vtb message ({"frame", "data"}) of the given type; throws InputError.

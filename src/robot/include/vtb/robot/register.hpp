@@ -9,7 +9,7 @@
 // `robot` checks the rover against the world (a path leaving the terrain is an error at the
 // waypoint), puts a RoverStart resource, and prepends the rover component (default name "rover",
 // type sim.rover) to the scenario's components, so it runs first in every instant. Unless
-// `wire_sensors: false`, every sim.* sensor (and perception.detection_score) whose pose input is not
+// `wire_sensors: false`, every sim.* sensor (and experiment.detection_score) whose pose input is not
 // connected in the scenario gets `rover.truth -> SENSOR.truth` (and sim.odometry also `rover.wheels -> SENSOR.wheels`).
 
 #include "vtb/board/registry.hpp"

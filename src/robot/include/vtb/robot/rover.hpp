@@ -26,7 +26,7 @@ struct RoverGeometry {
 /// the slope demands, mu = tan(grade) + rolling_resistance, is delivered at slip
 /// s = -shear_slip * ln(1 - mu / soil_friction); beyond soil_friction the rover digs in (max_slip).
 /// Downhill (mu < 0) the rover skids ahead of its wheels (negative slip).
-struct SlipConfig {
+struct SlipOptions {
   bool enabled = true;             // false: the ground moves exactly as the wheels roll
   double soil_friction = 0.6;      // mu_max: the soil's largest traction coefficient (> 0)
   double shear_slip = 0.08;        // s_k: slip at which 63 % of mu_max is mobilized (> 0)
@@ -39,9 +39,9 @@ struct SlipConfig {
 
 /// The longitudinal slip ratio (ground motion = (1 - s) x wheel motion) for a grade `tan_uphill`
 /// (tangent of the slope along the direction of travel; positive uphill).
-[[nodiscard]] double longitudinal_slip(const SlipConfig& slip, double tan_uphill);
+[[nodiscard]] double longitudinal_slip(const SlipOptions& slip, double tan_uphill);
 
-struct PathFollowerConfig {
+struct PathFollowerOptions {
   double lookahead_m = 2.0;         // pure-pursuit lookahead distance (> 0)
   double max_yaw_rate_radps = 0.5;  // turn-rate limit (> 0)
   double goal_tolerance_m = 0.3;    // the path is done within this distance of its last point
@@ -62,7 +62,7 @@ class PathFollower {
 
   PathFollower() = default;
   /// At least two waypoints (asserted by validate at the callers).
-  PathFollower(std::vector<Vec2> waypoints, PathFollowerConfig config);
+  PathFollower(std::vector<Vec2> waypoints, PathFollowerOptions config);
 
   /// The command for a rover at `pose` that wants to drive at `speed_mps`.
   [[nodiscard]] Command command(const Pose2& pose, double speed_mps);
@@ -75,7 +75,7 @@ class PathFollower {
 
  private:
   std::vector<Vec2> path_;  // closed paths repeat the first point at the end
-  PathFollowerConfig config_;
+  PathFollowerOptions config_;
   std::size_t segment_ = 0;
   std::size_t laps_ = 0;
   bool done_ = false;
@@ -98,10 +98,10 @@ struct TerrainContact {
 /// The default start: the first waypoint, heading towards the second.
 [[nodiscard]] Pose2 default_start(const std::vector<Vec2>& waypoints);
 
-struct RoverConfig {
+struct RoverOptions {
   RoverGeometry geometry{};
-  SlipConfig slip{};
-  PathFollowerConfig follower{};
+  SlipOptions slip{};
+  PathFollowerOptions follower{};
   double speed_mps = 0.3;         // commanded forward speed (> 0)
   std::vector<Vec2> waypoints;    // at least two
   Pose2 start{};                  // planar start pose (see default_start)
@@ -117,7 +117,7 @@ struct RoverStepInfo {
 
 class RoverModel {
  public:
-  RoverModel(const world::Heightfield& terrain, RoverConfig config);
+  RoverModel(const world::Heightfield& terrain, RoverOptions config);
 
   /// Advances by dt seconds with the command held since the last step, then computes the next
   /// command from the new pose. Returns what happened in the step.
@@ -131,7 +131,7 @@ class RoverModel {
   [[nodiscard]] double wheel_right_m() const { return wheel_right_m_; }
   [[nodiscard]] const PathFollower::Command& command() const { return command_; }
   [[nodiscard]] const PathFollower& follower() const { return follower_; }
-  [[nodiscard]] const RoverConfig& config() const { return config_; }
+  [[nodiscard]] const RoverOptions& config() const { return config_; }
   /// The base origin is on the terrain (false once the rover drove off its edge).
   [[nodiscard]] bool on_terrain() const;
 
@@ -139,7 +139,7 @@ class RoverModel {
   void update_command();
 
   const world::Heightfield* terrain_;
-  RoverConfig config_;
+  RoverOptions config_;
   PathFollower follower_;
   Pose2 planar_;
   TerrainContact contact_;

@@ -38,7 +38,7 @@ class RoverComponent final : public Component {
   /// The model (after configure).
   [[nodiscard]] const RoverModel& model() const { return *model_; }
   /// The configuration built from the parameters (after configure).
-  [[nodiscard]] const RoverConfig& config() const { return config_; }
+  [[nodiscard]] const RoverOptions& config() const { return config_; }
 
  private:
   Output<Pose3DWithCovariance>& truth_ = output<Pose3DWithCovariance>(
@@ -79,7 +79,7 @@ class RoverComponent final : public Component {
                                      .doc("sideways sliding on side slopes, metres per metre driven per unit side grade");
   Param<double>& max_slip_ = param<double>("max_slip", 0.9).range(0.01, 1.0).doc("largest slip ratio (digging in)");
 
-  RoverConfig config_;
+  RoverOptions config_;
   std::unique_ptr<RoverModel> model_;
   TimeNs last_ = 0;
   bool started_ = false;

@@ -33,7 +33,7 @@ struct CrsWindow {
 enum class DemResampling { nearest, bilinear, cubic, average };
 enum class NoDataFill { nearest, value };
 
-struct DemConfig {
+struct DemOptions {
   std::string path;                        // GDAL-readable raster (GeoTIFF, PDS, VRT...)
   int band = 1;                            // 1-based band index
   std::optional<PixelWindow> pixel_window; // window in pixels; default (neither window): whole raster
@@ -93,6 +93,6 @@ struct Dem {
 
 /// Loads a DEM window. A missing or unreadable file, a bad band, or a window outside the raster
 /// throws vtb::InputError naming the path and the reason (GDAL's message where GDAL failed).
-[[nodiscard]] Dem load_dem(const DemConfig& config);
+[[nodiscard]] Dem load_dem(const DemOptions& config);
 
 }  // namespace vtb::world

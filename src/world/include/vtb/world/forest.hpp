@@ -14,11 +14,11 @@ namespace vtb::world {
 
 enum class DiameterDistribution { uniform, lognormal };
 
-struct ForestConfig {
+struct ForestOptions {
   double size_x_m = 100.0;     // terrain extent along x, centred on the origin
   double size_y_m = 100.0;     // terrain extent along y
   double resolution_m = 0.25;  // grid spacing
-  FractalReliefConfig ground{0.4, 40.0, 4, 0.7};  // gentle undulation
+  FractalReliefOptions ground{0.4, 40.0, 4, 0.7};  // gentle undulation
   double mean_spacing_m = 2.5;  // mean nearest-neighbour distance between trunks
   double jitter = 0.35;         // position jitter as a fraction of the grid spacing, in [0, 0.45]
   double edge_margin_m = 1.0;   // no trunk closer than this to the terrain edge
@@ -56,7 +56,7 @@ struct ForestTerrain {
   ForestSummary summary;
 };
 
-[[nodiscard]] ForestTerrain generate_forest(const ForestConfig& config, const RandomStream& rng);
+[[nodiscard]] ForestTerrain generate_forest(const ForestOptions& config, const RandomStream& rng);
 
 /// Mean nearest-neighbour distance of a point set (brute force over a hash grid); 0 for < 2 points.
 [[nodiscard]] double mean_nearest_neighbour_distance(const std::vector<Vec2>& points);

@@ -14,7 +14,7 @@
 
 namespace vtb::world {
 
-struct HillConfig {
+struct HillOptions {
   int count = 3;               // number of broad Gaussian hills (catalogued as class "hill")
   double height_min_m = 2.0;   // summit height above the surroundings, drawn uniformly
   double height_max_m = 6.0;
@@ -23,7 +23,7 @@ struct HillConfig {
   void validate() const;
 };
 
-struct CraterConfig {
+struct CraterOptions {
   double density_per_m2 = 2e-3;  // areal density of craters with diameter >= min_diameter_m (1/m^2)
   double min_diameter_m = 1.0;   // smallest crater (rim to rim)
   double max_diameter_m = 40.0;  // largest crater
@@ -35,7 +35,7 @@ struct CraterConfig {
   void validate() const;
 };
 
-struct RockConfig {
+struct RockOptions {
   double k = 0.06;               // Golombek-Rapp total fractional area covered by rocks (0.02-0.2 typical; 0 = none)
   double min_diameter_m = 0.1;   // smallest rock placed
   double max_diameter_m = 3.0;   // largest rock placed
@@ -47,14 +47,14 @@ struct RockConfig {
   void validate() const;
 };
 
-struct MarsTerrainConfig {
+struct MarsTerrainOptions {
   double size_x_m = 256.0;       // terrain extent along x (east), centred on the origin
   double size_y_m = 256.0;       // terrain extent along y (north)
   double resolution_m = 0.25;    // grid spacing
-  FractalReliefConfig relief{};  // multi-scale background relief
-  HillConfig hills{};
-  CraterConfig craters{};
-  RockConfig rocks{};
+  FractalReliefOptions relief{};  // multi-scale background relief
+  HillOptions hills{};
+  CraterOptions craters{};
+  RockOptions rocks{};
   Material regolith{"regolith", 0.25, 0.30};  // ground material
   Material rock{"rock", 0.15, 0.22};          // rock material
 
@@ -81,7 +81,7 @@ struct MarsTerrain {
 };
 
 /// Generates a Mars terrain (validates the config first).
-[[nodiscard]] MarsTerrain generate_mars(const MarsTerrainConfig& config, const RandomStream& rng);
+[[nodiscard]] MarsTerrain generate_mars(const MarsTerrainOptions& config, const RandomStream& rng);
 
 /// The Golombek-Rapp rock abundance model: cumulative fractional area F_k(D) = k exp(-q(k) D)
 /// covered by rocks of diameter >= D, q(k) = 1.79 + 0.152 / k.
@@ -97,14 +97,14 @@ namespace golombek_rapp {
 
 /// Diameters of the rocks on `area_m2` (Poisson count, inverse-CDF sampling of n(D) between the
 /// configured diameters). Used by generate_mars; public so the statistics can be tested directly.
-[[nodiscard]] std::vector<double> sample_rock_diameters(const RockConfig& config, double area_m2, RandomStream& rng);
+[[nodiscard]] std::vector<double> sample_rock_diameters(const RockOptions& config, double area_m2, RandomStream& rng);
 
 /// Crater diameters on `area_m2` from the truncated power law.
-[[nodiscard]] std::vector<double> sample_crater_diameters(const CraterConfig& config, double area_m2,
+[[nodiscard]] std::vector<double> sample_crater_diameters(const CraterOptions& config, double area_m2,
                                                           RandomStream& rng);
 
 /// Height change (m) of a crater profile at distance r_m from the centre of a crater of diameter
 /// d_m at the given freshness (1 = fresh): bowl, raised rim, ejecta decaying as (r/R)^-3.
-[[nodiscard]] double crater_profile(const CraterConfig& config, double d_m, double freshness, double r_m);
+[[nodiscard]] double crater_profile(const CraterOptions& config, double d_m, double freshness, double r_m);
 
 }  // namespace vtb::world

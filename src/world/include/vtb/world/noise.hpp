@@ -9,7 +9,7 @@
 
 namespace vtb::world {
 
-struct FractalReliefConfig {
+struct FractalReliefOptions {
   double amplitude_m = 1.5;     // height amplitude of the largest octave (m); 0 disables the relief
   double wavelength_m = 64.0;   // wavelength of the largest octave (m)
   int octaves = 7;              // number of octaves (each halves the wavelength)
@@ -21,9 +21,9 @@ struct FractalReliefConfig {
 };
 
 /// Fractal height at (x, y) for the given seed.
-[[nodiscard]] double fractal_height(const FractalReliefConfig& config, std::uint64_t seed, double x, double y);
+[[nodiscard]] double fractal_height(const FractalReliefOptions& config, std::uint64_t seed, double x, double y);
 
 /// Adds the relief to every node of `heightfield` (parallel, deterministic).
-void add_fractal_relief(const FractalReliefConfig& config, std::uint64_t seed, Heightfield& heightfield);
+void add_fractal_relief(const FractalReliefOptions& config, std::uint64_t seed, Heightfield& heightfield);
 
 }  // namespace vtb::world

@@ -43,7 +43,7 @@ struct Hit {
   explicit operator bool() const { return valid; }
 };
 
-struct SceneConfig {
+struct SceneOptions {
   bool robust = true;            // RTC_SCENE_FLAG_ROBUST: watertight terrain at a small speed cost
   bool high_quality_bvh = false; // RTC_BUILD_QUALITY_HIGH (slower build, slightly faster casts)
   bool terrain_as_grid = true;   // terrain as an Embree grid geometry (two triangles per cell, much
@@ -65,7 +65,7 @@ class Scene {
  public:
   /// Builds and commits the scene (copies what it needs: the inputs may be dropped afterwards).
   Scene(const Heightfield& heightfield, const ObjectSet& objects, const MaterialTable& materials,
-        const SceneConfig& config = {});
+        const SceneOptions& config = {});
   ~Scene();
   Scene(Scene&&) noexcept;
   Scene& operator=(Scene&&) noexcept;

@@ -1,6 +1,6 @@
 #pragma once
 // The top-level world: ground, objects, ground-truth catalogue and the ray-cast scene, built from a
-// WorldConfig and a random stream. Same config + same seed ⇒ identical world.
+// WorldOptions and a random stream. Same config + same seed ⇒ identical world.
 
 #include <memory>
 #include <optional>
@@ -22,7 +22,7 @@ enum class TerrainGenerator { flat, mars, forest, dem };
 /// "flat" | "mars" | "forest" | "dem"; throws vtb::InputError with a suggestion otherwise.
 [[nodiscard]] TerrainGenerator parse_terrain_generator(std::string_view name);
 
-struct FlatConfig {
+struct FlatOptions {
   double size_x_m = 50.0;     // extent along x, centred on the origin
   double size_y_m = 50.0;     // extent along y
   double resolution_m = 0.5;  // grid spacing
@@ -31,13 +31,13 @@ struct FlatConfig {
   void validate() const;
 };
 
-struct WorldConfig {
+struct WorldOptions {
   TerrainGenerator generator = TerrainGenerator::mars;  // which of the blocks below is used
-  FlatConfig flat{};
-  MarsTerrainConfig mars{};
-  ForestConfig forest{};
-  DemConfig dem{};
-  SceneConfig scene{};
+  FlatOptions flat{};
+  MarsTerrainOptions mars{};
+  ForestOptions forest{};
+  DemOptions dem{};
+  SceneOptions scene{};
 
   /// Validates the selected generator's block and the scene config.
   void validate() const;
@@ -66,9 +66,9 @@ class World {
  public:
   /// Builds a world (validates the config). `rng` is the world's stream, e.g.
   /// RandomStream(derive_seed(scenario_seed, "world")); only forks of it are used.
-  [[nodiscard]] static World build(const WorldConfig& config, const RandomStream& rng);
+  [[nodiscard]] static World build(const WorldOptions& config, const RandomStream& rng);
   /// Wraps already generated content (tests, importers).
-  World(WorldContent content, const SceneConfig& scene_config = {});
+  World(WorldContent content, const SceneOptions& scene_options = {});
 
   [[nodiscard]] const Heightfield& heightfield() const { return content_.heightfield; }
   [[nodiscard]] const MaterialTable& materials() const { return content_.materials; }

@@ -1,5 +1,5 @@
 #pragma once
-// The scenario's `world` section: YAML -> WorldConfig, and a small reader for YAML mappings that
+// The scenario's `world` section: YAML -> WorldOptions, and a small reader for YAML mappings that
 // rejects unknown keys (with a "did you mean" suggestion) and places every error at file:line:col.
 //
 //   world:
@@ -9,7 +9,7 @@
 //     clearings:                 # corridors kept free of objects (strip roads, a rover's lane)
 //       - {from: [-90, -80], to: [90, -80], width_m: 5}
 //
-// Every block and field of WorldConfig (world.hpp, mars.hpp, forest.hpp, dem.hpp, scene.hpp) can be
+// Every block and field of WorldOptions (world.hpp, mars.hpp, forest.hpp, dem.hpp, scene.hpp) can be
 // set under the same name; absent fields keep their documented defaults. Relative DEM paths are
 // resolved against the scenario file's folder.
 
@@ -78,7 +78,7 @@ struct Clearing {
 };
 
 struct WorldSection {
-  WorldConfig config;
+  WorldOptions config;
   std::vector<Clearing> clearings;
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// perception.detection_score: scores one detector's landmarks against the simulation truth.
+// experiment.detection_score: scores one detector's landmarks against the simulation truth.
 //
 // Inputs: `detections` (trigger; LandmarkObservations in the robot frame), `truth` (passive; the
 // rover's true pose, rover.truth — wired automatically by the robot section), `scan` (passive,
@@ -45,13 +45,13 @@
 #include "vtb/board/component.hpp"
 #include "vtb/board/types.hpp"
 #include "vtb/core/geometry.hpp"
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 #include "vtb/world/landmarks.hpp"
 
-namespace vtb::perception {
+namespace vtb::experiment {
 
-struct DetectionScoreConfig {
+struct DetectionScoreOptions {
   std::vector<std::string> classes{"tree"};  // scored landmark classes (world class names)
   double gate_m = 1.0;            // largest detection-to-landmark distance of a match
   std::int64_t min_beams = 3;     // ideal-scan beams that make a landmark visible
@@ -81,7 +81,7 @@ struct ClassScore {
 /// The scoring itself, without the board (tests).
 class DetectionScorer {
  public:
-  DetectionScorer(const world::LandmarkCatalogue& catalogue, DetectionScoreConfig config);
+  DetectionScorer(const world::LandmarkCatalogue& catalogue, DetectionScoreOptions config);
 
   /// Scores one frame. `T_world_robot`: the true pose of the base. `ideal_scan`: nullptr =
   /// visibility by size and range only.
@@ -97,7 +97,7 @@ class DetectionScorer {
  private:
   [[nodiscard]] std::vector<std::size_t> candidates_near(const Vec2& p, double radius) const;
 
-  DetectionScoreConfig config_;
+  DetectionScoreOptions config_;
   std::vector<world::Landmark> landmarks_;              // of the scored classes
   std::vector<std::string> class_of_;                   // class name per landmark
   std::unordered_map<std::uint32_t, std::size_t> index_of_id_;
@@ -144,4 +144,4 @@ class DetectionScore final : public Component {
   std::uint64_t frames_without_scan_ = 0;
 };
 
-}  // namespace vtb::perception
+}  // namespace vtb::experiment

@@ -1,4 +1,4 @@
-#include "vtb/perception/landmarks.hpp"
+#include "vtb/sensors/landmarks.hpp"
 
 #include <cmath>
 
@@ -75,8 +75,9 @@ json PayloadTraits<LandmarkObservations>::schema() {
                              "vtb.LandmarkObservations");
 }
 
-LandmarkObservation observation_from_range_bearing(std::string landmark_class, double range_m, double bearing_rad,
-                                                   double sigma_range_m, double sigma_bearing_rad) {
+LandmarkObservation LandmarkObservation::from_range_bearing(std::string landmark_class, double range_m,
+                                                           double bearing_rad, double sigma_range_m,
+                                                           double sigma_bearing_rad) {
   LandmarkObservation o;
   o.landmark_class = std::move(landmark_class);
   o.range_m = range_m;
@@ -85,10 +86,10 @@ LandmarkObservation observation_from_range_bearing(std::string landmark_class, d
   const double s = std::sin(bearing_rad);
   o.x_m = range_m * c;
   o.y_m = range_m * s;
-  // J diag(σr², σb²) Jᵀ with J = d(x, y)/d(r, b).
   const double vr = sigma_range_m * sigma_range_m;
-  const double vb = sigma_bearing_rad * sigma_bearing_rad * range_m * range_m;
-  o.covariance = {c * c * vr + s * s * vb, c * s * (vr - vb), c * s * (vr - vb), s * s * vr + c * c * vb};
+  const double vt = range_m * range_m * sigma_bearing_rad * sigma_bearing_rad;  // tangential
+  const double cxy = c * s * (vr - vt);
+  o.covariance = {c * c * vr + s * s * vt, cxy, cxy, s * s * vr + c * c * vt};
   return o;
 }
 

@@ -12,16 +12,18 @@
 #include "vtb/board/scenario.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/localization/landmark_map.hpp"
-#include "vtb/record/map_section.hpp"
+#include "vtb/localization/map_section.hpp"
+#include "vtb/localization/visual_gps_component.hpp"
 #include "vtb/record/playback.hpp"
 #include "vtb/record/recorder.hpp"
 #include "vtb/record/recording.hpp"
 
-namespace vtb::record {
+namespace vtb::localization {
 namespace {
 
 namespace fs = std::filesystem;
-using localization::LandmarkMap;
+using record::RecordingAttachments;
+using record::RecordingWriter;
 
 const char* kCsv =
     "id,class,x,y,z,diameter,height,sigma_xy\n"
@@ -42,7 +44,8 @@ void write(const fs::path& p, const std::string& text) {
 Registry section_registry() {
   Registry r;
   register_board_types(r);
-  register_record_types(r);
+  record::register_record_types(r);
+  register_localization_types(r);
   return r;
 }
 
@@ -50,7 +53,8 @@ Registry section_registry() {
 Resources apply_yaml(const std::string& yaml, const std::string& replay_path = {}) {
   Scenario s = parse_scenario(yaml, (scratch() / "scenario.yaml").string());
   Resources resources;
-  if (!replay_path.empty()) resources.put(std::make_shared<const ReplaySource>(ReplaySource{replay_path}));
+  if (!replay_path.empty())
+    resources.put(std::shared_ptr<const Attachments>(std::make_shared<const RecordingAttachments>(replay_path)));
   apply_sections(section_registry(), s, resources);
   return resources;
 }
@@ -131,4 +135,4 @@ TEST(MapSection, AttachmentOfTheReplayedRecording) {
 }
 
 }  // namespace
-}  // namespace vtb::record
+}  // namespace vtb::localization

@@ -1,4 +1,4 @@
-#include "vtb/record/map_section.hpp"
+#include "vtb/localization/map_section.hpp"
 
 #include <fmt/format.h>
 
@@ -14,11 +14,8 @@
 #include "vtb/localization/landmark_map.hpp"
 #include "vtb/localization/map_from_world.hpp"
 #include "vtb/world/world.hpp"
-#include "vtb/record/mcap_reader.hpp"
 
-namespace vtb::record {
-
-using localization::LandmarkMap;
+namespace vtb::localization {
 
 namespace {
 
@@ -52,18 +49,18 @@ LandmarkMap from_file(const YAML::Node& value, const SourceLocation& where, MapC
 
 LandmarkMap from_attachment(const YAML::Node& value, const SourceLocation& where, MapContext& ctx) {
   const std::string name = scalar(value, where, "attachment");
-  const auto* replay = ctx.resources.find<ReplaySource>();
-  if (replay == nullptr || replay->path.empty()) {
+  const auto* attachments = ctx.resources.find<Attachments>();
+  if (attachments == nullptr) {
     throw InputError(fmt::format("map.attachment '{}' needs a recording to read it from", name), where,
                      "run the scenario with `vtb replay RECORDING.mcap --scenario ...`, or use map.file");
   }
   std::string text;
   try {
-    text = read_attachment_text(replay->path, name);
+    text = attachments->read(name);
   } catch (const InputError& e) {
     throw e.located(where);
   }
-  const std::string source = replay->path + ":" + name;
+  const std::string source = attachments->source() + ":" + name;
   if (ends_with(name, ".geojson") || ends_with(name, ".json")) return LandmarkMap::from_geojson(text, source);
   if (ends_with(name, ".csv")) return LandmarkMap::from_csv(text, source);
   throw InputError(fmt::format("map.attachment '{}': cannot tell the format from the name", name), where,
@@ -71,22 +68,15 @@ LandmarkMap from_attachment(const YAML::Node& value, const SourceLocation& where
 }
 
 /// The "remote sensing" map made from the world's truth catalogue with map errors
-/// (localization::map_from_world; the same block `vtb map from-world` reads).
+/// (map_from_world; the same block `vtb map from-world` reads).
 LandmarkMap from_world(const YAML::Node& value, const SourceLocation& where, MapContext& ctx) {
   const auto* world = ctx.resources.find<world::World>();
   if (world == nullptr) {
     throw InputError("map.from_world needs a world", where, "add a `world:` section to the scenario");
   }
-  localization::MapFromWorldConfig config;
-  bool seed_given = false;
-  if (value.IsMap()) {
-    localization::read_map_from_world_config(value, ctx.scenario.path, "map.from_world", config);
-    seed_given = value["seed"].IsDefined();
-  } else if (!value.IsNull()) {
-    throw InputError("map.from_world must be a mapping of map error settings (or empty for the defaults)", where);
-  }
-  if (!seed_given) config.seed = derive_seed(ctx.scenario.seed, "map.from_world");
-  return localization::map_from_world(*world, config).map;
+  MapFromWorldSection block = read_from_world_block(value, where, ctx.scenario);
+  if (!block.seed_given) block.config.seed = derive_seed(ctx.scenario.seed, "map.from_world");
+  return map_from_world(*world, block.config).map;
 }
 
 // The map sources by key.
@@ -98,31 +88,24 @@ const std::vector<std::pair<std::string, MapSource>>& map_sources() {
 
 }  // namespace
 
-std::string read_attachment_text(const std::string& recording, const std::string& name) {
-  auto reader = mcap::IndexedReader::open(recording);
-  std::string names;
-  for (const auto& index : reader.summary().attachments) {
-    if (index.name == name) {
-      const auto attachment = reader.read_attachment(index);
-      return std::string(reinterpret_cast<const char*>(attachment.data.data()), attachment.data.size());
-    }
-    names += (names.empty() ? "" : ", ") + index.name;
-  }
-  throw InputError(fmt::format("{} has no attachment '{}'", recording, name), std::nullopt,
-                   names.empty() ? std::string("the recording has no attachments") : "attachments there: " + names);
-}
+namespace {
 
-void handle_map_section(const ScenarioValue& section, Scenario& scenario, Resources& resources) {
+struct ChosenSource {
+  const MapSource* source = nullptr;
+  std::string key;
+  YAML::Node value;  // by value: yaml-cpp's iterators hand out temporaries
+  SourceLocation where;
+};
+
+// The one source key of the map section (unknown keys and two sources are errors).
+ChosenSource choose_source(const ScenarioValue& section, const Scenario& scenario) {
   const YAML::Node& node = section.node;
   if (!node.IsMap()) {
     throw InputError("the 'map' section must be a mapping, e.g. `map: {file: map.csv}`", section.where);
   }
   std::vector<std::string> keys;
   for (const auto& [key, source] : map_sources()) keys.push_back(key);
-  YAML::Node chosen_value;  // by value: yaml-cpp's iterators hand out temporaries
-  const MapSource* chosen = nullptr;
-  SourceLocation chosen_where;
-  std::string chosen_key;
+  ChosenSource chosen;
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string key = it->first.as<std::string>();
     const SourceLocation where = location_of(it->first, scenario.path);
@@ -131,22 +114,48 @@ void handle_map_section(const ScenarioValue& section, Scenario& scenario, Resour
     if (found == map_sources().end()) {
       throw InputError(fmt::format("unknown key '{}' in the map section", key), where, suggestion_for(key, keys));
     }
-    if (chosen != nullptr) {
-      throw InputError(fmt::format("the map section has both '{}' and '{}'", chosen_key, key), where,
+    if (chosen.source != nullptr) {
+      throw InputError(fmt::format("the map section has both '{}' and '{}'", chosen.key, key), where,
                        "give exactly one map source");
     }
-    chosen = &found->second;
-    chosen_value = it->second;
-    chosen_where = location_of(it->second, scenario.path);
-    chosen_key = key;
+    chosen.source = &found->second;
+    chosen.value = it->second;
+    chosen.where = location_of(it->second, scenario.path);
+    chosen.key = key;
   }
-  if (chosen == nullptr) {
+  if (chosen.source == nullptr) {
     throw InputError("the map section names no map", section.where, "give one of: file, attachment, from_world");
   }
+  return chosen;
+}
+
+}  // namespace
+
+MapFromWorldSection read_from_world_block(const YAML::Node& value, const SourceLocation& where,
+                                          const Scenario& scenario) {
+  MapFromWorldSection block;
+  if (value.IsMap()) {
+    read_map_from_world_options(value, scenario.path, "map.from_world", block.config);
+    block.seed_given = value["seed"].IsDefined();
+  } else if (!value.IsNull()) {
+    throw InputError("map.from_world must be a mapping of map error settings (or empty for the defaults)", where);
+  }
+  return block;
+}
+
+std::optional<MapFromWorldSection> read_from_world_section(const Scenario& scenario) {
+  if (!scenario.map.node.IsDefined() || scenario.map.node.IsNull()) return std::nullopt;
+  const ChosenSource chosen = choose_source(scenario.map, scenario);
+  if (chosen.key != "from_world") return std::nullopt;
+  return read_from_world_block(chosen.value, chosen.where, scenario);
+}
+
+void handle_map_section(const ScenarioValue& section, Scenario& scenario, Resources& resources) {
+  const ChosenSource chosen = choose_source(section, scenario);
   MapContext ctx{scenario, resources};
-  LandmarkMap map = (*chosen)(chosen_value, chosen_where, ctx);
-  if (map.empty()) throw InputError("the map has no landmarks", chosen_where);
+  LandmarkMap map = (*chosen.source)(chosen.value, chosen.where, ctx);
+  if (map.empty()) throw InputError("the map has no landmarks", chosen.where);
   resources.put(std::make_shared<const LandmarkMap>(std::move(map)));
 }
 
-}  // namespace vtb::record
+}  // namespace vtb::localization

@@ -2,7 +2,7 @@
 // Range-noise parameters of a real laser scanner from repeated scans of a static scene.
 //
 //   vtb::record::RecordingReader reader("intel.mcap", registry);
-//   const vtb::record::NoiseFit fit = vtb::record::fit_range_noise(reader, {});
+//   const vtb::errors::NoiseFit fit = vtb::errors::fit_range_noise(reader, {});
 //   std::cout << fit.report();
 //
 // Method:
@@ -37,7 +37,7 @@
 #include "vtb/record/recording.hpp"
 #include "vtb/sensors/types.hpp"
 
-namespace vtb::record {
+namespace vtb::errors {
 
 struct FitNoiseOptions {
   std::string scan_topic = "laser.scan";          ///< vtb.LaserScan topic
@@ -119,6 +119,6 @@ using StaticScans = std::vector<std::vector<float>>;
 [[nodiscard]] NoiseFit fit_static_scans(const std::vector<StaticScans>& stretches, const FitNoiseOptions& options);
 
 /// The whole method on a recording. Throws InputError for missing topics or no usable stretch.
-[[nodiscard]] NoiseFit fit_range_noise(RecordingReader& reader, const FitNoiseOptions& options);
+[[nodiscard]] NoiseFit fit_range_noise(record::RecordingReader& reader, const FitNoiseOptions& options);
 
-}  // namespace vtb::record
+}  // namespace vtb::errors

@@ -1,4 +1,4 @@
-#include "vtb/perception/detection_score.hpp"
+#include "vtb/experiment/detection_score.hpp"
 
 #include <fmt/format.h>
 
@@ -12,7 +12,7 @@
 #include "vtb/sensors/sim/mounted.hpp"
 #include "vtb/world/world.hpp"
 
-namespace vtb::perception {
+namespace vtb::experiment {
 
 namespace {
 
@@ -48,7 +48,7 @@ std::vector<std::string> split_classes(const std::string& text) {
 
 }  // namespace
 
-void DetectionScoreConfig::validate() const {
+void DetectionScoreOptions::validate() const {
   if (classes.empty()) throw InputError("detection_score needs at least one class in 'classes'");
   for (const auto& c : classes) (void)world::parse_object_class(c);
   if (!(gate_m > 0.0) || !std::isfinite(gate_m)) throw InputError(fmt::format("gate_m must be > 0 (got {})", gate_m));
@@ -76,7 +76,7 @@ std::optional<double> ClassScore::diameter_rmse_m() const {
   return std::sqrt(sum_sq_diameter_m2 / static_cast<double>(true_positives));
 }
 
-DetectionScorer::DetectionScorer(const world::LandmarkCatalogue& catalogue, DetectionScoreConfig config)
+DetectionScorer::DetectionScorer(const world::LandmarkCatalogue& catalogue, DetectionScoreOptions config)
     : config_(std::move(config)) {
   config_.validate();
   std::vector<world::ObjectClass> classes;
@@ -267,7 +267,7 @@ DetectionScore::DetectionScore(const ComponentContext& ctx)
       prefix_(param<std::string>("prefix", "").doc("metric name prefix (default: the component name)")) {}
 
 void DetectionScore::configure() {
-  DetectionScoreConfig config;
+  DetectionScoreOptions config;
   config.classes = split_classes(classes_.value());
   config.gate_m = gate_.value();
   config.min_beams = min_beams_.value();
@@ -331,4 +331,4 @@ nlohmann::json DetectionScore::report() const {
   return r;
 }
 
-}  // namespace vtb::perception
+}  // namespace vtb::experiment

@@ -7,9 +7,9 @@
 
 #include "vtb/board/resources.hpp"
 #include "vtb/core/error.hpp"
-#include "vtb/perception/detection_score.hpp"
+#include "vtb/experiment/detection_score.hpp"
 
-namespace vtb::perception {
+namespace vtb::experiment {
 namespace {
 
 world::Landmark lm(std::uint32_t id, world::ObjectClass cls, double x, double y, double d) {
@@ -46,7 +46,7 @@ world::LandmarkCatalogue catalogue() {
 }
 
 TEST(DetectionScorer, HandMadeFrame) {
-  DetectionScoreConfig config;  // trees, gate 1 m, max range 30 m, no size limit
+  DetectionScoreOptions config;  // trees, gate 1 m, max range 30 m, no size limit
   config.min_diameter_m = 0.1;  // tree 6 (5 cm) is never visible
   DetectionScorer scorer(catalogue(), config);
   // The robot at (10, 0) looking north (+y): robot x = world +y, robot y = world −x.
@@ -91,7 +91,7 @@ TEST(DetectionScorer, HandMadeFrame) {
 }
 
 TEST(DetectionScorer, IdealScanDecidesVisibility) {
-  DetectionScoreConfig config;
+  DetectionScoreOptions config;
   config.classes = {"tree", "rock"};
   config.min_beams = 3;
   DetectionScorer scorer(catalogue(), config);
@@ -118,7 +118,7 @@ TEST(DetectionScorer, IdealScanDecidesVisibility) {
 }
 
 TEST(DetectionScorer, HitsAtTheFootOfARockDoNotMakeItVisible) {
-  DetectionScoreConfig config;
+  DetectionScoreOptions config;
   config.classes = {"rock"};
   config.min_beams = 3;
   config.min_hit_height_m = 0.1;
@@ -145,14 +145,14 @@ TEST(DetectionScorer, HitsAtTheFootOfARockDoNotMakeItVisible) {
 }
 
 TEST(DetectionScorer, UndefinedValuesAreNull) {
-  DetectionScorer scorer(catalogue(), DetectionScoreConfig{});
+  DetectionScorer scorer(catalogue(), DetectionScoreOptions{});
   const auto r = scorer.report("x");
   EXPECT_TRUE(r["metrics"]["x_precision_tree"].is_null());
   EXPECT_TRUE(r["metrics"]["x_recall_tree"].is_null());
 }
 
 TEST(DetectionScorer, BadConfigIsAnInputError) {
-  DetectionScoreConfig c;
+  DetectionScoreOptions c;
   c.classes = {"tree", "boulder"};
   EXPECT_THROW(DetectionScorer(catalogue(), c), InputError);
   c = {};
@@ -162,9 +162,9 @@ TEST(DetectionScorer, BadConfigIsAnInputError) {
   c.gate_m = 0.0;
   EXPECT_THROW(c.validate(), InputError);
   // Without a world the component cannot score.
-  DetectionScore d(ComponentContext{"score", "perception.detection_score", 1, nullptr});
+  DetectionScore d(ComponentContext{"score", "experiment.detection_score", 1, nullptr});
   EXPECT_THROW(d.configure(), InputError);
 }
 
 }  // namespace
-}  // namespace vtb::perception
+}  // namespace vtb::experiment

@@ -22,6 +22,16 @@ struct LandmarkObservation {
   std::array<double, 4> covariance{};  ///< 2x2 row-major over x, y in the robot frame (m²)
   std::int64_t identity = -1;        ///< known identity (e.g. a barcode's subject number), -1 = anonymous
   std::uint32_t truth_id = 0;        ///< the simulation's catalogue id of what was seen (scoring only); 0 = unknown
+
+  /// A range / bearing sighting (bearing counter-clockwise from the robot's forward axis): x, y and
+  /// the polar noise propagated to a Cartesian covariance (first order),
+  ///   cov = J diag(sigma_range^2, sigma_bearing^2) J^T,  J = d(x, y) / d(range, bearing).
+  /// The one range / bearing constructor: importers use it, and so does the Visual GPS when it
+  /// replaces an observation's covariance by its own range / bearing model.
+  [[nodiscard]] static LandmarkObservation from_range_bearing(std::string landmark_class, double range_m,
+                                                              double bearing_rad, double sigma_range_m,
+                                                              double sigma_bearing_rad);
+
   friend bool operator==(const LandmarkObservation&, const LandmarkObservation&) = default;
 };
 
@@ -37,10 +47,5 @@ struct PayloadTraits<LandmarkObservations> {
   static LandmarkObservations from_json(const nlohmann::json& j);
   static nlohmann::json schema();
 };
-
-/// An observation from range and bearing, with x/y and a covariance from range and bearing sigmas.
-[[nodiscard]] LandmarkObservation observation_from_range_bearing(std::string landmark_class, double range_m,
-                                                                 double bearing_rad, double sigma_range_m,
-                                                                 double sigma_bearing_rad);
 
 }  // namespace vtb

@@ -8,13 +8,14 @@
 
 #include "vtb/board/registry.hpp"
 #include "vtb/core/error.hpp"
-#include "vtb/record/fit_noise.hpp"
+#include "vtb/errors/fit_noise.hpp"
 #include "vtb/record/recording.hpp"
 
 namespace {
 
 using namespace vtb;
 using namespace vtb::record;
+using namespace vtb::errors;
 
 Odometry still_at(double x, double v = 0.0) {
   Odometry o;

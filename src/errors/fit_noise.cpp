@@ -1,4 +1,4 @@
-#include "vtb/record/fit_noise.hpp"
+#include "vtb/errors/fit_noise.hpp"
 
 #include <fmt/format.h>
 
@@ -9,7 +9,7 @@
 
 #include "vtb/core/error.hpp"
 
-namespace vtb::record {
+namespace vtb::errors {
 
 using nlohmann::json;
 
@@ -217,7 +217,7 @@ NoiseFit fit_static_scans(const std::vector<StaticScans>& stretches, const FitNo
   return fit;
 }
 
-NoiseFit fit_range_noise(RecordingReader& reader, const FitNoiseOptions& options) {
+NoiseFit fit_range_noise(record::RecordingReader& reader, const FitNoiseOptions& options) {
   options.validate();
   for (const auto& [topic, type] : {std::pair{options.scan_topic, "vtb.LaserScan"}, std::pair{options.odometry_topic, "vtb.Odometry"}}) {
     const auto index = reader.find_topic(topic);
@@ -326,4 +326,4 @@ std::string NoiseFit::report() const {
   return text;
 }
 
-}  // namespace vtb::record
+}  // namespace vtb::errors
