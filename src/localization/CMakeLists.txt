@@ -1,9 +1,11 @@
 # vtb_localization: landmark maps (CSV / GeoJSON), a per-class spatial index, resampling, the
-# Visual GPS particle filter, the "remote sensing" map made from a simulated world (map_from_world),
-# and the IO-board component (localization.visual_gps).
+# Visual GPS particle filter and its stages (kidnap monitor, pause recovery, range-bias learner,
+# turn-rate calibration, ambiguity monitor), the "remote sensing" map made from a simulated world
+# (map_from_world), and the IO-board component (localization.visual_gps).
 
 vtb_module(localization
   SOURCES landmark_map.cpp landmark_index.cpp resampling.cpp likelihood.cpp particle_filter.cpp
+          kidnap_monitor.cpp pause_recovery.cpp range_bias_learner.cpp turn_rate_calibration.cpp ambiguity_monitor.cpp
           map_from_world.cpp odometry_input.cpp visual_gps_component.cpp
   DEPS vtb::core vtb::world vtb::board vtb::sensors vtb::perception TBB::tbb Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json fmt::fmt)

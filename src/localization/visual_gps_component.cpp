@@ -247,24 +247,24 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context)
                               .unit("rad")
                               .range(0.0, 10.0)
                               .doc("heading jitter after resampling")),
-      kidnap_detection_(param<bool>("kidnap_detection", defaults().kidnap_detection)
+      kidnap_detection_(param<bool>("kidnap_detection", defaults().kidnap.detection)
                             .doc("detect a kidnapped robot and re-initialize")),
-      quality_fast_rate_(param<double>("quality_fast_rate", defaults().quality_fast_rate)
+      quality_fast_rate_(param<double>("quality_fast_rate", defaults().kidnap.quality_fast_rate)
                              .range(1e-6, 1.0)
                              .doc("EMA rate of the short-term match quality")),
-      quality_slow_rate_(param<double>("quality_slow_rate", defaults().quality_slow_rate)
+      quality_slow_rate_(param<double>("quality_slow_rate", defaults().kidnap.quality_slow_rate)
                              .range(1e-6, 1.0)
                              .doc("EMA rate of the long-term match quality (<= fast)")),
-      kidnap_min_quality_(param<double>("kidnap_min_quality", defaults().kidnap_min_quality)
+      kidnap_min_quality_(param<double>("kidnap_min_quality", defaults().kidnap.min_quality)
                               .range(-1e6, 1e6)
                               .doc("kidnapped when the short-term quality stays below this ...")),
-      kidnap_drop_(param<double>("kidnap_drop", defaults().kidnap_drop)
+      kidnap_drop_(param<double>("kidnap_drop", defaults().kidnap.drop)
                        .range(0.0, 1e6)
                        .doc("... or this far below the long-term quality ...")),
-      kidnap_patience_(param("kidnap_patience", static_cast<int>(defaults().kidnap_patience))
+      kidnap_patience_(param("kidnap_patience", static_cast<int>(defaults().kidnap.patience))
                            .range(1, 1e6)
                            .doc("... for this many updates in a row")),
-      reinit_sigma_xy_(param<double>("reinit_sigma_xy_m", defaults().reinit_sigma_xy_m)
+      reinit_sigma_xy_(param<double>("reinit_sigma_xy_m", defaults().kidnap.reinit_sigma_xy_m)
                            .unit("m")
                            .range(1e-6, 1e6)
                            .doc("re-initialization spread around the last estimate when no area is known")),
@@ -464,13 +464,13 @@ ParticleFilterOptions VisualGpsComponent::filter_options() const {
   o.resample_ess_fraction = *resample_ess_fraction_;
   o.roughening_sigma_xy_m = *roughening_xy_;
   o.roughening_sigma_heading_rad = *roughening_heading_;
-  o.kidnap_detection = *kidnap_detection_;
-  o.quality_fast_rate = *quality_fast_rate_;
-  o.quality_slow_rate = *quality_slow_rate_;
-  o.kidnap_min_quality = *kidnap_min_quality_;
-  o.kidnap_drop = *kidnap_drop_;
-  o.kidnap_patience = static_cast<std::size_t>(*kidnap_patience_);
-  o.reinit_sigma_xy_m = *reinit_sigma_xy_;
+  o.kidnap.detection = *kidnap_detection_;
+  o.kidnap.quality_fast_rate = *quality_fast_rate_;
+  o.kidnap.quality_slow_rate = *quality_slow_rate_;
+  o.kidnap.min_quality = *kidnap_min_quality_;
+  o.kidnap.drop = *kidnap_drop_;
+  o.kidnap.patience = static_cast<std::size_t>(*kidnap_patience_);
+  o.kidnap.reinit_sigma_xy_m = *reinit_sigma_xy_;
   return o;
 }
 
@@ -778,7 +778,7 @@ void VisualGpsComponent::on_landmarks(const Sample<LandmarkObservations>& sample
 
   publish_fix(sample.stamp, nullptr);
 
-  const auto& s = filter_->statistics();
+  const auto& s = filter_->summary();
   ::vtb::FilterStatistics fs;
   fs.mode = std::string(mode_name(s.mode));
   fs.particle_count = s.particle_count;
@@ -838,7 +838,7 @@ void VisualGpsComponent::publish_fix(TimeNs stamp, const Pose2* pending_incremen
     fix.position = {e.pose.x, e.pose.y, 0.0};
     // The particles' spread is the filter's uncertainty given the map; the map's own error (shared
     // by every particle, averaged over the matched landmarks) comes on top.
-    const double matched = static_cast<double>(std::max<std::size_t>(filter_->statistics().last_matched, 1));
+    const double matched = static_cast<double>(std::max<std::size_t>(filter_->summary().last_matched, 1));
     const double map_var = *map_error_in_covariance_ ? map_variance_m2_ / matched : 0.0;
     fix.covariance = {e.covariance(0, 0) + map_var, e.covariance(0, 1), 0.0, e.covariance(1, 0),
                       e.covariance(1, 1) + map_var, 0.0, 0.0, 0.0, 1e6};  // z is not estimated
@@ -869,7 +869,7 @@ void VisualGpsComponent::react(TimeNs now) {
 json VisualGpsComponent::report() const {
   json r;
   if (filter_) {
-    const auto& s = filter_->statistics();
+    const auto& s = filter_->summary();
     r["filter"] = s.brief();
     r["mode"] = std::string(mode_name(s.mode));
     r["kidnaps"] = s.kidnaps;

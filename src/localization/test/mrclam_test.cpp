@@ -27,13 +27,13 @@ TEST(Mrclam, Robot1First300Seconds) {
       EXPECT_LT(r.rmse_m, 0.22);
       EXPECT_LT(r.median_m, 0.11);
     } else {
-      EXPECT_GE(r.statistics.mode_switches, 1u);
+      EXPECT_GE(r.summary.mode_switches, 1u);
     }
     EXPECT_LT(r.final_error_m, 0.25) << mrclam::to_string(identities);
     RecordProperty(std::string("rmse_") + mrclam::to_string(identities), std::to_string(r.rmse_m));
     RecordProperty(std::string("final_error_") + mrclam::to_string(identities), std::to_string(r.final_error_m));
     std::printf("%s: RMSE %.3f m, median %.3f m, final error %.3f m, converged at %.1f s, mode switches %zu\n",
                 mrclam::to_string(identities), r.rmse_m, r.median_m, r.final_error_m, r.convergence_time_s,
-                r.statistics.mode_switches);
+                r.summary.mode_switches);
   }
 }

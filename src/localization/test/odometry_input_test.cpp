@@ -83,8 +83,8 @@ TEST(OdometryInput, IntegratesArcsExactlyInBoundedSteps) {
   EXPECT_NEAR(e.theta, std::numbers::pi / 2, 1e-9);
   EXPECT_EQ(steps, 10);
   // Ten full steps (plus at most a rounding remainder).
-  EXPECT_GE(f.statistics().predictions, 10U);
-  EXPECT_LE(f.statistics().predictions, 11U);
+  EXPECT_GE(f.summary().predictions, 10U);
+  EXPECT_LE(f.summary().predictions, 11U);
   // Older or non-finite samples are counted and ignored; bad options are input errors.
   in.add(0.5, 5.0, 0.0);
   in.add(2.0, std::nan(""), 0.0);
@@ -107,7 +107,7 @@ TEST(ParticleFilter, CalibratesTheTurnRateOfTheOdometryOnline) {
   o.tracking_particle_count = 2000;
   o.seed = 3;
   o.estimate_omega_scale = false;
-  o.omega_calibration.estimate = true;
+  o.turn_rate_calibration.estimate = true;
   ParticleFilter f(map, o);
   Pose2 truth{2.0, 0.0, std::numbers::pi / 2};
   f.initialize_around(PosePrior{truth, 0.1, 0.05});
@@ -131,7 +131,7 @@ TEST(ParticleFilter, CalibratesTheTurnRateOfTheOdometryOnline) {
     (void)f.update(local);
   }
   const auto e = f.estimate();
-  EXPECT_GT(f.statistics().omega_calibration_samples, 20U);
+  EXPECT_GT(f.summary().turn_rate_calibration_samples, 20U);
   // Stated tolerance: scale within 0.02, bias within 0.002 rad/s.
   EXPECT_NEAR(e.omega_scale, scale, 0.02);
   EXPECT_NEAR(e.omega_bias_radps, bias, 0.002);

@@ -12,6 +12,7 @@
 
 #include "vtb/core/error.hpp"
 #include "vtb/core/random.hpp"
+#include "input_error_message.hpp"
 #include "vtb/localization/particle_filter.hpp"
 
 using namespace vtb;
@@ -119,13 +120,13 @@ TEST(ParticleFilter, ConvergesFromGlobalInitialization) {
     const auto report = f.update(sim.observe(drive.truth, obs_rng));
     if (report.converged) converged_at = k;
   }
-  ASSERT_GE(converged_at, 0) << f.statistics().brief();
+  ASSERT_GE(converged_at, 0) << f.summary().brief();
   EXPECT_EQ(f.mode(), FilterMode::tracking);
   // Stated tolerance: within 1 m and 0.1 rad at convergence, with 0.5 m map noise.
-  EXPECT_LT(position_error(f, drive.truth), 1.0) << f.statistics().brief();
+  EXPECT_LT(position_error(f, drive.truth), 1.0) << f.summary().brief();
   EXPECT_LT(std::abs(wrap_angle(f.estimate().pose.theta - drive.truth.theta)), 0.1);
-  EXPECT_EQ(f.statistics().particle_count, 1000U);
-  EXPECT_GE(f.statistics().global_search_iterations, 3U);
+  EXPECT_EQ(f.summary().particle_count, 1000U);
+  EXPECT_GE(f.summary().global_search_iterations, 3U);
 }
 
 // A tempered global search (observation covariances x 10 until the particles gather) still
@@ -144,7 +145,7 @@ TEST(ParticleFilter, TemperedGlobalSearchConverges) {
     for (int k = 0; k < 80 && converged_at < 0; ++k) {
       for (int s = 0; s < 5; ++s) drive.step(f, 0.1);
       if (f.update(sim.observe(drive.truth, obs_rng)).converged) converged_at = k;
-      if (k == 0) first_spread = f.statistics().spread_xy_m;
+      if (k == 0) first_spread = f.summary().spread_xy_m;
     }
     return std::make_tuple(converged_at, position_error(f, drive.truth), first_spread);
   };
@@ -184,9 +185,9 @@ TEST(ParticleFilter, TrackingErrorIsBounded) {
   }
   EXPECT_EQ(f.mode(), FilterMode::tracking);
   // Stated bound: RMSE <= 0.35 m and max <= 1 m with 0.5 m map noise.
-  EXPECT_LT(std::sqrt(sum2 / n), 0.35) << f.statistics().brief();
+  EXPECT_LT(std::sqrt(sum2 / n), 0.35) << f.summary().brief();
   EXPECT_LT(worst, 1.0);
-  EXPECT_EQ(f.statistics().kidnaps, 0U);
+  EXPECT_EQ(f.summary().kidnaps, 0U);
   // (The odometry's 3 % turn-rate scale error is not observable enough on this gentle loop to
   // assert on the estimated scale; the MRCLAM evaluation exercises it.)
 }
@@ -234,7 +235,7 @@ TEST(ParticleFilter, NonFiniteInputsAreSkippedAndOutputIsNeverNaN) {
   f.predict(nan, 0.1, 0.1);
   f.predict(1.0, inf, 0.1);
   f.predict(Pose2{nan, 0, 0}, 0.1);
-  EXPECT_EQ(f.statistics().skipped_predictions, 3U);
+  EXPECT_EQ(f.summary().skipped_predictions, 3U);
   LocalLandmarkMap local;
   local.push_back(LandmarkObservation::at(0, nan, 1.0, 0.2));
   local.push_back(LandmarkObservation::at(0, 1.0, inf, 0.2));
@@ -261,7 +262,7 @@ TEST(ParticleFilter, NonFiniteInputsAreSkippedAndOutputIsNeverNaN) {
   EXPECT_TRUE(std::isfinite(e.pose.x) && std::isfinite(e.pose.y) && std::isfinite(e.pose.theta));
   EXPECT_TRUE(e.covariance.allFinite());
   for (double w : f.particles().log_weight) ASSERT_TRUE(std::isfinite(w));
-  EXPECT_TRUE(std::isfinite(f.statistics().ess));
+  EXPECT_TRUE(std::isfinite(f.summary().ess));
 }
 
 TEST(ParticleFilter, RejectsBadConfigurationAndUse) {
@@ -293,7 +294,7 @@ TEST(ParticleFilter, RejectsBadConfigurationAndUse) {
 TEST(ParticleFilter, DetectsKidnappingAndRelocalizes) {
   const Synthetic sim(6);
   auto o = test_options();
-  o.kidnap_patience = 5;
+  o.kidnap.patience = 5;
   ParticleFilter f(sim.map, o);
   Drive drive;
   f.initialize_around(PosePrior{drive.truth, 0.3, 0.05});
@@ -312,8 +313,8 @@ TEST(ParticleFilter, DetectsKidnappingAndRelocalizes) {
     kidnapped = kidnapped || r.kidnapped;
     relocalized = kidnapped && f.mode() == FilterMode::tracking && position_error(f, drive.truth) < 1.0;
   }
-  EXPECT_TRUE(kidnapped) << f.statistics().brief();
-  EXPECT_TRUE(relocalized) << f.statistics().brief();
+  EXPECT_TRUE(kidnapped) << f.summary().brief();
+  EXPECT_TRUE(relocalized) << f.summary().brief();
 }
 
 TEST(LandmarkLikelihood, ClutterFloorBoundsTheCostOfAnUnmatchedObservation) {
@@ -339,9 +340,10 @@ TEST(LandmarkLikelihood, ClutterFloorBoundsTheCostOfAnUnmatchedObservation) {
   EXPECT_EQ(model.matched(z, 0, 5, 0), 0U);
 }
 
-TEST(ParticleFilter, FindsTheSelfSimilarityOfAPointSymmetricMap) {
-  // Six same-class landmarks, point-symmetric about (5, 3), plus one off-symmetry landmark.
-  LandmarkMap map;
+// The filter's ambiguity monitor holds the map's self-similarities (find_self_similarities, tested
+// on its own) when, and only when, ambiguity.check is on.
+TEST(ParticleFilter, HoldsTheSelfSimilaritiesOfTheMapWhenChecking) {
+  LandmarkMap map;  // six same-class landmarks, point-symmetric about (5, 3), one off-symmetry landmark
   map.intern_class("tube");
   const std::vector<std::pair<double, double>> pts = {{1, 1}, {9, 5}, {2, 5}, {8, 1}, {4, 0}, {6, 6}, {5, 2.5}};
   std::uint32_t id = 1;
@@ -349,21 +351,38 @@ TEST(ParticleFilter, FindsTheSelfSimilarityOfAPointSymmetricMap) {
   ParticleFilterOptions o;
   o.global_particle_count = 100;
   o.tracking_particle_count = 100;
+  EXPECT_TRUE(ParticleFilter(map, o).ambiguity().self_similarities().empty());
   o.ambiguity.check = true;
-  ParticleFilter filter(map, o);
-  ASSERT_EQ(filter.self_similarities().size(), 1u);
-  const Pose2 t = filter.self_similarities()[0];
-  EXPECT_NEAR(std::abs(t.theta), std::numbers::pi, 0.05);
-  const Vec2 c = t * Vec2(5.0, 3.0);  // the centre maps onto itself
-  EXPECT_NEAR(c.x(), 5.0, 0.2);
-  EXPECT_NEAR(c.y(), 3.0, 0.2);
+  const ParticleFilter filter(map, o);
+  const auto expected = find_self_similarities(map, o.ambiguity);
+  ASSERT_EQ(expected.size(), 1u);
+  ASSERT_EQ(filter.ambiguity().self_similarities().size(), 1u);
+  EXPECT_EQ(filter.ambiguity().self_similarities()[0], expected[0]);
+}
 
-  // Every landmark its own class: no self-similarity.
-  LandmarkMap distinct;
-  id = 1;
-  for (auto [x, y] : pts) distinct.add(Landmark{id, distinct.intern_class("l" + std::to_string(id)), x, y, 0.0, 0.0, 0.0, 0.02}), ++id;
-  ParticleFilter none(distinct, o);
-  EXPECT_TRUE(none.self_similarities().empty());
+// ParticleFilterOptions::validate() checks its own fields and delegates to every stage's
+// validate(); the message names the field by its path.
+TEST(ParticleFilter, OptionValidationNamesTheFieldOfEveryStage) {
+  auto message = [](auto&& change) {
+    ParticleFilterOptions o;
+    change(o);
+    return vtb::localization::test::input_error_message([&] { o.validate(); });
+  };
+  EXPECT_EQ(message([](ParticleFilterOptions& o) { o.kidnap.patience = 0; }),
+            "particle filter option kidnap.patience = 0 (must be > 0)");
+  EXPECT_EQ(message([](ParticleFilterOptions& o) { o.motion.xy_var_per_s = -1.0; }),
+            "particle filter option motion.xy_var_per_s = -1 (must be >= 0 and finite)");
+  EXPECT_EQ(message([](ParticleFilterOptions& o) { o.tracking_particle_count = 0; }),
+            "particle filter option tracking_particle_count = 0 (must be > 0)");
+  const std::pair<const char*, void (*)(ParticleFilterOptions&)> stages[] = {
+      {"pause_recovery.fraction", [](ParticleFilterOptions& o) { o.pause_recovery.fraction = 2.0; }},
+      {"range_bias.max_spread_m", [](ParticleFilterOptions& o) { o.range_bias.max_spread_m = 0.0; }},
+      {"turn_rate_calibration.min_turn_rad", [](ParticleFilterOptions& o) { o.turn_rate_calibration.min_turn_rad = 0.0; }},
+      {"ambiguity.match_tolerance_m", [](ParticleFilterOptions& o) { o.ambiguity.match_tolerance_m = -1.0; }},
+      {"likelihood option gate_sigma", [](ParticleFilterOptions& o) { o.likelihood.gate_sigma = 0.0; }},
+  };
+  for (const auto& [field, change] : stages) EXPECT_NE(message(change).find(field), std::string::npos) << field;
+  EXPECT_EQ(message([](ParticleFilterOptions&) {}), "(no InputError)");
 }
 
 TEST(LandmarkLikelihood, RangeBiasShiftsTheMatchAlongTheLineOfSight) {
@@ -400,11 +419,11 @@ TEST(ParticleFilter, ShadowCloudsMoveTheFilterOffAMirroredPose) {
   o.seed = 4;
   o.ambiguity.check = true;
   o.ambiguity.shadow_particles = 300;
-  o.kidnap_detection = false;
+  o.kidnap.detection = false;
   ParticleFilter filter(map, o);
-  ASSERT_EQ(filter.self_similarities().size(), 1u);
+  ASSERT_EQ(filter.ambiguity().self_similarities().size(), 1u);
   Pose2 truth{3.0, 3.0, 0.0};
-  filter.initialize_around(PosePrior{filter.self_similarities()[0] * truth, 0.05, 0.02});
+  filter.initialize_around(PosePrior{filter.ambiguity().self_similarities()[0] * truth, 0.05, 0.02});
   RandomStream rng(8);
   for (int k = 0; k < 60; ++k) {  // turning on the spot, a local map every 0.5 s
     for (int s = 0; s < 5; ++s) {
@@ -422,11 +441,11 @@ TEST(ParticleFilter, ShadowCloudsMoveTheFilterOffAMirroredPose) {
     }
     (void)filter.update(local);
   }
-  EXPECT_GE(filter.statistics().mode_switches, 1u);
+  EXPECT_GE(filter.summary().mode_switches, 1u);
   const auto e = filter.estimate();
   EXPECT_EQ(e.mode, FilterMode::tracking);
   // Stated tolerance: back on the true pose within 0.2 m and 0.1 rad.
-  EXPECT_LT(std::hypot(e.pose.x - truth.x, e.pose.y - truth.y), 0.2) << filter.statistics().brief();
+  EXPECT_LT(std::hypot(e.pose.x - truth.x, e.pose.y - truth.y), 0.2) << filter.summary().brief();
   EXPECT_LT(std::abs(wrap_angle(e.pose.theta - truth.theta)), 0.1);
 }
 
@@ -523,7 +542,7 @@ TEST(ParticleFilter, PauseRecoveryCoversTheOdometryErrorOfAPause) {
       errors.push_back(position_error(f, truth));
       drive(0.5, 0.0);
     }
-    return std::make_tuple(after_pause, errors, f.statistics().pause_recoveries);
+    return std::make_tuple(after_pause, errors, f.summary().pause_recoveries);
   };
   const auto [off_pause, off, off_count] = run(false);
   const auto [on_pause, on, on_count] = run(true);

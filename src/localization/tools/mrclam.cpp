@@ -192,7 +192,7 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
     if (trace.is_open()) {
       trace << fmt::format("{:.3f},{:.4f},{:.4f},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{}\n", t - t_start,
                            errors.back(), heading_errors.back(), static_cast<int>(e.mode), e.pose.x, e.pose.y,
-                           e.pose.theta, g.x, g.y, g.theta, e.omega_scale, filter.statistics().spread_xy_m,
+                           e.pose.theta, g.x, g.y, g.theta, e.omega_scale, filter.summary().spread_xy_m,
                            last_observations);
       last_observations = 0;
     }
@@ -270,7 +270,7 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
     result.max_m = sorted.back();
     result.final_error_m = errors.back();
   }
-  result.statistics = filter.statistics();
+  result.summary = filter.summary();
   result.runtime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return result;
 }

@@ -94,7 +94,7 @@ struct EvalResult {
   std::size_t local_maps = 0;  ///< updates
   std::size_t ignored_sightings = 0;  ///< other robots / unknown barcodes
   double runtime_s = 0.0;
-  FilterStatistics statistics;
+  ParticleFilterSummary summary;
 };
 
 [[nodiscard]] EvalResult evaluate(const Dataset& data, int robot, Identities identities, const EvalOptions& options);

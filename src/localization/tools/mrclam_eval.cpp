@@ -306,19 +306,19 @@ void set_option(mrclam::EvalOptions& o, const std::string& assignment) {
       {"convergence_spread_xy", &f.convergence_spread_xy_m},
       {"convergence_spread_heading", &f.convergence_spread_heading_rad},
       {"resample_ess_fraction", &f.resample_ess_fraction}, {"roughening_xy", &f.roughening_sigma_xy_m},
-      {"roughening_heading", &f.roughening_sigma_heading_rad}, {"kidnap_min_quality", &f.kidnap_min_quality},
-      {"kidnap_drop", &f.kidnap_drop}, {"quality_fast_rate", &f.quality_fast_rate},
-      {"quality_slow_rate", &f.quality_slow_rate}, {"range_bias_gain", &f.range_bias.gain},
+      {"roughening_heading", &f.roughening_sigma_heading_rad}, {"kidnap_min_quality", &f.kidnap.min_quality},
+      {"kidnap_drop", &f.kidnap.drop}, {"quality_fast_rate", &f.kidnap.quality_fast_rate},
+      {"quality_slow_rate", &f.kidnap.quality_slow_rate}, {"range_bias_gain", &f.range_bias.gain},
       {"range_bias_max", &f.range_bias.max_abs_m}, {"range_bias_spread", &f.range_bias.max_spread_m},
       {"range_bias_residual", &f.range_bias.max_residual_m}, {"range_bias_ratio", &f.range_bias.min_ratio},
       {"ambiguity_tolerance", &f.ambiguity.match_tolerance_m}, {"ambiguity_fraction", &f.ambiguity.min_matched_fraction},
       {"ambiguity_margin", &f.ambiguity.switch_margin}, {"ambiguity_forgetting", &f.ambiguity.forgetting},
-      {"omega_cal_turn", &f.omega_calibration.min_turn_rad}, {"omega_cal_interval", &f.omega_calibration.max_interval_s},
-      {"omega_cal_spread", &f.omega_calibration.max_heading_spread_rad},
-      {"omega_cal_sigma", &f.omega_calibration.measurement_sigma_rad},
-      {"omega_cal_prior_scale", &f.omega_calibration.prior_scale_sigma},
-      {"omega_cal_prior_bias", &f.omega_calibration.prior_bias_sigma_radps},
-      {"omega_cal_forgetting", &f.omega_calibration.forgetting},
+      {"omega_cal_turn", &f.turn_rate_calibration.min_turn_rad}, {"omega_cal_interval", &f.turn_rate_calibration.max_interval_s},
+      {"omega_cal_spread", &f.turn_rate_calibration.max_heading_spread_rad},
+      {"omega_cal_sigma", &f.turn_rate_calibration.measurement_sigma_rad},
+      {"omega_cal_prior_scale", &f.turn_rate_calibration.prior_scale_sigma},
+      {"omega_cal_prior_bias", &f.turn_rate_calibration.prior_bias_sigma_radps},
+      {"omega_cal_forgetting", &f.turn_rate_calibration.forgetting},
       {"ambiguity_grid_m", &f.ambiguity.grid_step_m}, {"ambiguity_grid_rad", &f.ambiguity.grid_step_rad}};
   if (name == "ambiguity") {
     f.ambiguity.check = v != 0.0;
@@ -327,13 +327,13 @@ void set_option(mrclam::EvalOptions& o, const std::string& assignment) {
   } else if (name == "shadow_particles") {
     f.ambiguity.shadow_particles = static_cast<std::size_t>(v);
   } else if (name == "omega_calibration") {
-    f.omega_calibration.estimate = v != 0.0;
+    f.turn_rate_calibration.estimate = v != 0.0;
   } else if (name == "estimate_omega_scale") {
     f.estimate_omega_scale = v != 0.0;
   } else if (name == "kidnap_detection") {
-    f.kidnap_detection = v != 0.0;
+    f.kidnap.detection = v != 0.0;
   } else if (name == "kidnap_patience") {
-    f.kidnap_patience = static_cast<std::size_t>(v);
+    f.kidnap.patience = static_cast<std::size_t>(v);
   } else if (name == "min_global_iterations") {
     f.min_global_iterations = static_cast<std::size_t>(v);
   } else if (auto it = fields.find(name); it != fields.end()) {
@@ -412,10 +412,10 @@ int main(int argc, char** argv) {
           fmt::print("| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.1f} | {:.3f} | {} | {} | {:.1f} |\n",
                      mrclam::to_string(ident), r, res.rmse_m, res.median_m, res.p95_m, res.max_m,
                      res.heading_rmse_rad, res.convergence_time_s, res.error_at_convergence_m, res.samples,
-                     res.statistics.kidnaps + res.statistics.mode_switches, res.runtime_s);
+                     res.summary.kidnaps + res.summary.mode_switches, res.runtime_s);
         } else {
           fmt::print("| {} | {} | - | - | - | - | - | not converged | - | 0 | {} | {:.1f} |\n", mrclam::to_string(ident),
-                     r, res.statistics.kidnaps, res.runtime_s);
+                     r, res.summary.kidnaps, res.runtime_s);
         }
         std::fflush(stdout);
       }
