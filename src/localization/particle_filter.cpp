@@ -267,18 +267,23 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
   UpdateReport report;
   const PreparedObservations z = prepare(local_map, report);
   if (!z.empty()) {
-    // Where the self-similar alternatives are: the estimate before this local map.
+    // The self-similar alternatives are judged around the estimate before this local map.
     const std::optional<Pose2> estimate_before =
         mode_ == FilterMode::tracking && ambiguity_.active() ? std::optional(estimate().pose) : std::nullopt;
+    // recover
     if (pause_.recover(x_, y_, theta_, mode_ == FilterMode::tracking, rng_)) ++summary_.pause_recoveries;
+    // weight
     const double predictive = weigh(z, report);
+    // monitor
     monitor(z, estimate_before, predictive, report);
+    // global search / tracking
     if (mode_ == FilterMode::global_search) {
       global_search_iteration(report);
     } else {
       tracking_step(report);
     }
   }
+  // estimate
   estimate_and_learn(z, report);
   summary_.last_update_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary_.total_update_time_s += summary_.last_update_time_s;

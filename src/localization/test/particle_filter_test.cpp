@@ -351,13 +351,13 @@ TEST(ParticleFilter, HoldsTheSelfSimilaritiesOfTheMapWhenChecking) {
   ParticleFilterOptions o;
   o.global_particle_count = 100;
   o.tracking_particle_count = 100;
-  EXPECT_TRUE(ParticleFilter(map, o).ambiguity().self_similarities().empty());
+  EXPECT_TRUE(ParticleFilter(map, o).ambiguity_monitor().self_similarities().empty());
   o.ambiguity.check = true;
   const ParticleFilter filter(map, o);
   const auto expected = find_self_similarities(map, o.ambiguity);
   ASSERT_EQ(expected.size(), 1u);
-  ASSERT_EQ(filter.ambiguity().self_similarities().size(), 1u);
-  EXPECT_EQ(filter.ambiguity().self_similarities()[0], expected[0]);
+  ASSERT_EQ(filter.ambiguity_monitor().self_similarities().size(), 1u);
+  EXPECT_EQ(filter.ambiguity_monitor().self_similarities()[0], expected[0]);
 }
 
 // ParticleFilterOptions::validate() checks its own fields and delegates to every stage's
@@ -421,9 +421,9 @@ TEST(ParticleFilter, ShadowCloudsMoveTheFilterOffAMirroredPose) {
   o.ambiguity.shadow_particles = 300;
   o.kidnap.detection = false;
   ParticleFilter filter(map, o);
-  ASSERT_EQ(filter.ambiguity().self_similarities().size(), 1u);
+  ASSERT_EQ(filter.ambiguity_monitor().self_similarities().size(), 1u);
   Pose2 truth{3.0, 3.0, 0.0};
-  filter.initialize_around(PosePrior{filter.ambiguity().self_similarities()[0] * truth, 0.05, 0.02});
+  filter.initialize_around(PosePrior{filter.ambiguity_monitor().self_similarities()[0] * truth, 0.05, 0.02});
   RandomStream rng(8);
   for (int k = 0; k < 60; ++k) {  // turning on the spot, a local map every 0.5 s
     for (int s = 0; s < 5; ++s) {

@@ -230,9 +230,9 @@ class ParticleFilter {
   // --- Stages (read-only)
   [[nodiscard]] const KidnapMonitor& kidnap_monitor() const { return kidnap_; }
   [[nodiscard]] const PauseRecovery& pause_recovery() const { return pause_; }
-  [[nodiscard]] const RangeBiasLearner& range_bias() const { return range_bias_; }
+  [[nodiscard]] const RangeBiasLearner& range_bias_learner() const { return range_bias_; }
   [[nodiscard]] const TurnRateCalibration& turn_rate_calibration() const { return turn_rate_; }
-  [[nodiscard]] const AmbiguityMonitor& ambiguity() const { return ambiguity_; }
+  [[nodiscard]] const AmbiguityMonitor& ambiguity_monitor() const { return ambiguity_; }
 
   /// Read-only particle view (structure of arrays) for tests and viewers.
   struct ParticlesView {
