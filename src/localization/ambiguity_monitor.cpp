@@ -139,7 +139,8 @@ std::vector<Pose2> find_self_similarities(const LandmarkMap& map, const Ambiguit
   for (const auto& c : found) {
     bool duplicate = false;
     for (const auto& t : result)
-      duplicate = duplicate || (std::hypot(t.x - c.t.x, t.y - c.t.y) < tol && std::abs(wrap_angle(t.theta - c.t.theta)) < 0.2);
+      duplicate = duplicate ||
+                  (std::hypot(t.x - c.t.x, t.y - c.t.y) < tol && std::abs(wrap_angle(t.theta - c.t.theta)) < 0.2);
     if (!duplicate) result.push_back(c.t);
     if (result.size() >= o.max_hypotheses) break;
   }

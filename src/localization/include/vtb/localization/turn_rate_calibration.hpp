@@ -50,10 +50,10 @@ class TurnRateCalibration {
   /// the difference.
   [[nodiscard]] Pose2 calibrated(const Pose2& delta_odometry, double dt_s) const;
 
-  /// An update with observations (nothing when `estimate` is off). `restart` (a new belief: converged or re-initialized in this
-  /// update) or not `tracking`: the current sample is dropped. Otherwise, at a confident
-  /// estimate (heading spread below the limit) a sample that is long enough is used and the
-  /// next one starts. True = a sample was used.
+  /// An update with observations (nothing when `estimate` is off). `restart` (a new belief:
+  /// converged or re-initialized in this update) or not `tracking`: the current sample is
+  /// dropped. Otherwise, at a confident estimate (heading spread below the limit) a sample that
+  /// is long enough is used and the next one starts. True = a sample was used.
   bool update(bool restart, bool tracking, double heading_rad, double heading_spread_rad);
   /// A new belief (initialization): the current sample is dropped; the estimate stays.
   void restart() { anchor_valid_ = false; }
