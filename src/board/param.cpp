@@ -55,6 +55,7 @@ void Param<T>::set(T v) {
   }
   value_ = std::move(v);
   has_value_ = true;
+  if (sink_) sink_(value_);
 }
 
 namespace {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "vtb/board/component.hpp"
 #include "vtb/board/param.hpp"
 #include "vtb/core/error.hpp"
 
@@ -51,6 +52,57 @@ TEST(Params, NonFiniteNumbersAreRejected) {
   Param<double> x("x", 0.0);
   EXPECT_THROW(x.set(std::numeric_limits<double>::quiet_NaN()), InputError);
   EXPECT_THROW(x.set(std::numeric_limits<double>::infinity()), InputError);
+}
+
+// Parameters bound to option fields (Component::bind): the Options struct holds the defaults,
+// the parameters write through to it.
+enum class Scheme { kFast, kExact };
+struct FilterOptions {
+  double gate_sigma = 3.0;          // default of the parameter
+  std::size_t particles = 2000;
+  bool adaptive = true;
+  std::string label = "main";
+  std::vector<double> weights{0.5, 0.5};
+  Scheme scheme = Scheme::kExact;
+};
+
+class BoundComponent final : public Component {
+ public:
+  explicit BoundComponent(const ComponentContext& ctx) : Component(ctx) {}
+  FilterOptions options;  // declared before the parameters that bind to it
+  Param<double>& gate = bind("gate_sigma", options.gate_sigma).range(0.1, 10.0).doc("gate");
+  Param<std::int64_t>& particles = bind("particles", options.particles).range(1, 1e6);
+  Param<bool>& adaptive = bind("adaptive", options.adaptive);
+  Param<std::string>& label = bind("label", options.label);
+  Param<std::vector<double>>& weights = bind("weights", options.weights).range(0.0, 1.0);
+  Param<std::string>& scheme = bind("scheme", options.scheme, {{"fast", Scheme::kFast}, {"exact", Scheme::kExact}});
+};
+
+TEST(Params, BoundParametersTakeTheirDefaultsFromTheOptionsAndWriteThrough) {
+  BoundComponent c(ComponentContext{"c", "test.bound", 1, nullptr});
+  EXPECT_EQ(c.gate.default_json(), 3.0);
+  EXPECT_EQ(c.particles.default_json(), 2000);
+  EXPECT_EQ(c.scheme.default_json(), "exact");
+  EXPECT_EQ(c.scheme.range_text(), "one of: fast, exact");
+
+  c.gate.set_json(5.5);
+  c.particles.set_json(300);
+  c.adaptive.set_json(false);
+  c.label.set_json("second");
+  c.weights.set_json(nlohmann::json::array({0.2, 0.3, 0.5}));
+  c.scheme.set_json("fast");
+  EXPECT_EQ(c.options.gate_sigma, 5.5);
+  EXPECT_EQ(c.options.particles, 300u);
+  EXPECT_FALSE(c.options.adaptive);
+  EXPECT_EQ(c.options.label, "second");
+  EXPECT_EQ(c.options.weights, (std::vector<double>{0.2, 0.3, 0.5}));
+  EXPECT_EQ(c.options.scheme, Scheme::kFast);
+
+  // A rejected value changes neither the parameter nor the field.
+  EXPECT_THROW(c.gate.set_json(50.0), InputError);
+  EXPECT_THROW(c.scheme.set_json("slow"), InputError);
+  EXPECT_EQ(c.options.gate_sigma, 5.5);
+  EXPECT_EQ(c.options.scheme, Scheme::kFast);
 }
 
 }  // namespace

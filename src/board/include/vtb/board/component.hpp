@@ -13,10 +13,12 @@
 //     Param<double>& gain_ = param<double>("gain", 1.0).doc("factor").runtime();
 //   };
 
+#include <concepts>
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -136,6 +138,41 @@ class Component {
   }
   Param<std::string>& param(std::string param_name, const char* default_value) {
     return param<std::string>(std::move(param_name), std::string(default_value));
+  }
+  /// A parameter bound to an option field (of an algorithm's Options struct the component holds,
+  /// declared before the parameters): its default is the field's value now, and every value it
+  /// takes is written into the field. The Options struct is the one place of defaults and its
+  /// validate() the one place that checks; the declaration adds name, unit, range and doc:
+  ///   bind("gate_sigma", options_.likelihood.gate_sigma).range(0.1, 100.0).doc("...");
+  /// The field must outlive the component's parameters (a member of the component).
+  template <class Field>
+    requires ParamValue<Field>
+  Param<Field>& bind(std::string param_name, Field& field) {
+    return param<Field>(std::move(param_name), Field(field)).write_to([&field](const Field& v) { field = v; });
+  }
+  /// An integer field (counts, sizes) as an int parameter.
+  template <std::integral Field>
+    requires(!std::same_as<Field, bool> && !std::same_as<Field, std::int64_t>)
+  Param<std::int64_t>& bind(std::string param_name, Field& field) {
+    return param<std::int64_t>(std::move(param_name), static_cast<std::int64_t>(field))
+        .write_to([&field](const std::int64_t& v) { field = static_cast<Field>(v); });
+  }
+  /// An enumeration field as a string parameter, one of `names` (in that order).
+  template <class Field>
+    requires std::is_enum_v<Field>
+  Param<std::string>& bind(std::string param_name, Field& field, std::vector<std::pair<std::string, Field>> names) {
+    std::string current;
+    std::vector<std::string> choices;
+    for (const auto& [n, v] : names) {
+      choices.push_back(n);
+      if (v == field) current = n;
+    }
+    return param<std::string>(std::move(param_name), current)
+        .one_of(std::move(choices))
+        .write_to([&field, names = std::move(names)](const std::string& v) {
+          for (const auto& [n, e] : names)
+            if (n == v) field = e;
+        });
   }
   /// Makes the component periodic: adds the parameters `rate_hz` and `phase_s`.
   void periodic(double default_rate_hz, double max_rate_hz = 1e6);

@@ -5,8 +5,13 @@
 //
 //   Param<double>& max_range_ = param<double>("max_range_m", 30.0)
 //                                   .unit("m").range(0.1, 1000.0).doc("farthest return");
+//
+// A parameter of an algorithm is bound to the field of its Options struct instead
+// (Component::bind): the default is the field's, every value the parameter takes is written to the
+// field, and the Options' validate() stays the one place that checks combinations.
 
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -99,6 +104,13 @@ class Param final : public ParamBase {
     runtime_ = true;
     return *this;
   }
+  /// Every value the parameter takes from now on (scenario, --set, a runtime change) is also
+  /// handed to `sink`, and so is the current one (Component::bind writes option fields this way).
+  Param& write_to(std::function<void(const T&)> sink) {
+    sink_ = std::move(sink);
+    if (has_value_) sink_(value_);
+    return *this;
+  }
 
   [[nodiscard]] const T& value() const { return value_; }
   [[nodiscard]] const T& operator*() const { return value_; }
@@ -114,6 +126,7 @@ class Param final : public ParamBase {
  private:
   T value_{};
   T default_{};
+  std::function<void(const T&)> sink_;
 };
 
 /// The name of a parameter value type as shown to users ("double", "int", ...).
