@@ -38,7 +38,7 @@ struct Scene {
     for (int k = 0; k < 20; ++k) {
       const auto& l = map[by_distance[static_cast<std::size_t>(k)].second];
       const Vec2 p = inv * Vec2(l.x + 0.5 * rng.normal(), l.y + 0.5 * rng.normal());
-      auto o = LandmarkObservation::at(l.class_id, p.x(), p.y(), 0.3);
+      auto o = LocalLandmark::at(l.class_id, p.x(), p.y(), 0.3);
       o.diameter = l.diameter * (1.0 + 0.1 * rng.normal());
       local.push_back(o);
     }

@@ -49,7 +49,7 @@ LandmarkLikelihood::LandmarkLikelihood(const LandmarkMap& map, LikelihoodOptions
   m2_cutoff_ = reach * reach;
 }
 
-PreparedObservations LandmarkLikelihood::prepare(std::span<const LandmarkObservation> local_map) const {
+PreparedObservations LandmarkLikelihood::prepare(std::span<const LocalLandmark> local_map) const {
   PreparedObservations z;
   z.items.reserve(local_map.size());
   const double reach = options_.gate_sigma * (options_.wide_weight > 0.0 ? options_.wide_inflation : 1.0);

@@ -15,15 +15,19 @@ void OdometryInputOptions::validate() const {
     throw InputError(fmt::format("odometry input option command_delay_s = {} (must be >= 0 and finite)", command_delay_s));
   if (!(max_step_s > 0.0) || !std::isfinite(max_step_s))
     throw InputError(fmt::format("odometry input option max_step_s = {} (must be > 0 and finite)", max_step_s));
-  if (!(max_hold_s > 0.0))
-    throw InputError(fmt::format("odometry input option max_hold_s = {} (must be > 0; infinity = hold)", max_hold_s));
+  if (!(max_hold_s >= 0.0))
+    throw InputError(fmt::format("odometry input option max_hold_s = {} (must be >= 0; infinity = hold)", max_hold_s));
 }
 
 OdometryInput::OdometryInput(OdometryInputOptions options) : options_(options) { options_.validate(); }
 
 void OdometryInput::add(double t_s, double v_mps, double omega_radps) {
-  if (!std::isfinite(t_s) || !std::isfinite(v_mps) || !std::isfinite(omega_radps) || t_s < last_sample_t_) {
-    ++rejected_;
+  if (!std::isfinite(t_s) || !std::isfinite(v_mps) || !std::isfinite(omega_radps)) {
+    ++rejected_nonfinite_;
+    return;
+  }
+  if (t_s < last_sample_t_) {
+    ++rejected_out_of_order_;
     return;
   }
   last_sample_t_ = t_s;
@@ -38,6 +42,12 @@ void OdometryInput::flush(ParticleFilter& filter) {
 }
 
 void OdometryInput::advance_to(double t_s, ParticleFilter& filter, const std::function<void(double)>& on_step) {
+  if (!std::isfinite(t_s)) return;
+  integrate_to(t_s, filter, on_step);
+  flush(filter);
+}
+
+void OdometryInput::integrate_to(double t_s, ParticleFilter& filter, const std::function<void(double)>& on_step) {
   if (!std::isfinite(t_s)) return;
   if (!t_) t_ = t_s;
   const double step = options_.max_step_s;
@@ -54,6 +64,7 @@ void OdometryInput::advance_to(double t_s, ParticleFilter& filter, const std::fu
     if (hold_limited) {
       const double hold_end = in_effect_since_ + options_.max_hold_s;
       if (t >= hold_end) {
+        if (v_ != 0.0 || omega_ != 0.0) ++hold_expirations_;
         v_ = omega_ = 0.0;
       } else {
         change = std::min(change, hold_end);
@@ -69,7 +80,6 @@ void OdometryInput::advance_to(double t_s, ParticleFilter& filter, const std::fu
       if (on_step) on_step(t_next);
     }
   }
-  flush(filter);
 }
 
 }  // namespace vtb::localization

@@ -188,11 +188,7 @@ void ParticleFilter::predict(double v_mps, double omega_radps, double dt_s) {
     return;
   }
   if (dt_s < 0.0) throw InputError(fmt::format("predict: dt = {} s is negative", dt_s));
-  // The chord of the arc driven at constant (v, omega).
-  const double dtheta = omega_radps * dt_s;
-  const double half = 0.5 * dtheta;
-  const double chord = std::abs(half) > 1e-9 ? v_mps * dt_s * std::sin(half) / half : v_mps * dt_s;
-  predict(Pose2{chord * std::cos(half), chord * std::sin(half), dtheta}, dt_s);
+  predict(arc_increment(v_mps, omega_radps, dt_s), dt_s);  // the arc driven at constant (v, omega)
 }
 
 void ParticleFilter::predict(const Pose2& delta_odometry, double dt_s) {
@@ -259,7 +255,7 @@ void ParticleFilter::move_block(std::size_t b, std::uint64_t step, const Pose2& 
 
 // --- Update -----------------------------------------------------------------------------------------
 
-UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_map) {
+UpdateReport ParticleFilter::update(std::span<const LocalLandmark> local_map) {
   if (mode_ == FilterMode::uninitialized)
     throw InputError("particle filter update before initialization",
                      std::nullopt, "call initialize_uniform() or initialize_around() first");
@@ -292,10 +288,10 @@ UpdateReport ParticleFilter::update(std::span<const LandmarkObservation> local_m
 
 // Usable observations (counted); during the global search with covariances scaled by
 // global_search_covariance_scale (a tempered likelihood).
-PreparedObservations ParticleFilter::prepare(std::span<const LandmarkObservation> local_map,
+PreparedObservations ParticleFilter::prepare(std::span<const LocalLandmark> local_map,
                                              UpdateReport& report) const {
   report.observations = local_map.size();
-  std::vector<LandmarkObservation> tempered;
+  std::vector<LocalLandmark> tempered;
   if (mode_ == FilterMode::global_search && options_.global_search_covariance_scale != 1.0) {
     tempered.assign(local_map.begin(), local_map.end());
     for (auto& o : tempered) {

@@ -40,14 +40,14 @@ AmbiguityOptions checking() {
 
 // What the robot sees of the map from `pose`: every landmark within +-1 rad of its heading.
 PreparedObservations seen_from(const LandmarkLikelihood& lik, const Pose2& pose) {
-  std::vector<LandmarkObservation> local;
+  std::vector<LocalLandmark> local;
   const Pose2 inv = pose.inverse();
   RandomStream rng(8);
   for (auto [x, y] : kSymmetric) {
     const Vec2 p = inv * Vec2(x, y);
     const double b = std::atan2(p.y(), p.x());
     if (std::abs(b) > 1.0) continue;
-    local.push_back(LandmarkObservation::from_range_bearing(0, p.norm() + 0.02 * rng.normal(), b, 0.05, 0.01));
+    local.push_back(LocalLandmark::from_range_bearing(0, p.norm() + 0.02 * rng.normal(), b, 0.05, 0.01));
   }
   return lik.prepare(local);
 }

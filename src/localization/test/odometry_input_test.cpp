@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -125,7 +126,7 @@ TEST(ParticleFilter, CalibratesTheTurnRateOfTheOdometryOnline) {
       const Vec2 p = inv * Vec2(map[i].x, map[i].y);
       const double b = std::atan2(p.y(), p.x());
       if (std::abs(b) > 0.6) continue;
-      local.push_back(LandmarkObservation::from_range_bearing(map[i].class_id, p.norm() + 0.05 * rng.normal(),
+      local.push_back(LocalLandmark::from_range_bearing(map[i].class_id, p.norm() + 0.05 * rng.normal(),
                                                               b + 0.005 * rng.normal(), 0.05, 0.005));
     }
     (void)f.update(local);
@@ -136,4 +137,74 @@ TEST(ParticleFilter, CalibratesTheTurnRateOfTheOdometryOnline) {
   EXPECT_NEAR(e.omega_scale, scale, 0.02);
   EXPECT_NEAR(e.omega_bias_radps, bias, 0.002);
   EXPECT_LT(std::hypot(e.pose.x - truth.x, e.pose.y - truth.y), 0.2);
+}
+
+// integrate_to() keeps the part of the motion that does not fill a step pending, so that looking
+// at the odometry more often does not change the increments the filter gets (the Visual GPS
+// component updates at its own times); flush() hands the remainder over.
+TEST(OdometryInput, IntegrateToDoesNotCutStepsShort) {
+  const auto map = one_landmark();
+  ParticleFilterOptions po;
+  po.global_particle_count = 64;
+  po.seed = 5;
+  auto make = [&] {
+    ParticleFilter f(map, po);  // motion noise on: every predict() call draws, so the calls show
+    f.initialize_around(PosePrior{Pose2{0, 0, 0}, 0.1, 0.05});
+    return f;
+  };
+  auto feed = [](OdometryInput& in) {
+    for (int k = 0; k < 40; ++k) in.add(0.05 * k, 0.8, 0.3 * std::sin(0.2 * k));
+  };
+  ParticleFilter once = make(), often = make();
+  OdometryInputOptions o;
+  o.max_step_s = 0.1;
+  OdometryInput a(o), b(o);
+  feed(a);
+  feed(b);
+  a.integrate_to(1.93, once);
+  for (double t = 0.013; t < 1.93; t += 0.037) b.integrate_to(t, often);
+  b.integrate_to(1.93, often);
+  EXPECT_EQ(once.summary().predictions, 19u) << "19 full steps of 0.1 s, the last 0.03 s pending";
+  EXPECT_EQ(often.summary().predictions, once.summary().predictions);
+  EXPECT_NEAR(a.pending_dt_s(), 0.03, 1e-9);
+  EXPECT_NEAR(a.pending_dt_s(), b.pending_dt_s(), 1e-12);
+  EXPECT_NEAR(a.pending().x, b.pending().x, 1e-12);
+  EXPECT_NEAR(a.pending().theta, b.pending().theta, 1e-12);
+  // The same step boundaries and draws; the increments agree to rounding (an arc cut at the
+  // intermediate times is composed from its pieces).
+  const auto pa = once.particles(), pb = often.particles();
+  for (std::size_t i = 0; i < pa.x.size(); ++i) {
+    ASSERT_NEAR(pa.x[i], pb.x[i], 1e-12) << i;
+    ASSERT_NEAR(pa.theta[i], pb.theta[i], 1e-12) << i;
+  }
+  a.flush(once);
+  EXPECT_EQ(once.summary().predictions, 20u);
+  EXPECT_EQ(a.pending_dt_s(), 0.0);
+  EXPECT_EQ(a.pending(), Pose2{});
+  // advance_to() is integrate_to() + flush().
+  ParticleFilter third = make();
+  OdometryInput c(o);
+  feed(c);
+  c.advance_to(1.93, third);
+  for (std::size_t i = 0; i < pa.x.size(); ++i) ASSERT_EQ(third.particles().x[i], once.particles().x[i]) << i;
+}
+
+TEST(OdometryInput, CountsRejectedSamplesAndHoldExpirations) {
+  const auto map = one_landmark();
+  auto f = noiseless(map);
+  OdometryInputOptions o;
+  o.max_hold_s = 0.5;
+  OdometryInput in(o);
+  in.add(0.0, 1.0, 0.0);
+  in.add(std::nan(""), 1.0, 0.0);
+  in.add(0.2, 1.0, std::numeric_limits<double>::infinity());
+  in.add(1.0, 0.0, 0.0);
+  in.add(0.5, 1.0, 0.0);  // older than the previous sample
+  in.add(2.0, 0.5, 0.1);
+  in.advance_to(4.0, f);
+  EXPECT_EQ(in.rejected_nonfinite(), 2u);
+  EXPECT_EQ(in.rejected_out_of_order(), 1u);
+  EXPECT_EQ(in.rejected_samples(), 3u);
+  EXPECT_EQ(in.hold_expirations(), 2u) << "the 1 m/s command at 0.5 s and the turn at 2.5 s; the stop does not count";
+  EXPECT_NEAR(f.estimate().pose.x, 0.5 + 0.25 * std::cos(0.025), 1e-3);
 }

@@ -64,14 +64,14 @@ struct Synthetic {
       const double r = p.norm();
       const double b = std::atan2(p.y(), p.x());
       if (r > kRange || std::abs(b) > std::numbers::pi / 2 || !rng.bernoulli(0.9)) continue;
-      auto o = LandmarkObservation::from_range_bearing(t.cls, r + 0.1 * rng.normal(), b + 0.01 * rng.normal(), 0.1,
+      auto o = LocalLandmark::from_range_bearing(t.cls, r + 0.1 * rng.normal(), b + 0.01 * rng.normal(), 0.1,
                                                        0.01);
       o.diameter = std::max(0.05, t.diameter + 0.05 * rng.normal());
       o.sigma_diameter = 0.05;
       local.push_back(o);
     }
     if (rng.bernoulli(0.3)) {
-      auto o = LandmarkObservation::from_range_bearing(0, rng.uniform(1, kRange), rng.uniform(-1.5, 1.5), 0.1, 0.01);
+      auto o = LocalLandmark::from_range_bearing(0, rng.uniform(1, kRange), rng.uniform(-1.5, 1.5), 0.1, 0.01);
       o.diameter = 0.5;
       local.push_back(o);
     }
@@ -237,16 +237,16 @@ TEST(ParticleFilter, NonFiniteInputsAreSkippedAndOutputIsNeverNaN) {
   f.predict(Pose2{nan, 0, 0}, 0.1);
   EXPECT_EQ(f.summary().skipped_predictions, 3U);
   LocalLandmarkMap local;
-  local.push_back(LandmarkObservation::at(0, nan, 1.0, 0.2));
-  local.push_back(LandmarkObservation::at(0, 1.0, inf, 0.2));
-  auto bad_cov = LandmarkObservation::at(1, 1.0, 1.0, 0.2);
+  local.push_back(LocalLandmark::at(0, nan, 1.0, 0.2));
+  local.push_back(LocalLandmark::at(0, 1.0, inf, 0.2));
+  auto bad_cov = LocalLandmark::at(1, 1.0, 1.0, 0.2);
   bad_cov.cov_xx = nan;
   local.push_back(bad_cov);
-  auto bad_size = LandmarkObservation::at(1, 1.0, 1.0, 0.2);
+  auto bad_size = LocalLandmark::at(1, 1.0, 1.0, 0.2);
   bad_size.diameter = inf;
   local.push_back(bad_size);
-  local.push_back(LandmarkObservation::at(kUnknownClass, 1.0, 1.0, 0.2));
-  local.push_back(LandmarkObservation::at(0, 3.0, 1.0, 0.2));  // the one valid observation
+  local.push_back(LocalLandmark::at(kUnknownClass, 1.0, 1.0, 0.2));
+  local.push_back(LocalLandmark::at(0, 3.0, 1.0, 0.2));  // the one valid observation
   const auto report = f.update(local);
   EXPECT_EQ(report.skipped_nonfinite, 4U);
   EXPECT_EQ(report.skipped_unknown_class, 1U);
@@ -257,7 +257,7 @@ TEST(ParticleFilter, NonFiniteInputsAreSkippedAndOutputIsNeverNaN) {
   (void)f.update(LocalLandmarkMap{});
   // Observations that match nothing anywhere (far outside the map): the clutter floor keeps
   // every weight finite.
-  (void)f.update(LocalLandmarkMap{LandmarkObservation::at(0, 5000.0, 0.0, 0.1)});
+  (void)f.update(LocalLandmarkMap{LocalLandmark::at(0, 5000.0, 0.0, 0.1)});
   const auto e = f.estimate();
   EXPECT_TRUE(std::isfinite(e.pose.x) && std::isfinite(e.pose.y) && std::isfinite(e.pose.theta));
   EXPECT_TRUE(e.covariance.allFinite());
@@ -322,7 +322,7 @@ TEST(LandmarkLikelihood, ClutterFloorBoundsTheCostOfAnUnmatchedObservation) {
   map.add(1, "tree", 10.0, 0.0, 0, 0.5, 0, 0.2);
   map.add(2, "rock", 0.0, 10.0, 0, 1.0, 0, 0.2);
   const LandmarkLikelihood model(map, LikelihoodOptions{});
-  auto tree = LandmarkObservation::at(0, 10.0, 0.0, 0.1);
+  auto tree = LocalLandmark::at(0, 10.0, 0.0, 0.1);
   tree.diameter = 0.5;
   const auto z = model.prepare(LocalLandmarkMap{tree});
   const double hit = model.log_likelihood(z, 0, 0, 0);
@@ -330,7 +330,7 @@ TEST(LandmarkLikelihood, ClutterFloorBoundsTheCostOfAnUnmatchedObservation) {
   EXPECT_GT(hit, miss);
   EXPECT_DOUBLE_EQ(miss, model.log_floor());  // a miss costs exactly the clutter floor
   // Same place, wrong class: no match.
-  const auto z_rock = model.prepare(LocalLandmarkMap{LandmarkObservation::at(1, 10.0, 0.0, 0.1)});
+  const auto z_rock = model.prepare(LocalLandmarkMap{LocalLandmark::at(1, 10.0, 0.0, 0.1)});
   EXPECT_DOUBLE_EQ(model.log_likelihood(z_rock, 0, 0, 0), model.log_floor());
   // Size similarity: a 2 m "tree" matches the 0.5 m tree worse.
   auto big = tree;
@@ -392,7 +392,7 @@ TEST(LandmarkLikelihood, RangeBiasShiftsTheMatchAlongTheLineOfSight) {
   map.add(Landmark{2, 0, 0.0, 8.0, 0.0, 0.0, 0.0, 0.02});
   LandmarkLikelihood lik(map, LikelihoodOptions{});
   // Landmark 1 seen from the origin 0.3 m too far.
-  const std::vector<LandmarkObservation> obs = {LandmarkObservation::from_range_bearing(0, 5.3, 0.0, 0.1, 0.01)};
+  const std::vector<LocalLandmark> obs = {LocalLandmark::from_range_bearing(0, 5.3, 0.0, 0.1, 0.01)};
   const auto z = lik.prepare(obs);
   const double biased = lik.log_likelihood(z, 0.0, 0.0, 0.0);
   lik.set_range_bias({0.3, 0.0});
@@ -436,7 +436,7 @@ TEST(ParticleFilter, ShadowCloudsMoveTheFilterOffAMirroredPose) {
       const Vec2 p = inv * Vec2(x, y);
       const double b = std::atan2(p.y(), p.x());
       if (std::abs(b) > 1.0) continue;
-      local.push_back(LandmarkObservation::from_range_bearing(0, p.norm() + 0.05 * rng.normal(), b + 0.01 * rng.normal(),
+      local.push_back(LocalLandmark::from_range_bearing(0, p.norm() + 0.05 * rng.normal(), b + 0.01 * rng.normal(),
                                                               0.05, 0.01));
     }
     (void)filter.update(local);
@@ -472,7 +472,7 @@ TEST(LandmarkLikelihood, BatchEvaluationEqualsSinglePoseEvaluationBitForBit) {
     const auto& l = map[k];
     if (std::hypot(l.x - truth.x, l.y - truth.y) > 12.0) continue;
     const Vec2 p = truth.inverse() * Vec2(l.x + 0.3 * rng.normal(), l.y + 0.3 * rng.normal());
-    auto o = LandmarkObservation::at(l.class_id, p.x(), p.y(), 0.2 + 0.1 * static_cast<double>(local.size() % 3));
+    auto o = LocalLandmark::at(l.class_id, p.x(), p.y(), 0.2 + 0.1 * static_cast<double>(local.size() % 3));
     o.diameter = l.diameter * (1.0 + 0.1 * rng.normal());
     local.push_back(o);
   }

@@ -27,11 +27,11 @@ LandmarkMap four_landmarks() {
 // Range / bearing sightings of every landmark from `pose`, each range `bias[k]` too long, with noise.
 PreparedObservations sightings(const LandmarkMap& map, const LandmarkLikelihood& lik, const Pose2& pose,
                                const std::vector<double>& bias, double sigma_range_m, RandomStream& rng) {
-  std::vector<LandmarkObservation> obs;
+  std::vector<LocalLandmark> obs;
   const Pose2 inv = pose.inverse();
   for (std::size_t k = 0; k < map.size(); ++k) {
     const Vec2 p = inv * Vec2(map[k].x, map[k].y);
-    obs.push_back(LandmarkObservation::from_range_bearing(0, p.norm() + bias[k] + 0.02 * rng.normal(),
+    obs.push_back(LocalLandmark::from_range_bearing(0, p.norm() + bias[k] + 0.02 * rng.normal(),
                                                           std::atan2(p.y(), p.x()), sigma_range_m, 0.01));
   }
   return lik.prepare(obs);

@@ -224,7 +224,7 @@ EvalResult evaluate(const Dataset& data, int robot, Identities identities, const
         ++result.ignored_sightings;
         continue;
       }
-      local.push_back(LandmarkObservation::from_range_bearing(
+      local.push_back(LocalLandmark::from_range_bearing(
           cls->second, s.range, s.bearing, options.sigma_range_m + options.sigma_range_per_m * s.range,
           options.sigma_bearing_rad));
     }

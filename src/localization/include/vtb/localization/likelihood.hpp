@@ -77,7 +77,7 @@ class LandmarkLikelihood {
   /// Builds its own spatial index; keeps no reference to `map`.
   LandmarkLikelihood(const LandmarkMap& map, LikelihoodOptions options, double index_cell_size_m = 0.0);
 
-  [[nodiscard]] PreparedObservations prepare(std::span<const LandmarkObservation> local_map) const;
+  [[nodiscard]] PreparedObservations prepare(std::span<const LocalLandmark> local_map) const;
 
   /// log p(z | pose) for one pose.
   [[nodiscard]] double log_likelihood(const PreparedObservations& z, double x, double y, double theta) const;

@@ -3,17 +3,22 @@
 // Classes are resolved against the global map's class table (LandmarkMap::find_class); a class
 // the map does not have is kUnknownClass and carries no information for the filter.
 
-#include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "vtb/localization/landmark_map.hpp"
+#include "vtb/sensors/landmarks.hpp"
 
 namespace vtb::localization {
 
 inline constexpr ClassId kUnknownClass = 0xFFFF;
 
-struct LandmarkObservation {
+/// One landmark of a local landmark map as the filter uses it: its class resolved to the global
+/// map's class table, its position and covariance in the robot frame. (What detectors publish is
+/// vtb::LandmarkObservation, with class names, ranges and bearings; to_local_landmark() is the one
+/// conversion, ObservationAdapter the component-level one.)
+struct LocalLandmark {
   ClassId class_id = kUnknownClass;
   double x = 0.0;  ///< robot frame, forward [m]
   double y = 0.0;  ///< robot frame, left [m]
@@ -27,8 +32,8 @@ struct LandmarkObservation {
   double sigma_height = 0.1;    ///< 1-sigma of the measured height [m]
 
   /// A point at (x, y) in the robot frame with isotropic 1-sigma `sigma_xy_m`.
-  [[nodiscard]] static LandmarkObservation at(ClassId class_id, double x_m, double y_m, double sigma_xy_m) {
-    LandmarkObservation o;
+  [[nodiscard]] static LocalLandmark at(ClassId class_id, double x_m, double y_m, double sigma_xy_m) {
+    LocalLandmark o;
     o.class_id = class_id;
     o.x = x_m;
     o.y = y_m;
@@ -37,26 +42,37 @@ struct LandmarkObservation {
     return o;
   }
 
-  /// A range / bearing sighting (bearing counter-clockwise from the robot's forward axis), its
-  /// polar noise propagated to a Cartesian covariance (first order).
-  [[nodiscard]] static LandmarkObservation from_range_bearing(ClassId class_id, double range_m, double bearing_rad,
-                                                              double sigma_range_m, double sigma_bearing_rad) {
-    LandmarkObservation o;
-    o.class_id = class_id;
-    const double c = std::cos(bearing_rad);
-    const double s = std::sin(bearing_rad);
-    o.x = range_m * c;
-    o.y = range_m * s;
-    const double vr = sigma_range_m * sigma_range_m;
-    const double vt = range_m * range_m * sigma_bearing_rad * sigma_bearing_rad;  // tangential
-    o.cov_xx = c * c * vr + s * s * vt;
-    o.cov_yy = s * s * vr + c * c * vt;
-    o.cov_xy = c * s * (vr - vt);
-    return o;
-  }
+  /// A range / bearing sighting: vtb::LandmarkObservation::from_range_bearing (the one range /
+  /// bearing constructor) as a local landmark.
+  [[nodiscard]] static LocalLandmark from_range_bearing(ClassId class_id, double range_m, double bearing_rad,
+                                                        double sigma_range_m, double sigma_bearing_rad);
 };
 
 /// One local landmark map (all sightings of one instant, weighted jointly).
-using LocalLandmarkMap = std::vector<LandmarkObservation>;
+using LocalLandmarkMap = std::vector<LocalLandmark>;
+
+/// A detector's observation as the filter's local landmark of class `class_id`: the position and
+/// the (symmetrized) covariance scaled by `range_factor` (a range correction: position and
+/// covariance scale together, the bearing is unchanged), the diameter as measured.
+[[nodiscard]] inline LocalLandmark to_local_landmark(const LandmarkObservation& o, ClassId class_id,
+                                                     double range_factor = 1.0) {
+  LocalLandmark z;
+  z.class_id = class_id;
+  z.x = o.x_m * range_factor;
+  z.y = o.y_m * range_factor;
+  const double f2 = range_factor * range_factor;
+  z.cov_xx = o.covariance[0] * f2;
+  z.cov_xy = 0.5 * (o.covariance[1] + o.covariance[2]) * f2;
+  z.cov_yy = o.covariance[3] * f2;
+  z.diameter = o.diameter_m;
+  return z;
+}
+
+inline LocalLandmark LocalLandmark::from_range_bearing(ClassId class_id, double range_m, double bearing_rad,
+                                                       double sigma_range_m, double sigma_bearing_rad) {
+  return to_local_landmark(
+      LandmarkObservation::from_range_bearing(std::string(), range_m, bearing_rad, sigma_range_m, sigma_bearing_rad),
+      class_id);
+}
 
 }  // namespace vtb::localization

@@ -218,7 +218,7 @@ class ParticleFilter {
   void predict(const Pose2& delta_robot, double dt_s);
   /// One local landmark map: recover, weight, monitor, then a global search iteration or
   /// tracking, and the estimate (see the outline at the top).
-  UpdateReport update(std::span<const LandmarkObservation> local_map);
+  UpdateReport update(std::span<const LocalLandmark> local_map);
 
   // --- Results
   [[nodiscard]] PoseEstimate estimate() const;
@@ -248,7 +248,7 @@ class ParticleFilter {
   void move_particles(const Pose2& delta, double dt_s, double scale_norm);
   void move_block(std::size_t block, std::uint64_t step, const Pose2& delta, double dt_s, double scale_norm);
   // --- Update
-  PreparedObservations prepare(std::span<const LandmarkObservation> local_map, UpdateReport& report) const;
+  PreparedObservations prepare(std::span<const LocalLandmark> local_map, UpdateReport& report) const;
   double weigh(const PreparedObservations& z, UpdateReport& report);
   void monitor(const PreparedObservations& z, const std::optional<Pose2>& estimate_before, double predictive,
                UpdateReport& report);
