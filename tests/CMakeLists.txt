@@ -32,6 +32,11 @@ vtb_unit_test(recording_test SOURCES record/recording_test.cpp DEPS nlohmann_jso
 target_compile_definitions(recording_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(recording_test vtb)
 
+# Every shipped scenario: same seed -> the same recorded bytes, with 1 and 2 threads.
+vtb_unit_test(determinism_test SOURCES record/determinism_test.cpp LABEL integration)
+target_compile_definitions(determinism_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(determinism_test vtb)
+
 # The simulation scenarios (Mars traverse, forest) and their bad-input fixtures through `vtb`.
 vtb_unit_test(sim_scenarios_test SOURCES sim/sim_scenarios_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
 target_compile_definitions(sim_scenarios_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
