@@ -32,6 +32,10 @@ vtb_unit_test(recording_test SOURCES record/recording_test.cpp DEPS nlohmann_jso
 target_compile_definitions(recording_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(recording_test vtb)
 
+# Modules include only the modules below them (docs/architecture.md).
+add_test(NAME layering COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layering ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES LABELS unit)
+
 # Every shipped scenario: same seed -> the same recorded bytes, with 1 and 2 threads.
 vtb_unit_test(determinism_test SOURCES record/determinism_test.cpp LABEL integration)
 target_compile_definitions(determinism_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
