@@ -58,6 +58,8 @@ const SectionHandler* Registry::find_section(std::string_view section) const {
 }
 
 void apply_sections(const Registry& registry, Scenario& scenario, Resources& resources) {
+  // Section handlers may look at component types (the robot section wires inputs by their role).
+  if (resources.find<Registry>() == nullptr) resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));
   const std::pair<const char*, ScenarioValue*> sections[] = {
       {"world", &scenario.world}, {"map", &scenario.map}, {"robot", &scenario.robot}, {"record", &scenario.record}};
   for (const auto& [name, value] : sections) {

@@ -264,7 +264,9 @@ DetectionScore::DetectionScore(const ComponentContext& ctx)
       sensor_roll_(param<double>("sensor_roll_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("scan mount roll")),
       sensor_pitch_(param<double>("sensor_pitch_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("scan mount pitch")),
       sensor_yaw_(param<double>("sensor_yaw_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("scan mount yaw")),
-      prefix_(param<std::string>("prefix", "").doc("metric name prefix (default: the component name)")) {}
+      prefix_(param<std::string>("prefix", "").doc("metric name prefix (default: the component name)")) {
+  truth_.set_source_role(OutputRole::kGroundTruth);
+}
 
 void DetectionScore::configure() {
   DetectionScoreOptions config;

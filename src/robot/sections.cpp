@@ -20,13 +20,6 @@ namespace vtb::robot {
 using world::YamlMap;
 using world::yaml_location;
 
-const std::vector<std::string>& pose_consumer_types() {
-  static const std::vector<std::string> types{"sim.laser_2d", "sim.laser_3d", "sim.odometry",   "sim.imu",
-                                              "sim.gps",      "sim.compass",  "sim.sun_sensor", "sim.inclinometer", "sim.camera",
-                                              "experiment.detection_score"};
-  return types;
-}
-
 namespace {
 
 // `--set world.mars.rocks.k=0.1`: sets the field in the section before it is read.
@@ -171,6 +164,26 @@ std::vector<PathPoint> read_path(YamlMap path, bool& loop) {
 
 YAML::Node number_node(double v) { return YAML::Node(v); }
 
+// rover.truth -> every unconnected input that takes the ground truth (InputBase::source_role),
+// rover.wheels -> every unconnected wheel-encoder input. The inputs are read off a prototype of
+// each component type (unknown types are left to the board, which reports them with their line).
+void wire_rover(const ComponentSpec& rover, Scenario& scenario, const Resources& resources) {
+  const auto* registry = resources.find<Registry>();
+  if (registry == nullptr) throw std::logic_error("the robot section needs the registry in the resources");
+  for (const auto& c : scenario.components) {
+    if (registry->find_component(c.type) == nullptr) continue;
+    const auto prototype = registry->create(ComponentContext{c.name, c.type, 0, nullptr});
+    for (const auto& in : prototype->inputs()) {
+      const bool truth = in->source_role() == OutputRole::kGroundTruth;
+      const bool wheels = in->type().name == PayloadTraits<WheelEncoders>::name;
+      if (!truth && !wheels) continue;
+      const bool connected = std::any_of(scenario.connections.begin(), scenario.connections.end(),
+                                         [&](const ConnectionSpec& k) { return k.consumer == c.name && k.input == in->name(); });
+      if (!connected) scenario.connections.push_back(ConnectionSpec{rover.name, truth ? "truth" : "wheels", c.name, in->name(), c.where});
+    }
+  }
+}
+
 }  // namespace
 
 void handle_robot_section(const ScenarioValue& section, Scenario& scenario, Resources& resources) {
@@ -289,19 +302,7 @@ void handle_robot_section(const ScenarioValue& section, Scenario& scenario, Reso
   info->T_world_base = rest_on_terrain(world->heightfield(), start, geometry).transform();
   resources.put(std::shared_ptr<const RoverStart>(std::move(info)));
 
-  if (wire) {
-    const auto& types = pose_consumer_types();
-    for (const auto& c : scenario.components) {
-      if (std::find(types.begin(), types.end(), c.type) == types.end()) continue;
-      std::vector<std::string> inputs{"truth"};
-      if (c.type == "sim.odometry") inputs.push_back("wheels");
-      for (const auto& input : inputs) {
-        const bool connected = std::any_of(scenario.connections.begin(), scenario.connections.end(),
-                                           [&](const ConnectionSpec& k) { return k.consumer == c.name && k.input == input; });
-        if (!connected) scenario.connections.push_back(ConnectionSpec{spec.name, input, c.name, input, c.where});
-      }
-    }
-  }
+  if (wire) wire_rover(spec, scenario, resources);
   scenario.components.insert(scenario.components.begin(), std::move(spec));
 }
 

@@ -14,7 +14,10 @@ namespace {
 double yaw_of(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
 }  // namespace
 
-OdometrySensor::OdometrySensor(const ComponentContext& ctx) : Component(ctx) { periodic(20.0, 1e5); }
+OdometrySensor::OdometrySensor(const ComponentContext& ctx) : Component(ctx) {
+  periodic(20.0, 1e5);
+  truth_.set_source_role(OutputRole::kGroundTruth);
+}
 
 void OdometrySensor::start(TimeNs) {
   if (!wheels_.connected()) {

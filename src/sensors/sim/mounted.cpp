@@ -26,6 +26,7 @@ MountedSensor::MountedSensor(const ComponentContext& ctx, double default_rate_hz
       pitch_(param<double>("pitch_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("mount rotation about y (positive: looks down)")),
       yaw_(param<double>("yaw_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("mount rotation about z (positive: looks left)")) {
   periodic(default_rate_hz, 1e5);
+  truth_.set_source_role(OutputRole::kGroundTruth);
 }
 
 const world::World* MountedSensor::world() const {

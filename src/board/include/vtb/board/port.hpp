@@ -171,6 +171,10 @@ class InputBase {
   [[nodiscard]] const std::string& doc() const { return doc_; }
   /// How many unread samples this input keeps before it counts drops.
   [[nodiscard]] std::size_t depth() const { return depth_; }
+  /// The role of the output this input is meant for: kGroundTruth marks an input that takes the
+  /// true pose (a simulated sensor's, a scorer's), which the `robot` section connects to the rover.
+  [[nodiscard]] OutputRole source_role() const { return source_role_; }
+  void set_source_role(OutputRole role) { source_role_ = role; }
   [[nodiscard]] bool connected() const { return source_ != nullptr; }
   [[nodiscard]] const OutputBase* source() const { return source_; }
   /// Samples that left the producer's ring before this input read them.
@@ -195,6 +199,7 @@ class InputBase {
   InputKind kind_;
   std::string doc_;
   std::size_t depth_;
+  OutputRole source_role_ = OutputRole::kData;
   OutputBase* source_ = nullptr;
   std::uint64_t cursor_ = 0;  // sequence number of the next unread sample
   std::uint64_t dropped_ = 0;

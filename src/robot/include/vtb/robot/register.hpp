@@ -9,8 +9,9 @@
 // `robot` checks the rover against the world (a path leaving the terrain is an error at the
 // waypoint), puts a RoverStart resource, and prepends the rover component (default name "rover",
 // type sim.rover) to the scenario's components, so it runs first in every instant. Unless
-// `wire_sensors: false`, every sim.* sensor (and experiment.detection_score) whose pose input is not
-// connected in the scenario gets `rover.truth -> SENSOR.truth` (and sim.odometry also `rover.wheels -> SENSOR.wheels`).
+// `wire_sensors: false`, every input that takes the ground truth (InputBase::source_role: the
+// simulated sensors', experiment.detection_score's) and is not connected in the scenario gets
+// `rover.truth -> COMPONENT.INPUT`, and every unconnected wheel-encoder input `rover.wheels`.
 
 #include "vtb/board/registry.hpp"
 
@@ -22,8 +23,6 @@ namespace robot {
 /// The section handlers alone (register_robot_types adds them).
 void handle_world_section(const ScenarioValue& section, Scenario& scenario, Resources& resources);
 void handle_robot_section(const ScenarioValue& section, Scenario& scenario, Resources& resources);
-/// Component types that take the rover's pose on an input named "truth" (wired automatically).
-[[nodiscard]] const std::vector<std::string>& pose_consumer_types();
 }  // namespace robot
 
 }  // namespace vtb
