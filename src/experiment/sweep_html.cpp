@@ -8,7 +8,7 @@
 #include <map>
 
 #include "vtb/core/version.hpp"
-#include "vtb/experiment/svg_plot.hpp"  // nice_ticks, xml_escape
+#include "vtb/experiment/svg_plot.hpp"  // nice_ticks, xml_escape (core)
 
 namespace vtb::experiment {
 

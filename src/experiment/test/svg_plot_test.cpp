@@ -28,8 +28,6 @@ TEST(NiceTicks, StepsOfOneTwoFive) {
   EXPECT_TRUE(nice_ticks(0.0, std::numeric_limits<double>::infinity()).empty());
 }
 
-TEST(XmlEscape, EscapesMarkup) { EXPECT_EQ(xml_escape("a<b & \"c\">'"), "a&lt;b &amp; &quot;c&quot;&gt;&#39;"); }
-
 TEST(SvgPlot, LineMapsDataToThePlotRectangle) {
   SvgPlot plot({.title = "t <1>", .x_label = "x [m]", .y_label = "y [m]", .width_px = 400, .height_px = 300,
                 .x_min = 0.0, .x_max = 10.0, .y_min = 0.0, .y_max = 10.0});

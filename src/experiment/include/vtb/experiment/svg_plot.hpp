@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "vtb/core/xml_escape.hpp"  // xml_escape, for the pages that hold the plots
+
 namespace vtb::experiment {
 
 struct SvgPlotOptions {
@@ -29,8 +31,6 @@ struct SvgPlotOptions {
 /// About `target` "nice" tick values (1, 2, 5 x 10^k steps) covering [low, high]; a single value
 /// for an empty range, none for a non-finite one.
 [[nodiscard]] std::vector<double> nice_ticks(double low, double high, int target = 5);
-/// Escapes &, <, >, " and ' for XML text and attributes.
-[[nodiscard]] std::string xml_escape(std::string_view text);
 
 class SvgPlot {
  public:
