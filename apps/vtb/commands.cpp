@@ -9,7 +9,10 @@
 #include "modules.hpp"
 #include "run_scenario.hpp"
 #include "vtb/board/board.hpp"
+#include "vtb/board/graph.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/experiment/network_svg.hpp"
+#include "vtb/experiment/sweep_results.hpp"
 
 namespace vtb::app {
 
@@ -31,6 +34,16 @@ void add_scenario_options(CLI::App& cmd, RunOptions& o) {
 
 std::string default_out_dir(const std::string& scenario_path) {
   return (std::filesystem::path("out") / std::filesystem::path(scenario_path).stem()).string();
+}
+
+/// The drawing format of `vtb validate --graph FILE`, from FILE's extension.
+enum class GraphFormat { kSvg, kDot };
+GraphFormat graph_format(const std::filesystem::path& file) {
+  const std::string ext = file.extension().string();
+  if (ext == ".svg") return GraphFormat::kSvg;
+  if (ext == ".dot") return GraphFormat::kDot;
+  throw InputError(fmt::format("--graph {}: the file name must end in .svg (a drawing) or .dot (Graphviz text), not '{}'",
+                               file.string(), ext.empty() ? "(no extension)" : ext));
 }
 
 }  // namespace
@@ -59,16 +72,27 @@ void add_run_command(CLI::App& app) {
 
 void add_validate_command(CLI::App& app) {
   auto options = std::make_shared<RunOptions>();
+  auto graph_file = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("validate", "check a scenario (types, parameters, connections, cycles) without running it");
   add_scenario_options(*cmd, *options);
-  cmd->callback([options] {
+  cmd->add_option("--graph", *graph_file,
+                  "draw the validated component network to FILE.svg (laid out) or FILE.dot (Graphviz text)");
+  cmd->callback([options, graph_file] {
+    const std::optional<GraphFormat> format =
+        graph_file->empty() ? std::nullopt : std::optional(graph_format(*graph_file));
     const Registry registry = full_registry();
     Scenario scenario = prepare_scenario(*options, registry);
     Resources resources;
     apply_sections(registry, scenario, resources);
     const Board board(scenario, registry, &resources);
-    fmt::print("{}: ok ({} components, {} connections, {} scheduled changes, {:.1f} s)\n", scenario.path,
-               scenario.components.size(), scenario.connections.size(), scenario.schedule.size(), scenario.duration_s);
+    if (format) {
+      const BoardGraph graph = board_graph(board, registry);
+      experiment::write_file_atomic(*graph_file,
+                                    *format == GraphFormat::kSvg ? experiment::network_svg(graph) : to_dot(graph));
+    }
+    fmt::print("{}: ok ({} components, {} connections, {} scheduled changes, {:.1f} s){}\n", scenario.path,
+               scenario.components.size(), scenario.connections.size(), scenario.schedule.size(), scenario.duration_s,
+               format ? "; network drawn in " + *graph_file : std::string());
   });
 }
 

@@ -11,6 +11,7 @@
 
 #include "progress.hpp"
 #include "vtb/board/board.hpp"
+#include "vtb/board/graph.hpp"
 #include "vtb/board/scheduler.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"
@@ -97,10 +98,11 @@ void write_json(const std::filesystem::path& path, const json& j) {
 
 /// report.html and metrics.csv beside summary.json.
 void write_report_files(const std::filesystem::path& dir, const json& summary, const experiment::RunTrace& trace,
-                        const Resources& resources) {
+                        const Resources& resources, BoardGraph network) {
   experiment::ReportInputs in;
   in.summary = summary;
   in.trace = &trace;
+  in.network = std::move(network);
   const auto* world = resources.find<world::World>();
   if (const auto* map = resources.find<localization::LandmarkMap>()) {
     // The run's global map (what the Visual GPS matches against), not the truth.
@@ -236,7 +238,7 @@ json run_scenario(const RunOptions& options, const Registry& registry) {
                {"components", components},
                {"metrics", metrics}};
   write_json(options.out_dir / "summary.json", summary);
-  write_report_files(options.out_dir, summary, trace.trace(), resources);
+  write_report_files(options.out_dir, summary, trace.trace(), resources, board_graph(board, registry));
   return summary;
 }
 

@@ -14,6 +14,7 @@
 #include "vtb/core/base64.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/geometry.hpp"
+#include "vtb/experiment/network_svg.hpp"
 #include "vtb/experiment/svg_plot.hpp"
 #include "vtb/world/world.hpp"
 
@@ -247,12 +248,34 @@ std::string statistics_plots(const RunTrace& trace) {
   return out;
 }
 
+/// The "Component network" section: the drawing and a legend of the kinds in it.
+std::string network_section(const BoardGraph& graph) {
+  std::string legend;
+  std::vector<std::optional<ComponentKind>> seen;
+  bool any_disabled = false;
+  for (const auto& node : graph.nodes) {
+    any_disabled = any_disabled || !node.enabled;
+    if (std::find(seen.begin(), seen.end(), node.kind) != seen.end()) continue;
+    seen.push_back(node.kind);
+    legend += fmt::format("<span class=\"swatch\" style=\"background:{}\"></span>{} ", kind_fill_colour(node.kind),
+                          node.kind ? xml_escape(std::string(to_string(*node.kind))) : std::string("system"));
+  }
+  if (any_disabled)
+    legend += fmt::format("<span class=\"swatch\" style=\"background:{}\"></span>disabled ", disabled_fill_colour());
+  return "<h2>Component network</h2><div class=\"network\">" + network_svg(graph) + "</div>" +
+         "<p class=\"note\">" + legend +
+         "— solid edges feed trigger inputs, dashed ones passive inputs (read when the component runs); edge labels "
+         "are payload types; grey ports are unconnected. <code>vtb validate SCENARIO --graph FILE.svg</code> draws it alone.</p>";
+}
+
 constexpr const char* kStyle = R"(
 body{font-family:sans-serif;margin:20px;color:#222;max-width:1200px}
 h1{font-size:20px;margin-bottom:4px} h2{font-size:16px;margin-top:28px;border-bottom:1px solid #ddd}
 table{border-collapse:collapse;font-size:13px} th,td{padding:3px 10px;border-bottom:1px solid #eee;text-align:left}
 table.kv th{color:#555;font-weight:normal} td.num{text-align:right;font-variant-numeric:tabular-nums}
 .plots svg{margin:6px 8px 6px 0;border:1px solid #eee} .note{color:#666;font-size:12px}
+.network{overflow-x:auto;border:1px solid #eee} .network svg{max-width:none}
+.swatch{display:inline-block;width:11px;height:11px;border:1px solid #999;margin:0 3px 0 8px;vertical-align:middle}
 )";
 
 }  // namespace
@@ -376,6 +399,7 @@ std::string render_report(const ReportInputs& in) {
   }
   html += table(meta);
 
+  if (in.network) html += network_section(*in.network);
   if (s.contains("components") && s["components"].is_object()) {
     html += "<h2>Components</h2><table><tr><th>name</th><th>type</th><th>state</th><th>ticks</th><th>reactions</th>"
             "<th>published</th><th>dropped</th><th>time [s]</th></tr>";

@@ -6,7 +6,8 @@
 // report.html: run metadata; the summary metrics; the trajectory over the terrain and the map
 // (ground truth, Visual GPS estimate, GPS fixes, odometry dead reckoning, map landmarks by class,
 // detections placed with the true pose); position and heading error against time with the
-// periods without a converged estimate shaded; filter statistics; per-component counters.
+// periods without a converged estimate shaded; filter statistics; the component network as it
+// ran (network_svg); per-component counters.
 
 #include <filesystem>
 #include <optional>
@@ -15,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vtb/board/graph.hpp"
 #include "vtb/experiment/run_trace.hpp"
 
 namespace vtb::world {
@@ -45,6 +47,7 @@ struct ReportInputs {
   std::vector<ReportLandmark> map;  ///< drawn by class; may be empty
   std::string map_source;           ///< "global map", "world truth catalogue", ...
   std::optional<TerrainImage> terrain;
+  std::optional<BoardGraph> network;  ///< the run's board (vtb::board_graph); drawn when present
 };
 
 /// One row per estimate sample (the Visual GPS fix series, else the first fix series) that has
