@@ -4,7 +4,8 @@
 #   make bench    build and run the benchmarks
 #   make asan     build and run the unit tests under AddressSanitizer + UBSan
 #   make fuzz     fuzz the MCAP readers for FUZZ_SECONDS (default 60) under ASan/UBSan (clang)
-#   make docs     regenerate docs/components.md from the component registry
+#   make docs     regenerate docs/components.md from the component registry and docs/networks.md
+#                 with the shipped scenarios' component networks (scripts/draw-networks)
 # PRESET=debug (or release, asan-ubsan) picks the CMake preset; default release.
 
 PRESET ?= release
@@ -52,6 +53,7 @@ fuzz: deps
 
 docs: build
 	$(VTB) components --markdown > docs/components.md
+	scripts/draw-networks --vtb $(VTB)
 
 clean:
 	rm -rf build out

@@ -4,6 +4,11 @@ vtb_unit_test(cli_test SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_jso
 target_compile_definitions(cli_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(cli_test vtb)
 
+# `vtb validate --graph` for every shipped scenario, and docs/networks.md against scripts/draw-networks.
+vtb_unit_test(validate_graph_test SOURCES cli/validate_graph_test.cpp LABEL integration)
+target_compile_definitions(validate_graph_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(validate_graph_test vtb)
+
 # `vtb map from-world`: its maps are read back by the localization module's reader.
 vtb_unit_test(map_command_test SOURCES cli/map_command_test.cpp DEPS vtb::localization LABEL integration)
 target_compile_definitions(map_command_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")

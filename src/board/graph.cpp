@@ -42,11 +42,7 @@ std::string dot_string(std::string_view text) {
 }
 
 /// "sim.laser_2d · simulated sensor"
-std::string kind_label(const GraphNode& node) {
-  std::string kind = node.kind ? std::string(to_string(*node.kind)) : std::string("system");
-  std::replace(kind.begin(), kind.end(), '_', ' ');
-  return node.type + " · " + kind;
-}
+std::string kind_label(const GraphNode& node) { return node.type + " · " + kind_name(node.kind); }
 
 std::string input_cell(const GraphInput& in, std::size_t index, bool node_enabled) {
   const bool grey = !in.connected || !node_enabled;
@@ -116,6 +112,12 @@ std::string edge_line(const BoardGraph& graph, const GraphEdge& e) {
 
 }  // namespace
 
+std::string kind_name(std::optional<ComponentKind> kind) {
+  std::string name = kind ? std::string(to_string(*kind)) : std::string("system");
+  std::replace(name.begin(), name.end(), '_', ' ');
+  return name;
+}
+
 std::string_view kind_fill_colour(std::optional<ComponentKind> kind) {
   if (!kind) return "#ffffff";
   switch (*kind) {
@@ -127,7 +129,7 @@ std::string_view kind_fill_colour(std::optional<ComponentKind> kind) {
     case ComponentKind::kLocalization: return "#f4cccc";
     case ComponentKind::kExperiment: return "#fff2cc";
     case ComponentKind::kSimulation: return "#d0e0e3";
-    case ComponentKind::kUtility: return "#f3f3f3";
+    case ComponentKind::kUtility: return "#ffffff";
   }
   return "#ffffff";
 }
@@ -157,8 +159,8 @@ std::string to_dot(const BoardGraph& graph) {
   dot += fmt::format("  graph [rankdir=LR, label={}, labelloc=t, fontname=\"Helvetica\", fontsize=12, nodesep=0.25, "
                      "ranksep=0.6];\n",
                      dot_string(graph.title));
-  dot += "  node [shape=plain, fontname=\"Helvetica\", fontsize=10];\n";
-  dot += fmt::format("  edge [fontname=\"Helvetica\", fontsize=8, arrowsize=0.7, color=\"{0}\", fontcolor=\"{0}\"];\n",
+  dot += "  node [shape=plain, fontname=\"Courier\", fontsize=10];\n";
+  dot += fmt::format("  edge [fontname=\"Courier\", fontsize=8, arrowsize=0.7, color=\"{0}\", fontcolor=\"{0}\"];\n",
                      kEdgeColour);
   for (const auto& node : graph.nodes) {
     dot += fmt::format("  {} [label=<{}>, tooltip={}];\n", dot_string(node.name), node_label(node),

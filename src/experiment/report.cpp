@@ -258,7 +258,7 @@ std::string network_section(const BoardGraph& graph) {
     if (std::find(seen.begin(), seen.end(), node.kind) != seen.end()) continue;
     seen.push_back(node.kind);
     legend += fmt::format("<span class=\"swatch\" style=\"background:{}\"></span>{} ", kind_fill_colour(node.kind),
-                          node.kind ? xml_escape(std::string(to_string(*node.kind))) : std::string("system"));
+                          xml_escape(kind_name(node.kind)));
   }
   if (any_disabled)
     legend += fmt::format("<span class=\"swatch\" style=\"background:{}\"></span>disabled ", disabled_fill_colour());

@@ -29,6 +29,14 @@ TEST(RunReport, ForestRunWritesReportAndMetricsCsv) {
   EXPECT_NE(html.find("ground truth"), std::string::npos);
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);  // the terrain picture is inline
   EXPECT_GE(count_of(html, "<svg"), 2U);
+  // The board as it ran: every component of the summary is a node of the network drawing.
+  const auto network = html.find("<h2>Component network</h2>");
+  ASSERT_NE(network, std::string::npos);
+  const auto summary = nlohmann::json::parse(read_file(dir / "summary.json"));
+  for (const auto& [name, component] : summary["components"].items()) {
+    if (name == "board") continue;  // the board's own event component: drawn only when connected
+    EXPECT_NE(html.find(">" + name + "</text>", network), std::string::npos) << name;
+  }
   // metrics.csv: a header and rows (the forest scenario's GPS is the estimate series until a
   // localization component runs).
   std::ifstream csv(dir / "metrics.csv");
@@ -52,6 +60,10 @@ TEST(RunReport, RendersInHeadlessChromiumWithoutConsoleErrors) {
   EXPECT_GE(count_of(page.dom, "<svg"), 2U);
   EXPECT_GE(count_of(page.dom, "<polyline"), 2U);
   EXPECT_NE(page.dom.find("<image"), std::string::npos);
+  // The component network is in the rendered page (Graphviz's SVG, inline).
+  EXPECT_NE(page.dom.find("Component network"), std::string::npos);
+  EXPECT_NE(page.dom.find("class=\"graph\""), std::string::npos);
+  EXPECT_NE(page.dom.find(">visual_gps</text>"), std::string::npos);
   EXPECT_EQ(page.log.find("CONSOLE"), std::string::npos) << page.log;
   EXPECT_EQ(page.log.find("Uncaught"), std::string::npos) << page.log;
   EXPECT_EQ(page.log.find("ERR_FILE_NOT_FOUND"), std::string::npos) << page.log;

@@ -100,6 +100,39 @@ TEST(Report, RunWithoutEstimateStillRenders) {
   const std::string html = render_report(in);
   EXPECT_NE(html.find("No metrics"), std::string::npos);
   EXPECT_NE(html.find("no data"), std::string::npos);  // the empty trajectory plot says so
+  EXPECT_EQ(html.find("Component network"), std::string::npos) << "no board, no drawing";
+}
+
+TEST(Report, DrawsTheComponentNetwork) {
+  RunTrace trace;
+  ReportInputs in;
+  in.summary = {{"scenario", "x.yaml"}};
+  in.trace = &trace;
+  BoardGraph g;
+  g.title = "x.yaml";
+  g.nodes.push_back({"gps", "sim.gps", ComponentKind::kSimulatedSensor, true, false, {}, {{"fix", "vtb.GpsFix", "", 1}}});
+  g.nodes.push_back({"gps_error", "error.gps", ComponentKind::kErrorModel, false, true,
+                     {{"in", "vtb.GpsFix", InputKind::kTrigger, "", true}}, {{"out", "vtb.GpsFix", "", 0}}});
+  g.edges.push_back({"gps", "fix", "gps_error", "in", "vtb.GpsFix", InputKind::kTrigger});
+  in.network = g;
+  const std::string html = render_report(in);
+  const auto section = html.find("<h2>Component network</h2>");
+  ASSERT_NE(section, std::string::npos);
+  EXPECT_LT(section, html.find("</body>"));
+  const auto svg = html.find("<svg", section);
+  ASSERT_NE(svg, std::string::npos);
+  EXPECT_LT(svg, html.find("</svg>", svg));
+  for (const char* text : {">gps</text>", ">gps_error</text>", ">vtb.GpsFix</text>", "disabled: passes its input through"})
+    EXPECT_NE(html.find(text, section), std::string::npos) << text;
+  // The legend names the kinds drawn, with their colours, and the disabled grey.
+  const auto legend = html.find("<p class=\"note\">", section);
+  for (const auto kind : {std::optional(ComponentKind::kSimulatedSensor), std::optional(ComponentKind::kErrorModel)}) {
+    const std::string swatch = "background:" + std::string(kind_fill_colour(kind)) + "\"></span>" + kind_name(kind);
+    EXPECT_NE(html.find(swatch, legend), std::string::npos) << swatch;
+  }
+  EXPECT_NE(html.find("background:" + std::string(disabled_fill_colour()) + "\"></span>disabled", legend), std::string::npos);
+  EXPECT_EQ(html.find("<?xml"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
 }
 
 }  // namespace

@@ -13,6 +13,8 @@
 // - an edge is solid into a trigger input and dashed into a passive one, labelled with the
 //   payload type name (vtb.LaserScan); passive input ports are written in italics with "(passive)";
 // - unconnected ports are drawn too, in grey.
+// Boxes and edge labels use a monospace font (Courier): Graphviz measures text with its own font
+// metrics, which are exact for monospace, so the boxes fit whichever monospace font shows them.
 
 #include <optional>
 #include <string>
@@ -70,6 +72,8 @@ struct BoardGraph {
 /// board's own event component ("board") only when something is connected to it.
 [[nodiscard]] BoardGraph board_graph(const Board& board, const Registry& registry);
 
+/// The kind as the drawing names it: "simulated sensor", "error model", ...; "system" for nullopt.
+[[nodiscard]] std::string kind_name(std::optional<ComponentKind> kind);
 /// The fill colour of a component of `kind` in the drawing ("#rrggbb").
 [[nodiscard]] std::string_view kind_fill_colour(std::optional<ComponentKind> kind);
 /// The fill colour of a disabled component.
