@@ -99,13 +99,15 @@ const GraphNode* find_node(const BoardGraph& graph, std::string_view name) {
 std::string edge_line(const BoardGraph& graph, const GraphEdge& e) {
   const GraphNode* from = find_node(graph, e.producer);
   const GraphNode* to = find_node(graph, e.consumer);
-  const bool live = from != nullptr && to != nullptr && from->enabled && to->enabled;
+  // Data flows unless an end is switched off without a bypass.
+  const auto passes = [](const GraphNode* n) { return n != nullptr && (n->enabled || n->bypass); };
+  const bool live = passes(from) && passes(to);
   const std::size_t out = from ? port_index(from->outputs, e.output) : 0;
   const std::size_t in = to ? port_index(to->inputs, e.input) : 0;
-  return fmt::format("  {}:o{}:e -> {}:i{}:w [label={}, tooltip={}{}{}];\n", dot_string(e.producer), out, dot_string(e.consumer),
-                     in, dot_string(e.type),
-                     dot_string(fmt::format("{}.{} -> {}.{} ({}, {})", e.producer, e.output, e.consumer, e.input, e.type,
-                                        e.kind == InputKind::kPassive ? "passive" : "trigger")),
+  const std::string tooltip = fmt::format("{}.{} -> {}.{} ({}, {})", e.producer, e.output, e.consumer, e.input, e.type,
+                                          e.kind == InputKind::kPassive ? "passive" : "trigger");
+  return fmt::format("  {}:o{}:e -> {}:i{}:w [label={}, tooltip={}{}{}];\n", dot_string(e.producer), out,
+                     dot_string(e.consumer), in, dot_string(e.type), dot_string(tooltip),
                      e.kind == InputKind::kPassive ? ", style=dashed" : "",
                      live ? "" : fmt::format(", color=\"{0}\", fontcolor=\"{0}\"", kDisabledText));
 }

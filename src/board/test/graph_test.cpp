@@ -164,8 +164,11 @@ TEST(BoardGraph, DisabledComponentsAreGreyed) {
   EXPECT_NE(node_line(b.dot, "pass").find("disabled: passes its input through"), std::string::npos);
   EXPECT_NE(node_line(b.dot, "gain").find(grey), std::string::npos);
   EXPECT_NE(node_line(b.dot, "gain").find("<BR/>disabled</FONT>"), std::string::npos) << node_line(b.dot, "gain");
-  // Edges touching a disabled component are grey; the others keep the default colour.
+  // Edges to or from a disabled component without a bypass carry nothing and are grey; data still
+  // flows through the bypassed one.
   EXPECT_NE(edge_lines(b.dot, "pass", "gain")[0].find("color=\"#9a9a9a\""), std::string::npos);
+  EXPECT_NE(edge_lines(b.dot, "gain", "sum")[0].find("color=\"#9a9a9a\""), std::string::npos);
+  EXPECT_EQ(edge_lines(b.dot, "walk", "pass")[0].find("color="), std::string::npos);
   EXPECT_EQ(edge_lines(b.dot, "offset", "sum")[0].find("color="), std::string::npos);
   for (const std::string enabled : {"walk", "offset", "sum", "detector"}) {
     EXPECT_TRUE(node(b.graph, enabled).enabled);

@@ -12,6 +12,7 @@
 //   says "disabled" (with "passes its input through" where it has a bypass);
 // - an edge is solid into a trigger input and dashed into a passive one, labelled with the
 //   payload type name (vtb.LaserScan); passive input ports are written in italics with "(passive)";
+//   an edge is grey where no data flows (an end is disabled without a bypass);
 // - unconnected ports are drawn too, in grey.
 // Boxes and edge labels use a monospace font (Courier): Graphviz measures text with its own font
 // metrics, which are exact for monospace, so the boxes fit whichever monospace font shows them.
