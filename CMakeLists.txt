@@ -42,7 +42,7 @@ endif()
 # Modules in dependency order (one library target per folder, see ../shared/DESIGN.md).
 # VTB_SKIP_MODULES (a ;-list) leaves modules out of a development build.
 set(VTB_SKIP_MODULES "" CACHE STRING "modules to leave out of the build (development only)")
-foreach(module core board world robot sensors record errors perception localization experiment)
+foreach(module core board mcap world robot sensors record errors perception localization experiment)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt AND NOT module IN_LIST VTB_SKIP_MODULES)
     add_subdirectory(src/${module})
   endif()

@@ -47,8 +47,8 @@ fuzz: deps
 	  "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
 	@cmake --build $(FUZZ_BUILD) --target mcap_reader_fuzz
 	@mkdir -p $(FUZZ_BUILD)/corpus
-	$(FUZZ_BUILD)/src/record/mcap_reader_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -print_final_stats=1 \
-	  $(FUZZ_BUILD)/corpus src/record/fuzz/corpus
+	$(FUZZ_BUILD)/src/mcap/mcap_reader_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -print_final_stats=1 \
+	  $(FUZZ_BUILD)/corpus src/mcap/fuzz/corpus
 
 docs: build
 	$(VTB) components --markdown > docs/components.md

@@ -9,7 +9,7 @@
 #include "modules.hpp"
 #include "run_scenario.hpp"
 #include "vtb/core/error.hpp"
-#include "vtb/record/mcap_reader.hpp"
+#include "vtb/mcap/reader.hpp"
 
 namespace vtb::app {
 

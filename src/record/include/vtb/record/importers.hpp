@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "vtb/core/time.hpp"
-#include "vtb/record/mcap_writer.hpp"
+#include "vtb/mcap/writer.hpp"
 
 namespace vtb::record {
 

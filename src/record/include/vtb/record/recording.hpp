@@ -26,8 +26,8 @@
 #include "vtb/board/registry.hpp"
 #include "vtb/board/resources.hpp"
 #include "vtb/board/sample.hpp"
-#include "vtb/record/mcap_reader.hpp"
-#include "vtb/record/mcap_writer.hpp"
+#include "vtb/mcap/reader.hpp"
+#include "vtb/mcap/writer.hpp"
 
 namespace vtb::record {
 

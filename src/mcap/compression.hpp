@@ -6,7 +6,7 @@
 #include <string_view>
 
 #include "mcap_io.hpp"
-#include "vtb/record/mcap_records.hpp"
+#include "vtb/mcap/records.hpp"
 
 namespace vtb::mcap::detail {
 

@@ -31,8 +31,8 @@
 #include <string>
 #include <vector>
 
-#include "vtb/record/mcap_records.hpp"
-#include "vtb/record/mcap_writer.hpp"
+#include "vtb/mcap/records.hpp"
+#include "vtb/mcap/writer.hpp"
 
 namespace vtb::mcap {
 

@@ -1,4 +1,4 @@
-#include "mcap_compression.hpp"
+#include "compression.hpp"
 
 #include <lz4frame.h>
 #include <zstd.h>

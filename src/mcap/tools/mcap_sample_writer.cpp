@@ -15,7 +15,7 @@
 #include <fmt/format.h>
 
 #include "vtb/core/error.hpp"
-#include "vtb/record/mcap_writer.hpp"
+#include "vtb/mcap/writer.hpp"
 
 namespace {
 

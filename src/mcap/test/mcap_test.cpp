@@ -17,12 +17,12 @@
 
 #include <fmt/format.h>
 
-#include "mcap_compression.hpp"  // white-box: crafting hostile files
+#include "compression.hpp"  // white-box: crafting hostile files
 #include "mcap_io.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"
-#include "vtb/record/mcap_reader.hpp"
-#include "vtb/record/mcap_writer.hpp"
+#include "vtb/mcap/reader.hpp"
+#include "vtb/mcap/writer.hpp"
 
 namespace vtb::mcap {
 namespace {

@@ -4,8 +4,8 @@
 #include <fmt/format.h>
 
 #include "vtb/core/error.hpp"
-#include "vtb/record/mcap_reader.hpp"
-#include "vtb/record/mcap_writer.hpp"
+#include "vtb/mcap/reader.hpp"
+#include "vtb/mcap/writer.hpp"
 
 namespace vtb::mcap {
 

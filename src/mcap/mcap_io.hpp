@@ -1,6 +1,6 @@
 #pragma once
 // Internal: little-endian serialization and bounds-checked parsing of MCAP records, CRC32, and the
-// byte sources the readers read from. Not installed; include only from src/record/*.cpp.
+// byte sources the readers read from. Not installed; include only from src/mcap/*.cpp (and its white-box tests).
 
 #include <cstddef>
 #include <cstdint>
@@ -12,7 +12,7 @@
 #include <string>
 #include <string_view>
 
-#include "vtb/record/mcap_records.hpp"
+#include "vtb/mcap/records.hpp"
 
 namespace vtb::mcap::detail {
 

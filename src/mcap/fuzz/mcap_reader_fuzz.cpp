@@ -9,16 +9,16 @@
 //   ninja -C build/fuzz mcap_reader_fuzz
 // Run (new inputs go to the first directory, so keep the checked-in seeds second):
 //   mkdir -p /tmp/mcap_fuzz_corpus && cd /tmp &&
-//   /path/to/build/fuzz/src/record/mcap_reader_fuzz -max_total_time=60 -max_len=65536 \
-//       /tmp/mcap_fuzz_corpus /path/to/vtb/src/record/fuzz/corpus
-// Regenerate the seeds with src/record/fuzz/make_corpus.sh BUILD_DIR.
+//   /path/to/build/fuzz/src/mcap/mcap_reader_fuzz -max_total_time=60 -max_len=65536 \
+//       /tmp/mcap_fuzz_corpus /path/to/vtb/src/mcap/fuzz/corpus
+// Regenerate the seeds with src/mcap/fuzz/make_corpus.sh BUILD_DIR.
 
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
 #include "vtb/core/error.hpp"
-#include "vtb/record/mcap_reader.hpp"
+#include "vtb/mcap/reader.hpp"
 
 namespace {
 

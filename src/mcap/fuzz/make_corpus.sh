@@ -1,9 +1,9 @@
 #!/bin/sh
 # Regenerates the fuzz seed corpus with our own writer (small files; named *.bin because *.mcap is
-# git-ignored).   src/record/fuzz/make_corpus.sh BUILD_DIR
+# git-ignored).   src/mcap/fuzz/make_corpus.sh BUILD_DIR
 set -eu
 build=${1:?usage: make_corpus.sh BUILD_DIR}
-writer="$build/src/record/mcap_sample_writer"
+writer="$build/src/mcap/mcap_sample_writer"
 corpus="$(dirname "$0")/corpus"
 mkdir -p "$corpus"
 for compression in zstd lz4 none; do

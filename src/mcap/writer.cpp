@@ -1,4 +1,4 @@
-#include "vtb/record/mcap_writer.hpp"
+#include "vtb/mcap/writer.hpp"
 
 #include <unistd.h>
 #include <zstd.h>
@@ -13,7 +13,7 @@
 
 #include <fmt/format.h>
 
-#include "mcap_compression.hpp"
+#include "compression.hpp"
 #include "mcap_io.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"

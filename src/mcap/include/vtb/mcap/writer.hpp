@@ -27,7 +27,7 @@
 #include <string>
 #include <string_view>
 
-#include "vtb/record/mcap_records.hpp"
+#include "vtb/mcap/records.hpp"
 
 namespace vtb::mcap {
 

@@ -1,4 +1,4 @@
-#include "vtb/record/mcap_reader.hpp"
+#include "vtb/mcap/reader.hpp"
 
 #include <algorithm>
 #include <deque>
@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "mcap_compression.hpp"
+#include "compression.hpp"
 #include "mcap_io.hpp"
 #include "vtb/core/error.hpp"
 
