@@ -8,7 +8,8 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 
 vtb_module(mcap
-  SOURCES mcap_io.cpp compression.cpp writer.cpp reader.cpp recover.cpp
+  SOURCES records.cpp crc32.cpp serialize.cpp parse.cpp byte_source.cpp compression.cpp writer.cpp
+          reader_common.cpp indexed_reader.cpp stream_reader.cpp summary.cpp recover.cpp
   DEPS vtb::core
   PRIVATE_DEPS fmt::fmt PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::ZLIB)
 

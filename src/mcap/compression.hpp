@@ -5,7 +5,7 @@
 #include <span>
 #include <string_view>
 
-#include "mcap_io.hpp"
+#include "parse.hpp"
 #include "vtb/mcap/records.hpp"
 
 namespace vtb::mcap::detail {

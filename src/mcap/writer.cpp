@@ -14,7 +14,9 @@
 #include <fmt/format.h>
 
 #include "compression.hpp"
-#include "mcap_io.hpp"
+#include "crc32.hpp"
+#include "serialize.hpp"
+#include "unique_file.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"
 
@@ -114,17 +116,18 @@ struct Writer::State {
       const std::size_t size = detail::compress_into(options.compression, options.compression_level, chunk_records, compressed);
       stored = std::span<const std::byte>(compressed).first(size);
     }
+    header.compressed_size = stored.size();
 
     ChunkIndex index;
     index.message_start_time = header.message_start_time;
     index.message_end_time = header.message_end_time;
     index.chunk_start_offset = offset;
     index.compression = header.compression;
-    index.compressed_size = stored.size();
+    index.compressed_size = header.compressed_size;
     index.uncompressed_size = header.uncompressed_size;
 
     scratch.clear();
-    detail::append_chunk_prefix(scratch, header, stored.size());
+    detail::append_chunk_prefix(scratch, header);
     index.chunk_length = scratch.size() + stored.size();
     write_data(scratch);
     write_data(stored);  // straight from the compressor's buffer

@@ -18,7 +18,9 @@
 #include <fmt/format.h>
 
 #include "compression.hpp"  // white-box: crafting hostile files
-#include "mcap_io.hpp"
+#include "crc32.hpp"
+#include "layout.hpp"
+#include "serialize.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"
 #include "vtb/mcap/reader.hpp"
