@@ -19,8 +19,8 @@
 #include <fmt/format.h>
 
 #include "vtb/board/board.hpp"
-#include "vtb/board/float_text.hpp"
 #include "vtb/board/scheduler.hpp"
+#include "vtb/record/float_text.hpp"
 #include "vtb/record/playback.hpp"
 #include "vtb/record/recorder.hpp"
 #include "vtb/sensors/types.hpp"
@@ -28,6 +28,7 @@
 namespace {
 
 using namespace vtb;
+namespace float_text = vtb::record::float_text;
 
 LaserScan make_scan(RandomStream& rng) {
   LaserScan scan;

@@ -5,14 +5,14 @@ find_package(BZip2 REQUIRED)  # Debian libbz2-dev: .clf.bz2 logs for the CARMEN 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # PNG / JPEG image views
 
 vtb_module(record
-  SOURCES recording.cpp recorder.cpp playback.cpp foxglove.cpp
+  SOURCES float_text.cpp json_text.cpp payload_text.cpp recording.cpp recorder.cpp playback.cpp foxglove.cpp
           importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp importers/victoria_park.cpp
   DEPS vtb::core vtb::mcap vtb::board vtb::sensors
   PRIVATE_DEPS fmt::fmt BZip2::BZip2 ${OpenCV_LIBS})
 target_include_directories(vtb_record SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 vtb_unit_test(record_test
-  SOURCES test/foxglove_test.cpp
+  SOURCES test/foxglove_test.cpp test/float_text_test.cpp test/json_text_test.cpp test/payload_text_test.cpp
   DEPS vtb::record fmt::fmt ${OpenCV_LIBS})
 if(TARGET record_test)
   target_include_directories(record_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

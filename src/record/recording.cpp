@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "vtb/core/error.hpp"
+#include "vtb/record/payload_text.hpp"
 
 namespace vtb::record {
 
@@ -50,11 +51,11 @@ void RecordingWriter::write(std::size_t topic, const AnySample& sample) {
   if (sample.stamp < 0) {
     throw RuntimeError(fmt::format("cannot record a sample stamped before time 0 ({} ns)", sample.stamp));
   }
-  // {"frame":"...","data":<payload>}: the payload text comes from the type's (fast) encoder.
+  // {"frame":"...","data":<payload>}: the payload text comes from payload_text.hpp.
   buffer_ = "{\"frame\":";
   buffer_ += json(sample.frame.name()).dump();
   buffer_ += ",\"data\":";
-  sample.type->encode_text(sample.payload.get(), buffer_);
+  append_payload_text(*sample.type, sample.payload.get(), buffer_);
   buffer_ += '}';
   Topic& t = topics_.at(topic);
   const auto stamp = static_cast<mcap::Timestamp>(sample.stamp);
@@ -92,7 +93,7 @@ AnySample decode_message(const PayloadType& type, std::string_view json_text, Ti
       const std::string_view payload = json_text.substr(frame_end + kData.size(),
                                                         json_text.size() - 1 - frame_end - kData.size());
       try {
-        return AnySample{stamp, Frame(frame), type.decode_text(payload), &type};
+        return AnySample{stamp, Frame(frame), parse_payload_text(type, payload), &type};
       } catch (const std::exception&) {
         // Not in the fast form after all: the general parser below gives the precise error.
       }

@@ -4,7 +4,6 @@
 
 #include <cstring>
 
-#include "vtb/board/json_text.hpp"
 #include "vtb/board/registry.hpp"
 #include "vtb/board/types.hpp"
 #include "vtb/sensors/filter_statistics.hpp"
@@ -140,87 +139,6 @@ LaserScan PayloadTraits<LaserScan>::from_json(const json& j) {
     }
     s.hit_class.push_back(static_cast<HitClass>(c.get<int>()));
   }
-  return s;
-}
-
-void PayloadTraits<LaserScan>::write_json(const LaserScan& v, std::string& out) {
-  using json_text::append_array;
-  using json_text::append_number;
-  out += "{\"range_min_m\":";
-  append_number(out, v.range_min_m);
-  out += ",\"range_max_m\":";
-  append_number(out, v.range_max_m);
-  // A scanner's beam directions repeat from scan to scan: their text is cached (per thread).
-  thread_local json_text::FloatArrayTextCache azimuth_text;
-  thread_local json_text::FloatArrayTextCache elevation_text;
-  out += ",\"azimuth_rad\":";
-  azimuth_text.append(out, v.azimuth_rad);
-  out += ",\"elevation_rad\":";
-  elevation_text.append(out, v.elevation_rad);
-  out += ",\"range_m\":";
-  append_array(out, v.range_m);
-  out += ",\"reflectivity\":";
-  append_array(out, v.reflectivity);
-  out += ",\"incidence_rad\":";
-  append_array(out, v.incidence_rad);
-  out += ",\"object_id\":";
-  json_text::append_uint_array(out, v.object_id);
-  // The classes are single digits, written in place: room for all of them, then trimmed.
-  constexpr std::string_view kClasses = ",\"hit_class\":[";
-  const std::size_t start = out.size();
-  out.resize(start + kClasses.size() + 2 + v.hit_class.size() * 2);
-  char* const begin = out.data() + start;
-  char* p = std::copy(kClasses.begin(), kClasses.end(), begin);
-  for (std::size_t i = 0; i < v.hit_class.size(); ++i) {
-    if (i > 0) *p++ = ',';
-    *p++ = static_cast<char>('0' + static_cast<int>(v.hit_class[i]));
-  }
-  *p++ = ']';
-  *p++ = '}';
-  out.resize(start + static_cast<std::size_t>(p - begin));
-}
-
-LaserScan PayloadTraits<LaserScan>::read_json(std::string_view text) {
-  json_text::Scanner in(text);
-  LaserScan s;
-  bool seen[9] = {};
-  const auto floats = [&](std::vector<float>& v, float null_value) {
-    v.reserve(1024);
-    in.float_array(null_value, [&](float x) { v.push_back(x); });
-  };
-  in.expect('{');
-  std::string_view key;
-  while (in.next_key(key)) {
-    if (key == "range_min_m") s.range_min_m = in.number_float(0.0F), seen[0] = true;
-    else if (key == "range_max_m") s.range_max_m = in.number_float(0.0F), seen[1] = true;
-    else if (key == "azimuth_rad") floats(s.azimuth_rad, 0.0F), seen[2] = true;
-    else if (key == "elevation_rad") floats(s.elevation_rad, 0.0F), seen[3] = true;
-    else if (key == "range_m") floats(s.range_m, LaserScan::kNoReturn), seen[4] = true;
-    else if (key == "reflectivity") floats(s.reflectivity, 0.0F), seen[5] = true;
-    else if (key == "incidence_rad") floats(s.incidence_rad, 0.0F), seen[6] = true;
-    else if (key == "object_id") {
-      in.array(0.0, [&](double x) {
-        if (!(x >= 0.0 && x <= 4294967295.0) || x != std::floor(x)) throw InputError("LaserScan 'object_id' entries must be unsigned integers");
-        s.object_id.push_back(static_cast<std::uint32_t>(x));
-      });
-      seen[7] = true;
-    } else if (key == "hit_class") {
-      in.array(0.0, [&](double x) {
-        if (!(x >= 0.0 && x <= static_cast<double>(HitClass::kOther)) || x != std::floor(x)) {
-          throw InputError("LaserScan 'hit_class' entries must be integers 0..5");
-        }
-        s.hit_class.push_back(static_cast<HitClass>(static_cast<int>(x)));
-      });
-      seen[8] = true;
-    } else {
-      throw InputError(fmt::format("LaserScan has an unknown member '{}'", key));
-    }
-  }
-  in.finish();
-  for (bool b : seen) {
-    if (!b) throw InputError("LaserScan lacks a member (range_min_m, range_max_m and seven per-beam arrays are required)");
-  }
-  if (!s.consistent()) throw InputError(fmt::format("LaserScan per-beam arrays differ in length ({} ranges)", s.size()));
   return s;
 }
 
@@ -384,18 +302,6 @@ float Image::depth_at(std::uint32_t u, std::uint32_t v) const {
 }
 
 namespace {
-void append_image_header(const Image& v, std::string& out) {
-  out += fmt::format(R"({{"width":{},"height":{},"encoding":{},"step":{},"fx_px":)", v.width, v.height,
-                     json(v.encoding).dump(), v.step);
-  json_text::append_number(out, v.fx_px);
-  out += ",\"fy_px\":";
-  json_text::append_number(out, v.fy_px);
-  out += ",\"cx_px\":";
-  json_text::append_number(out, v.cx_px);
-  out += ",\"cy_px\":";
-  json_text::append_number(out, v.cy_px);
-}
-
 std::uint32_t image_uint(const json& j, std::string_view key) {
   const json& x = json_member(j, key);
   if (!x.is_number_unsigned() || x.get<std::uint64_t>() > 0xFFFFFFFFULL) {
@@ -429,23 +335,6 @@ Image PayloadTraits<Image>::from_json(const json& j) {
   image.data = base64_decode(data.get_ref<const std::string&>());
   image.validate();
   return image;
-}
-
-void PayloadTraits<Image>::write_json(const Image& v, std::string& out) {
-  append_image_header(v, out);
-  out += ",\"data\":\"";
-  base64_append(v.data, out);
-  out += "\"}";
-}
-
-Image PayloadTraits<Image>::read_json(std::string_view text) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw InputError(std::string("Image: bad JSON: ") + e.what());
-  }
-  return from_json(j);
 }
 
 json PayloadTraits<Image>::schema() {

@@ -68,10 +68,6 @@ TEST(SensorTypes, ImageRoundTripsThroughBase64) {
   EXPECT_EQ(j["data"].get<std::string>().size(), 60u);  // 45 bytes -> 60 base64 characters
   EXPECT_EQ(j["step"], 15);
   EXPECT_EQ(PayloadTraits<Image>::from_json(j), image);
-  std::string text;
-  PayloadTraits<Image>::write_json(image, text);
-  EXPECT_EQ(nlohmann::json::parse(text), j) << "the fast text is the same JSON";
-  EXPECT_EQ(PayloadTraits<Image>::read_json(text), image);
   // Depth: floats survive bit for bit, NaN included.
   Image depth = Image::make(2, 2, "32FC1");
   const float values[4] = {1.5F, std::numeric_limits<float>::quiet_NaN(), 1e-7F, 123.456F};
@@ -94,54 +90,7 @@ TEST(SensorTypes, MalformedImageIsAnInputError) {
   nlohmann::json bad_step = j;
   bad_step["step"] = 3;
   EXPECT_THROW((void)PayloadTraits<Image>::from_json(bad_step), InputError);
-  EXPECT_THROW((void)PayloadTraits<Image>::read_json("{\"width\": 4"), InputError);
   EXPECT_THROW((void)Image::make(2, 2, "bgr16"), InputError);
-}
-
-TEST(SensorTypes, LaserScanFastJsonEqualsTheGeneralJson) {
-  LaserScan scan;
-  scan.range_min_m = 0.1F;
-  scan.range_max_m = 81.9F;
-  scan.resize(5);
-  scan.azimuth_rad = {-1.5707964F, -0.1F, 0.0F, 1e-7F, 1.5707964F};
-  scan.elevation_rad = {0.0F, 0.25F, -0.3F, 0.0F, 0.0F};
-  scan.range_m = {1.2345678F, LaserScan::kNoReturn, 80.0F, 0.1F, 3.3333333F};
-  scan.reflectivity = {0.3F, 0.0F, 0.123456F, 1.0F, 0.5F};
-  scan.object_id = {1, 0, 4294967295U, 7, 0};
-  scan.hit_class = {HitClass::kRock, HitClass::kNone, HitClass::kTree, HitClass::kGround, HitClass::kOther};
-  std::string text;
-  PayloadTraits<LaserScan>::write_json(scan, text);
-  // The fast text is ordinary JSON that the general decoder reads to the same scan.
-  EXPECT_EQ(PayloadTraits<LaserScan>::from_json(nlohmann::json::parse(text)), scan);
-  EXPECT_EQ(PayloadTraits<LaserScan>::read_json(text), scan) << "bit-exact round trip";
-  EXPECT_EQ(PayloadTraits<LaserScan>::read_json(PayloadTraits<LaserScan>::to_json(scan).dump(2)), scan);
-  EXPECT_THROW((void)PayloadTraits<LaserScan>::read_json("{\"range_min_m\": 1}"), InputError);
-  EXPECT_THROW((void)PayloadTraits<LaserScan>::read_json(text.substr(0, text.size() - 3)), InputError);
-  std::string extra = text;
-  extra.insert(1, "\"bogus\":1,");
-  EXPECT_THROW((void)PayloadTraits<LaserScan>::read_json(extra), InputError);
-}
-
-TEST(SensorTypes, LaserScanTextIsRightWhenBeamDirectionsChangeBetweenScans) {
-  // write_json caches the text of repeated azimuth/elevation arrays: a scan whose directions
-  // differ from the previous ones' must still be written as itself.
-  std::vector<LaserScan> scans;
-  for (int k = 0; k < 6; ++k) {
-    LaserScan scan;
-    scan.resize(4);
-    for (std::size_t i = 0; i < 4; ++i) {
-      scan.azimuth_rad[i] = static_cast<float>(i) * (k % 3 == 0 ? 0.25F : 0.5F) + (k == 4 ? 1e-7F : 0.0F);
-      scan.elevation_rad[i] = k % 2 == 0 ? 0.0F : -0.125F * static_cast<float>(i);
-      scan.range_m[i] = 1.0F + static_cast<float>(k * 4 + static_cast<int>(i)) / 3.0F;
-    }
-    scans.push_back(scan);
-  }
-  for (const auto& scan : scans) {
-    std::string text;
-    PayloadTraits<LaserScan>::write_json(scan, text);
-    EXPECT_EQ(PayloadTraits<LaserScan>::read_json(text), scan);
-    EXPECT_EQ(PayloadTraits<LaserScan>::from_json(nlohmann::json::parse(text)), scan);
-  }
 }
 
 }  // namespace

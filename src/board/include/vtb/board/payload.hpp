@@ -33,16 +33,6 @@ concept Payload = requires(const T& value, const nlohmann::json& j) {
   { PayloadTraits<T>::schema() } -> std::same_as<nlohmann::json>;
 };
 
-/// Optional fast text paths: a payload type may also provide
-///   static void write_json(const T&, std::string& out);   // appends the same JSON as to_json
-///   static T read_json(std::string_view text);            // parses it (throws on anything else)
-/// Recording and playback use them for bulky types (laser scans); the JSON is the same.
-template <class T>
-concept FastJsonPayload = Payload<T> && requires(const T& value, std::string& out, std::string_view text) {
-  PayloadTraits<T>::write_json(value, out);
-  { PayloadTraits<T>::read_json(text) } -> std::same_as<T>;
-};
-
 /// The type-erased description of one payload type. One instance per type for the whole process
 /// (see payload_type<T>()), so ports compare types by address.
 struct PayloadType {
@@ -53,10 +43,6 @@ struct PayloadType {
   std::function<std::shared_ptr<const void>(const nlohmann::json&)> decode;
   /// Equality of two payloads of this type; empty when the type has no operator==.
   std::function<bool(const void*, const void*)> equal;
-  /// Appends the payload's JSON text (fast path where the type has one).
-  std::function<void(const void*, std::string&)> encode_text;
-  /// Parses the payload's JSON text (fast path where the type has one, else via nlohmann::json).
-  std::function<std::shared_ptr<const void>(std::string_view)> decode_text;
 };
 
 template <Payload T>
@@ -67,22 +53,9 @@ const PayloadType& payload_type() {
                   [](const nlohmann::json& j) -> std::shared_ptr<const void> {
                     return std::make_shared<const T>(PayloadTraits<T>::from_json(j));
                   },
-                  {},
-                  {},
                   {}};
     if constexpr (std::equality_comparable<T>) {
       d.equal = [](const void* a, const void* b) { return *static_cast<const T*>(a) == *static_cast<const T*>(b); };
-    }
-    if constexpr (FastJsonPayload<T>) {
-      d.encode_text = [](const void* p, std::string& out) { PayloadTraits<T>::write_json(*static_cast<const T*>(p), out); };
-      d.decode_text = [](std::string_view text) -> std::shared_ptr<const void> {
-        return std::make_shared<const T>(PayloadTraits<T>::read_json(text));
-      };
-    } else {
-      d.encode_text = [](const void* p, std::string& out) { out += PayloadTraits<T>::to_json(*static_cast<const T*>(p)).dump(); };
-      d.decode_text = [](std::string_view text) -> std::shared_ptr<const void> {
-        return std::make_shared<const T>(PayloadTraits<T>::from_json(nlohmann::json::parse(text)));
-      };
     }
     return d;
   }();

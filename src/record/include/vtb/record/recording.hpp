@@ -7,7 +7,8 @@
 //    stable name ("vtb.LaserScan"); channel metadata "vtb.payload" = that name, and "vtb.role" =
 //    "ground_truth" for the true pose (OutputRole; absent for ordinary data);
 //  - a message is {"frame": <frame name>, "data": <the payload as PayloadTraits::to_json>} with
-//    log time = publish time = the sample's stamp (ns, must not be negative);
+//    log time = publish time = the sample's stamp (ns, must not be negative); the payload's text
+//    is written and read by payload_text.hpp (fast codecs for laser scans and images);
 //  - Foxglove view channels (topic + "/foxglove", a foxglove.* schema) are for viewers only and
 //    are never read back;
 //  - metadata "vtb.run" (seed, versions, resolved parameters, stream seeds, start wall time) and

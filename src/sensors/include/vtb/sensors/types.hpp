@@ -143,9 +143,6 @@ struct PayloadTraits<LaserScan> {
   static constexpr std::string_view name = "vtb.LaserScan";
   static nlohmann::json to_json(const LaserScan& v);
   static LaserScan from_json(const nlohmann::json& j);
-  /// Fast text paths (the same JSON as to_json; scans are the bulk of a recording).
-  static void write_json(const LaserScan& v, std::string& out);
-  static LaserScan read_json(std::string_view text);
   static nlohmann::json schema();
 };
 template <>
@@ -196,9 +193,6 @@ struct PayloadTraits<Image> {
   static constexpr std::string_view name = "vtb.Image";
   static nlohmann::json to_json(const Image& v);
   static Image from_json(const nlohmann::json& j);
-  /// Fast text paths (the same JSON as to_json: the pixels as one base64 string).
-  static void write_json(const Image& v, std::string& out);
-  static Image read_json(std::string_view text);
   static nlohmann::json schema();
 };
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "vtb/board/json_text.hpp"
+#include "vtb/record/json_text.hpp"
 
-namespace vtb::json_text {
+namespace vtb::record::json_text {
 namespace {
 
 std::string via_write_float(float value) {
@@ -78,4 +78,4 @@ TEST(JsonText, FloatArrayTextCacheWritesWhatAppendArrayWrites) {
 }
 
 }  // namespace
-}  // namespace vtb::json_text
+}  // namespace vtb::record::json_text

@@ -1,14 +1,14 @@
-#include "vtb/board/json_text.hpp"
+#include "vtb/record/json_text.hpp"
 
 #include <fmt/format.h>
 
 #include <array>
 #include <cstring>
 
-#include "vtb/board/float_text.hpp"
+#include "vtb/record/float_text.hpp"
 #include "vtb/core/error.hpp"
 
-namespace vtb::json_text {
+namespace vtb::record::json_text {
 
 void append_number(std::string& out, double value) {
   if (!std::isfinite(value)) {
@@ -132,4 +132,4 @@ void Scanner::finish() {
   if (pos_ != text_.size()) fail("unexpected text after the value");
 }
 
-}  // namespace vtb::json_text
+}  // namespace vtb::record::json_text

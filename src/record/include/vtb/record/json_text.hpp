@@ -11,9 +11,9 @@
 #include <string_view>
 #include <vector>
 
-#include "vtb/board/float_text.hpp"
+#include "vtb/record/float_text.hpp"
 
-namespace vtb::json_text {
+namespace vtb::record::json_text {
 
 /// Room write_float needs at `out` (see float_text::kMaxChars).
 inline constexpr std::size_t kMaxFloatChars = float_text::kMaxChars;
@@ -108,4 +108,4 @@ class Scanner {
   bool first_key_ = true;
 };
 
-}  // namespace vtb::json_text
+}  // namespace vtb::record::json_text

@@ -1,4 +1,4 @@
-#include "vtb/board/float_text.hpp"
+#include "vtb/record/float_text.hpp"
 
 #include <array>
 #include <bit>
@@ -13,7 +13,7 @@
 #define VTB_FLOAT_TEXT_AVX2 0
 #endif
 
-namespace vtb::float_text {
+namespace vtb::record::float_text {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
@@ -756,4 +756,4 @@ char* write_uint_array(char* out, std::span<const std::uint32_t> values) {
   return write_uint_array(out, values, isa);
 }
 
-}  // namespace vtb::float_text
+}  // namespace vtb::record::float_text

@@ -1,4 +1,4 @@
-#include "vtb/board/float_text.hpp"
+#include "vtb/record/float_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-namespace vtb::float_text {
+namespace vtb::record::float_text {
 namespace {
 
 // What the writers must produce: std::to_chars' text, null for non-finite values.
@@ -233,4 +233,4 @@ TEST(FloatText, EveryBitPatternAsToChars) {
 }
 
 }  // namespace
-}  // namespace vtb::float_text
+}  // namespace vtb::record::float_text

@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <span>
 
-namespace vtb::float_text {
+namespace vtb::record::float_text {
 
 /// Room write_float needs at `out`: the longest text it produces (15 characters, a negative float
 /// with 9 digits in scientific notation such as "-1.00000075e-36") plus the slack its fixed-size
@@ -62,4 +62,4 @@ constexpr std::size_t uint_array_room(std::size_t count) { return 2 + 11 * count
 char* write_uint_array(char* out, std::span<const std::uint32_t> values, Isa isa);
 char* write_uint_array(char* out, std::span<const std::uint32_t> values);
 
-}  // namespace vtb::float_text
+}  // namespace vtb::record::float_text
