@@ -160,13 +160,12 @@ const ComponentSpec* Scenario::find_component(std::string_view name) const {
   return nullptr;
 }
 
-Scenario parse_scenario(const std::string& text, const std::string& path) {
-  Scenario scenario;
-  scenario.path = path;
-  scenario.text = text;
-  YAML::Node root;
+namespace {
+
+/// The YAML document; a syntax error becomes an InputError at its line and column.
+YAML::Node load_yaml(const std::string& text, const std::string& path) {
   try {
-    root = YAML::Load(text);
+    return YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     // An error found at the end of the file (an unclosed bracket or quote) belongs to the last
     // line with text on it, not to the empty line after it.
@@ -180,11 +179,10 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     throw InputError("YAML syntax error: " + e.msg, SourceLocation{path, line, column},
                      "check indentation, colons and quotes on this line and the one before");
   }
-  const Parser p{path};
-  if (!root.IsDefined() || root.IsNull()) throw InputError("the scenario file is empty", SourceLocation{path, 1, 1});
-  p.require_map(root, "the scenario");
-  p.check_keys(root, kTopLevelKeys, "the scenario");
+}
 
+/// seed, duration, description and realtime_factor.
+void parse_run_settings(const Parser& p, const YAML::Node& root, Scenario& scenario) {
   if (const auto seed = root["seed"]) {
     const nlohmann::json j = yaml_to_json(seed);
     if (!j.is_number_integer() || j.get<std::int64_t>() < 0) {
@@ -198,7 +196,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       p.fail(duration, fmt::format("'duration' must be a positive number of seconds, got {}", duration.Scalar()));
     }
   } else {
-    throw InputError("the scenario has no 'duration' (seconds of sim time to run)", SourceLocation{path, 1, 1},
+    throw InputError("the scenario has no 'duration' (seconds of sim time to run)", SourceLocation{p.file, 1, 1},
                      "add e.g. 'duration: 60'");
   }
   if (const auto d = root["description"]) scenario.description = p.string(d, "description");
@@ -208,81 +206,96 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       p.fail(rt, "'realtime_factor' must be >= 0 (0 = as fast as possible, 1 = wall clock)");
     }
   }
+}
 
+/// One entry of 'components' (its name must not be taken by an earlier one of `scenario`).
+ComponentSpec parse_component(const Parser& p, const YAML::Node& entry, const Scenario& scenario) {
+  p.require_map(entry, "a component entry");
+  p.check_keys(entry, kComponentKeys, "a component entry");
+  ComponentSpec spec;
+  spec.where = p.at(entry);
+  if (!entry["name"]) p.fail(entry, "component entry without 'name'");
+  if (!entry["type"]) p.fail(entry, "component entry without 'type'");
+  spec.name = p.string(entry["name"], "name");
+  if (!valid_name(spec.name)) {
+    p.fail(entry["name"], fmt::format("component name '{}' may only contain letters, digits, '_' and '-'", spec.name));
+  }
+  if (spec.name == "board") p.fail(entry["name"], "the component name 'board' is reserved for the board's own events");
+  if (scenario.find_component(spec.name) != nullptr) {
+    p.fail(entry["name"], fmt::format("a component named '{}' exists already", spec.name),
+           "component names must be unique");
+  }
+  spec.type = p.string(entry["type"], "type");
+  spec.type_where = p.at(entry["type"]);
+  if (const auto params = entry["params"]) {
+    if (!params.IsNull()) {
+      p.require_map(params, "'params'");
+      for (auto it = params.begin(); it != params.end(); ++it) {
+        spec.params.push_back(ComponentSpec::ParamEntry{it->first.as<std::string>(), p.at(it->first),
+                                                        ScenarioValue{it->second, p.at(it->second)}});
+      }
+    }
+  }
+  return spec;
+}
+
+void parse_components(const Parser& p, const YAML::Node& root, Scenario& scenario) {
   const auto components = root["components"];
-  if (!components) throw InputError("the scenario has no 'components' list", SourceLocation{path, 1, 1});
+  if (!components) throw InputError("the scenario has no 'components' list", SourceLocation{p.file, 1, 1});
   p.require_sequence(components, "'components'");
-  for (const auto& entry : components) {
-    p.require_map(entry, "a component entry");
-    p.check_keys(entry, kComponentKeys, "a component entry");
-    ComponentSpec spec;
-    spec.where = p.at(entry);
-    if (!entry["name"]) p.fail(entry, "component entry without 'name'");
-    if (!entry["type"]) p.fail(entry, "component entry without 'type'");
-    spec.name = p.string(entry["name"], "name");
-    if (!valid_name(spec.name)) {
-      p.fail(entry["name"], fmt::format("component name '{}' may only contain letters, digits, '_' and '-'", spec.name));
-    }
-    if (spec.name == "board") p.fail(entry["name"], "the component name 'board' is reserved for the board's own events");
-    if (scenario.find_component(spec.name) != nullptr) {
-      p.fail(entry["name"], fmt::format("a component named '{}' exists already", spec.name),
-             "component names must be unique");
-    }
-    spec.type = p.string(entry["type"], "type");
-    spec.type_where = p.at(entry["type"]);
-    if (const auto params = entry["params"]) {
-      if (!params.IsNull()) {
-        p.require_map(params, "'params'");
-        for (auto it = params.begin(); it != params.end(); ++it) {
-          spec.params.push_back(ComponentSpec::ParamEntry{it->first.as<std::string>(), p.at(it->first),
-                                                          ScenarioValue{it->second, p.at(it->second)}});
-        }
-      }
-    }
-    scenario.components.push_back(std::move(spec));
-  }
+  for (const auto& entry : components) scenario.components.push_back(parse_component(p, entry, scenario));
+}
 
-  if (const auto connections = root["connections"]) {
-    if (!connections.IsNull()) {
-      p.require_sequence(connections, "'connections'");
-      for (const auto& entry : connections) {
-        const std::string line = p.string(entry, "connection");
-        const auto arrow = line.find("->");
-        ConnectionSpec c;
-        c.where = p.at(entry);
-        if (arrow == std::string::npos) {
-          p.fail(entry, fmt::format("connection '{}' must read 'producer.port -> consumer.port'", line));
-        }
-        const std::string from = trim(std::string_view(line).substr(0, arrow));
-        const std::string to = trim(std::string_view(line).substr(arrow + 2));
-        if (!split_endpoint(from, c.producer, c.output)) {
-          p.fail(entry, fmt::format("'{}' is not a port name of the form component.port", from));
-        }
-        if (!split_endpoint(to, c.consumer, c.input)) {
-          p.fail(entry, fmt::format("'{}' is not a port name of the form component.port", to));
-        }
-        scenario.connections.push_back(std::move(c));
-      }
-    }
+/// One entry of 'connections': "producer.port -> consumer.port".
+ConnectionSpec parse_connection(const Parser& p, const YAML::Node& entry) {
+  const std::string line = p.string(entry, "connection");
+  const auto arrow = line.find("->");
+  ConnectionSpec c;
+  c.where = p.at(entry);
+  if (arrow == std::string::npos) {
+    p.fail(entry, fmt::format("connection '{}' must read 'producer.port -> consumer.port'", line));
   }
-
-  if (const auto schedule = root["schedule"]) {
-    if (!schedule.IsNull()) {
-      p.require_sequence(schedule, "'schedule'");
-      for (const auto& entry : schedule) {
-        p.require_map(entry, "a schedule entry");
-        p.check_keys(entry, {"at", "set"}, "a schedule entry");
-        if (!entry["at"] || !entry["set"]) p.fail(entry, "a schedule entry needs 'at' (seconds) and 'set'");
-        const double at = p.number(entry["at"], "at");
-        if (at < 0.0 || !std::isfinite(at)) p.fail(entry["at"], "'at' must be a time >= 0 in seconds");
-        p.require_map(entry["set"], "'set'");
-        for (auto it = entry["set"].begin(); it != entry["set"].end(); ++it) {
-          scenario.schedule.push_back(ScheduledChange{seconds_to_ns(at), parse_assignment_key(p, it->first, it->second)});
-        }
-      }
-    }
+  const std::string from = trim(std::string_view(line).substr(0, arrow));
+  const std::string to = trim(std::string_view(line).substr(arrow + 2));
+  if (!split_endpoint(from, c.producer, c.output)) {
+    p.fail(entry, fmt::format("'{}' is not a port name of the form component.port", from));
   }
+  if (!split_endpoint(to, c.consumer, c.input)) {
+    p.fail(entry, fmt::format("'{}' is not a port name of the form component.port", to));
+  }
+  return c;
+}
 
+void parse_connections(const Parser& p, const YAML::Node& root, Scenario& scenario) {
+  const auto connections = root["connections"];
+  if (!connections || connections.IsNull()) return;
+  p.require_sequence(connections, "'connections'");
+  for (const auto& entry : connections) scenario.connections.push_back(parse_connection(p, entry));
+}
+
+/// One entry of 'schedule' ({at: seconds, set: {component.param: value, ...}}): a change per
+/// assignment.
+void parse_schedule_entry(const Parser& p, const YAML::Node& entry, std::vector<ScheduledChange>& schedule) {
+  p.require_map(entry, "a schedule entry");
+  p.check_keys(entry, {"at", "set"}, "a schedule entry");
+  if (!entry["at"] || !entry["set"]) p.fail(entry, "a schedule entry needs 'at' (seconds) and 'set'");
+  const double at = p.number(entry["at"], "at");
+  if (at < 0.0 || !std::isfinite(at)) p.fail(entry["at"], "'at' must be a time >= 0 in seconds");
+  p.require_map(entry["set"], "'set'");
+  for (auto it = entry["set"].begin(); it != entry["set"].end(); ++it) {
+    schedule.push_back(ScheduledChange{seconds_to_ns(at), parse_assignment_key(p, it->first, it->second)});
+  }
+}
+
+void parse_schedule(const Parser& p, const YAML::Node& root, Scenario& scenario) {
+  const auto schedule = root["schedule"];
+  if (!schedule || schedule.IsNull()) return;
+  p.require_sequence(schedule, "'schedule'");
+  for (const auto& entry : schedule) parse_schedule_entry(p, entry, scenario.schedule);
+}
+
+/// The sections other modules parse (world, map, robot, record), kept as YAML with their place.
+void keep_module_sections(const Parser& p, const YAML::Node& root, Scenario& scenario) {
   for (const char* section : {"world", "map", "robot", "record"}) {
     if (const auto node = root[section]) {
       ScenarioValue v{node, p.at(node)};
@@ -292,6 +305,24 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       if (std::string_view(section) == "record") scenario.record = v;
     }
   }
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& path) {
+  Scenario scenario;
+  scenario.path = path;
+  scenario.text = text;
+  const YAML::Node root = load_yaml(text, path);
+  const Parser p{path};
+  if (!root.IsDefined() || root.IsNull()) throw InputError("the scenario file is empty", SourceLocation{path, 1, 1});
+  p.require_map(root, "the scenario");
+  p.check_keys(root, kTopLevelKeys, "the scenario");
+  parse_run_settings(p, root, scenario);
+  parse_components(p, root, scenario);
+  parse_connections(p, root, scenario);
+  parse_schedule(p, root, scenario);
+  keep_module_sections(p, root, scenario);
   return scenario;
 }
 

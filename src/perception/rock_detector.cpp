@@ -102,38 +102,22 @@ Eigen::Vector3d fit_local_plane(const Grid& grid, const std::vector<GroundCell>&
   return plane;
 }
 
-}  // namespace
+// ---- the seven steps of the header ----
 
-void RockDetectorOptions::validate() const {
-  require(max_range_m > 0.0, fmt::format("max_range_m must be > 0 (got {})", max_range_m));
-  require(ground_cell_m > 0.0, fmt::format("ground_cell_m must be > 0 (got {})", ground_cell_m));
-  require(ground_radius_m >= ground_cell_m,
-          fmt::format("ground_radius_m ({}) must be at least ground_cell_m ({})", ground_radius_m, ground_cell_m));
-  require(ground_iterations >= 0, "ground_iterations must be >= 0");
-  require(above_ground_m > 0.0, fmt::format("above_ground_m must be > 0 (got {})", above_ground_m));
-  require(cluster_cell_m > 0.0, fmt::format("cluster_cell_m must be > 0 (got {})", cluster_cell_m));
-  require(min_points >= 1, "min_points must be >= 1");
-  require(min_diameter_m >= 0.0 && max_diameter_m > min_diameter_m,
-          fmt::format("need 0 <= min_diameter_m < max_diameter_m (got {} and {})", min_diameter_m, max_diameter_m));
-  require(min_height_m >= 0.0 && max_height_m > min_height_m,
-          fmt::format("need 0 <= min_height_m < max_height_m (got {} and {})", min_height_m, max_height_m));
-  require(min_sigma_m >= 0.0, "min_sigma_m must be >= 0");
-}
+/// 1. The beams with a return, in the robot frame, out to max_range_m + ground_radius_m.
+struct RobotPoints {
+  std::vector<Vec3> points;
+  std::vector<std::size_t> beam_of;  // the beam of each point
+  double az_step = 0.0;              // azimuth spacing of the beams of the first layer
+};
 
-LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robot_sensor,
-                                  const RockDetectorOptions& config, RockDetectorStats* stats) {
-  RockDetectorStats local;
-  RockDetectorStats& st = stats != nullptr ? *stats : local;
-  ++st.scans;
-  LandmarkObservations out;
+RobotPoints robot_frame_points(const LaserScan& scan, const Isometry3& T_robot_sensor, const RockDetectorOptions& config,
+                               RockDetectorStats& st) {
   const std::size_t n = std::min({scan.range_m.size(), scan.azimuth_rad.size(), scan.elevation_rad.size()});
   const Vec3 sensor_robot = T_robot_sensor.translation();
-
-  // 1. Points in the robot frame.
-  std::vector<Vec3> points;
-  std::vector<std::size_t> beam_of;
-  points.reserve(n);
-  beam_of.reserve(n);
+  RobotPoints out;
+  out.points.reserve(n);
+  out.beam_of.reserve(n);
   // Points up to ground_radius_m beyond max_range_m still support the ground estimate.
   const double ground_range_m = config.max_range_m + config.ground_radius_m;
   const double max_r2 = ground_range_m * ground_range_m;
@@ -154,51 +138,79 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
     const Vec3 p_sensor(r * std::cos(el) * std::cos(az), r * std::cos(el) * std::sin(az), r * std::sin(el));
     const Vec3 p = T_robot_sensor * p_sensor;
     if ((p.head<2>() - sensor_robot.head<2>()).squaredNorm() > max_r2) continue;
-    points.push_back(p);
-    beam_of.push_back(i);
+    out.points.push_back(p);
+    out.beam_of.push_back(i);
   }
-  const double az_step =
+  out.az_step =
       first_layer_beams > 1 ? static_cast<double>(az_max - az_min) / static_cast<double>(first_layer_beams - 1) : 0.0;
+  return out;
+}
 
-  // 2. Ground: lowest point per cell, then a local plane per cell.
-  const Vec2 sensor_xy = sensor_robot.head<2>();
-  const Grid ground_grid(sensor_xy, ground_range_m, config.ground_cell_m);
-  std::vector<GroundCell> cells(ground_grid.size());
-  std::vector<std::size_t> cell_of(points.size());
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    cell_of[k] = ground_grid.index(ground_grid.ix(points[k].x()), ground_grid.iy(points[k].y()));
-    GroundCell& c = cells[cell_of[k]];
-    if (!c.occupied || points[k].z() < c.z_min) {
-      c.occupied = true;
-      c.z_min = points[k].z();
-      c.xy_min = points[k].head<2>();
+/// 2. The ground: the lowest point of every ground_cell_m cell, and for each cell a local plane
+/// fitted to the minima around it (on first use: only cells under candidate points need one).
+class LocalGround {
+ public:
+  LocalGround(const std::vector<Vec3>& points, const Vec2& sensor_xy, const RockDetectorOptions& config)
+      : points_(points),
+        config_(config),
+        grid_(sensor_xy, config.max_range_m + config.ground_radius_m, config.ground_cell_m),
+        cells_(grid_.size()),
+        cell_of_(points.size()) {
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      cell_of_[k] = grid_.index(grid_.ix(points[k].x()), grid_.iy(points[k].y()));
+      GroundCell& c = cells_[cell_of_[k]];
+      if (!c.occupied || points[k].z() < c.z_min) {
+        c.occupied = true;
+        c.z_min = points[k].z();
+        c.xy_min = points[k].head<2>();
+      }
     }
   }
-  auto ground_at = [&](std::size_t k) {
-    const auto ix = ground_grid.ix(points[k].x());
-    const auto iy = ground_grid.iy(points[k].y());
-    GroundCell& cell = cells[cell_of[k]];
+
+  /// The height of the local ground plane under point k.
+  double height_under(std::size_t k) {
+    const auto ix = grid_.ix(points_[k].x());
+    const auto iy = grid_.iy(points_[k].y());
+    GroundCell& cell = cells_[cell_of_[k]];
     if (!cell.fitted) {
-      cell.plane = fit_local_plane(ground_grid, cells, ix, iy, config);
+      cell.plane = fit_local_plane(grid_, cells_, ix, iy, config_);
       cell.fitted = true;
     }
-    const Vec2 d = points[k].head<2>() - ground_grid.centre(ix, iy);
+    const Vec2 d = points_[k].head<2>() - grid_.centre(ix, iy);
     return cell.plane[0] + cell.plane[1] * d.x() + cell.plane[2] * d.y();
-  };
+  }
 
-  // 3. Obstacle points (within max_range_m).
+ private:
+  const std::vector<Vec3>& points_;
+  const RockDetectorOptions& config_;
+  Grid grid_;
+  std::vector<GroundCell> cells_;
+  std::vector<std::size_t> cell_of_;  // ground cell of each point
+};
+
+/// 3. The obstacle points: within max_range_m and higher than above_ground_m over the ground.
+struct Obstacles {
+  std::vector<std::size_t> points;  // indices into the robot-frame points, in beam order
+  std::vector<double> height_of;    // per point: height over the ground (0 beyond max_range_m)
+};
+
+Obstacles obstacle_points(const std::vector<Vec3>& points, const Vec2& sensor_xy, LocalGround& ground,
+                          const RockDetectorOptions& config) {
   const double detect_r2 = config.max_range_m * config.max_range_m;
-  std::vector<std::size_t> obstacle;
-  std::vector<double> height_of(points.size(), 0.0);
+  Obstacles out;
+  out.height_of.assign(points.size(), 0.0);
   for (std::size_t k = 0; k < points.size(); ++k) {
     if ((points[k].head<2>() - sensor_xy).squaredNorm() > detect_r2) continue;
-    height_of[k] = points[k].z() - ground_at(k);
-    if (height_of[k] > config.above_ground_m) obstacle.push_back(k);
+    out.height_of[k] = points[k].z() - ground.height_under(k);
+    if (out.height_of[k] > config.above_ground_m) out.points.push_back(k);
   }
-  st.points += points.size();
-  st.obstacle_points += obstacle.size();
+  return out;
+}
 
-  // 4. Clusters on an 8-connected grid, grown from the points in beam order (deterministic).
+/// 4. The clusters: obstacle points in 8-neighbouring cells of a cluster_cell_m grid, grown from
+/// the points in beam order (deterministic); those of at least min_points, each sorted.
+std::vector<std::vector<std::size_t>> clusters_of(const std::vector<Vec3>& points, const std::vector<std::size_t>& obstacle,
+                                                  const Vec2& sensor_xy, const RockDetectorOptions& config) {
   const Grid cluster_grid(sensor_xy, config.max_range_m + config.cluster_cell_m, config.cluster_cell_m);
   std::vector<std::int32_t> head(cluster_grid.size(), -1);  // first obstacle point per cell (linked list)
   std::vector<std::int32_t> next(obstacle.size(), -1);
@@ -209,6 +221,7 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
     next[m] = head[obstacle_cell[m]];
     head[obstacle_cell[m]] = static_cast<std::int32_t>(m);
   }
+  std::vector<std::vector<std::size_t>> clusters;
   std::vector<char> visited(cluster_grid.size(), 0);
   std::vector<std::size_t> members;
   std::vector<std::size_t> stack;
@@ -238,64 +251,128 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
       }
     }
     if (members.size() < static_cast<std::size_t>(config.min_points)) continue;
-    ++st.clusters;
     std::sort(members.begin(), members.end());
+    clusters.push_back(members);
+  }
+  return clusters;
+}
 
-    // 5. Footprint by PCA.
-    Vec2 mean = Vec2::Zero();
-    double height = 0.0;
+/// 5. Footprint and size of one cluster.
+struct Footprint {
+  Vec2 mean = Vec2::Zero();                      // centroid of the points (horizontal)
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();  // their covariance
+  Vec2 los = Vec2::UnitX();                      // unit line of sight from the sensor to the centroid
+  double diameter = 0.0;
+  double depth = 0.0;   // extent along the line of sight
+  double height = 0.0;  // highest point over the local ground
+};
+
+Footprint footprint_of(const std::vector<std::size_t>& members, const RobotPoints& robot, const Obstacles& obstacles,
+                       const Vec2& sensor_xy) {
+  const std::vector<Vec3>& points = robot.points;
+  Footprint f;
+  for (std::size_t k : members) {
+    f.mean += points[k].head<2>();
+    f.height = std::max(f.height, obstacles.height_of[k]);
+  }
+  const double count = static_cast<double>(members.size());
+  f.mean /= count;
+  for (std::size_t k : members) {
+    const Vec2 d = points[k].head<2>() - f.mean;
+    f.cov += d * d.transpose();
+  }
+  f.cov /= count;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(f.cov);
+  const Vec2 major = eig.eigenvectors().col(1);
+  Vec2 los = f.mean - sensor_xy;
+  const double range = los.norm();
+  los = range > 1e-9 ? Vec2(los / range) : Vec2(1.0, 0.0);
+  const Vec2 across(-los.y(), los.x());
+  auto extent = [&](const Vec2& axis) {
+    double lo = 0.0;
+    double hi = 0.0;
     for (std::size_t k : members) {
-      mean += points[k].head<2>();
-      height = std::max(height, height_of[k]);
+      const double s = (points[k].head<2>() - f.mean).dot(axis);
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
     }
-    const double count = static_cast<double>(members.size());
-    mean /= count;
-    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    for (std::size_t k : members) {
-      const Vec2 d = points[k].head<2>() - mean;
-      cov += d * d.transpose();
-    }
-    cov /= count;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-    const Vec2 major = eig.eigenvectors().col(1);
-    Vec2 los = mean - sensor_robot.head<2>();
-    const double range = los.norm();
-    los = range > 1e-9 ? Vec2(los / range) : Vec2(1.0, 0.0);
-    const Vec2 across(-los.y(), los.x());
-    auto extent = [&](const Vec2& axis) {
-      double lo = 0.0;
-      double hi = 0.0;
-      for (std::size_t k : members) {
-        const double s = (points[k].head<2>() - mean).dot(axis);
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
-      }
-      return hi - lo;
-    };
-    const double diameter = std::max(extent(major), extent(across)) + range * az_step;
-    const double depth = extent(los);
-    if (diameter < config.min_diameter_m || diameter > config.max_diameter_m || height < config.min_height_m ||
-        height > config.max_height_m) {
+    return hi - lo;
+  };
+  f.los = los;
+  f.diameter = std::max(extent(major), extent(across)) + range * robot.az_step;
+  f.depth = extent(los);
+  return f;
+}
+
+/// 6. The centre: the centroid moved away from the sensor behind the seen face.
+Vec2 centre_of(const Footprint& f) { return f.mean + f.los * std::max(0.0, 0.5 * (f.diameter - f.depth)); }
+
+/// 7. Rejection by size.
+bool plausible_rock(const Footprint& f, const RockDetectorOptions& config) {
+  return !(f.diameter < config.min_diameter_m || f.diameter > config.max_diameter_m || f.height < config.min_height_m ||
+           f.height > config.max_height_m);
+}
+
+/// The output of one accepted cluster.
+LandmarkObservation rock_observation(const LaserScan& scan, const std::vector<std::size_t>& members,
+                                     const RobotPoints& robot, const Footprint& f, const Vec2& centre,
+                                     const RockDetectorOptions& config) {
+  Eigen::Matrix2d cov_centre = f.cov / static_cast<double>(members.size());
+  cov_centre.diagonal().array() += config.min_sigma_m * config.min_sigma_m;
+  std::vector<std::size_t> beams;
+  beams.reserve(members.size());
+  for (std::size_t k : members) beams.push_back(robot.beam_of[k]);
+  LandmarkObservation o;
+  o.landmark_class = "rock";
+  o.x_m = centre.x();
+  o.y_m = centre.y();
+  o.range_m = centre.norm();
+  o.bearing_rad = std::atan2(centre.y(), centre.x());
+  o.diameter_m = f.diameter;
+  o.covariance = {cov_centre(0, 0), cov_centre(0, 1), cov_centre(1, 0), cov_centre(1, 1)};
+  o.truth_id = majority_object_id(scan, beams);
+  return o;
+}
+
+}  // namespace
+
+void RockDetectorOptions::validate() const {
+  require(max_range_m > 0.0, fmt::format("max_range_m must be > 0 (got {})", max_range_m));
+  require(ground_cell_m > 0.0, fmt::format("ground_cell_m must be > 0 (got {})", ground_cell_m));
+  require(ground_radius_m >= ground_cell_m,
+          fmt::format("ground_radius_m ({}) must be at least ground_cell_m ({})", ground_radius_m, ground_cell_m));
+  require(ground_iterations >= 0, "ground_iterations must be >= 0");
+  require(above_ground_m > 0.0, fmt::format("above_ground_m must be > 0 (got {})", above_ground_m));
+  require(cluster_cell_m > 0.0, fmt::format("cluster_cell_m must be > 0 (got {})", cluster_cell_m));
+  require(min_points >= 1, "min_points must be >= 1");
+  require(min_diameter_m >= 0.0 && max_diameter_m > min_diameter_m,
+          fmt::format("need 0 <= min_diameter_m < max_diameter_m (got {} and {})", min_diameter_m, max_diameter_m));
+  require(min_height_m >= 0.0 && max_height_m > min_height_m,
+          fmt::format("need 0 <= min_height_m < max_height_m (got {} and {})", min_height_m, max_height_m));
+  require(min_sigma_m >= 0.0, "min_sigma_m must be >= 0");
+}
+
+LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robot_sensor,
+                                  const RockDetectorOptions& config, RockDetectorStats* stats) {
+  RockDetectorStats local;
+  RockDetectorStats& st = stats != nullptr ? *stats : local;
+  ++st.scans;
+  const Vec2 sensor_xy = T_robot_sensor.translation().head<2>();
+  const RobotPoints robot = robot_frame_points(scan, T_robot_sensor, config, st);       // 1. points
+  LocalGround ground(robot.points, sensor_xy, config);                                  // 2. ground
+  const Obstacles obstacles = obstacle_points(robot.points, sensor_xy, ground, config);  // 3. obstacle points
+  st.points += robot.points.size();
+  st.obstacle_points += obstacles.points.size();
+  LandmarkObservations out;
+  for (const auto& members : clusters_of(robot.points, obstacles.points, sensor_xy, config)) {  // 4. clusters
+    ++st.clusters;
+    const Footprint footprint = footprint_of(members, robot, obstacles, sensor_xy);  // 5. footprint and size
+    const Vec2 centre = centre_of(footprint);                                          // 6. centre
+    if (!plausible_rock(footprint, config)) {                                          // 7. rejection
       ++st.rejected_size;
       continue;
     }
-    // 6. Centre behind the seen face.
-    const Vec2 centre = mean + los * std::max(0.0, 0.5 * (diameter - depth));
-    Eigen::Matrix2d cov_centre = cov / count;
-    cov_centre.diagonal().array() += config.min_sigma_m * config.min_sigma_m;
-    std::vector<std::size_t> beams;
-    beams.reserve(members.size());
-    for (std::size_t k : members) beams.push_back(beam_of[k]);
-    LandmarkObservation o;
-    o.landmark_class = "rock";
-    o.x_m = centre.x();
-    o.y_m = centre.y();
-    o.range_m = centre.norm();
-    o.bearing_rad = std::atan2(centre.y(), centre.x());
-    o.diameter_m = diameter;
-    o.covariance = {cov_centre(0, 0), cov_centre(0, 1), cov_centre(1, 0), cov_centre(1, 1)};
-    o.truth_id = majority_object_id(scan, beams);
-    out.landmarks.push_back(std::move(o));
+    out.landmarks.push_back(rock_observation(scan, members, robot, footprint, centre, config));
     ++st.detections;
   }
   return out;

@@ -2,7 +2,7 @@ find_package(embree 3 REQUIRED)
 find_package(GDAL REQUIRED)
 
 vtb_module(world
-  SOURCES heightfield.cpp landmarks.cpp objects.cpp noise.cpp mars.cpp forest.cpp dem.cpp scene.cpp world.cpp world_yaml.cpp
+  SOURCES heightfield.cpp landmarks.cpp objects.cpp noise.cpp mars.cpp forest.cpp dem.cpp cylinder_geometry.cpp scene.cpp world.cpp world_yaml.cpp
   DEPS vtb::core embree TBB::tbb Eigen3::Eigen yaml-cpp
   PRIVATE_DEPS GDAL::GDAL fmt::fmt nlohmann_json::nlohmann_json)
 

@@ -6,11 +6,15 @@
 #include <ogr_srs_api.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <numbers>
+#include <string>
+#include <system_error>
 #include <vector>
 
 #include "internal.hpp"
@@ -80,17 +84,11 @@ GDALRIOResampleAlg to_gdal(DemResampling r) {
   return GRIORA_Bilinear;
 }
 
-}  // namespace
+using Dataset = std::unique_ptr<void, DatasetCloser>;
 
-Dem load_dem(const DemOptions& config) {
-  config.validate();
-  const detail::Stopwatch watch;
-  register_gdal();
-  const QuietGdal quiet;
-  const std::string& path = config.path;
-
-  std::unique_ptr<void, DatasetCloser> dataset(GDALOpenEx(
-      path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY | GDAL_OF_VERBOSE_ERROR, nullptr, nullptr, nullptr));
+Dataset open_dataset(const std::string& path) {
+  Dataset dataset(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY | GDAL_OF_VERBOSE_ERROR, nullptr,
+                             nullptr, nullptr));
   if (!dataset) {
     std::string reason = gdal_reason();
     std::error_code ec;
@@ -100,21 +98,21 @@ Dem load_dem(const DemOptions& config) {
     throw InputError(fmt::format("cannot open DEM '{}': {}", path, reason), std::nullopt,
                      "check that the file exists and is a raster GDAL can read (GeoTIFF, PDS, VRT...)");
   }
-  GDALDatasetH ds = dataset.get();
-  const int raster_w = GDALGetRasterXSize(ds);
-  const int raster_h = GDALGetRasterYSize(ds);
+  return dataset;
+}
+
+GDALRasterBandH open_band(GDALDatasetH ds, const DemOptions& config) {
   const int band_count = GDALGetRasterCount(ds);
   if (config.band > band_count) {
-    throw InputError(fmt::format("DEM '{}' has {} band(s); dem.band = {} does not exist", path, band_count, config.band));
+    throw InputError(
+        fmt::format("DEM '{}' has {} band(s); dem.band = {} does not exist", config.path, band_count, config.band));
   }
-  GDALRasterBandH band = GDALGetRasterBand(ds, config.band);
+  return GDALGetRasterBand(ds, config.band);
+}
 
-  Dem dem;
-  DemSummary& summary = dem.summary;
-  Georeference& geo = dem.georeference;
-  summary.raster_width = static_cast<std::size_t>(raster_w);
-  summary.raster_height = static_cast<std::size_t>(raster_h);
-
+/// The raster's geotransform (pixels as metres, north up, when it has none); throws unless it is
+/// north up with a usable pixel size.
+std::array<double, 6> north_up_geotransform(GDALDatasetH ds, int raster_h, const std::string& path) {
   std::array<double, 6> gt{0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
   const bool has_gt = GDALGetGeoTransform(ds, gt.data()) == CE_None;
   if (!has_gt) gt = {0.0, 1.0, 0.0, static_cast<double>(raster_h), 0.0, -1.0};  // pixels as metres, north up
@@ -125,32 +123,43 @@ Dem load_dem(const DemOptions& config) {
   if (!(gt[1] > 0.0) || gt[5] == 0.0) {
     throw InputError(fmt::format("DEM '{}' has an unsupported pixel size ({}, {})", path, gt[1], gt[5]));
   }
+  return gt;
+}
 
-  // CRS and the metric scale of its units.
-  double semi_major_m = 0.0;
-  double linear_units = 1.0;
-  {
-    const char* wkt = GDALGetProjectionRef(ds);
-    if (wkt != nullptr && *wkt != '\0') {
-      geo.crs_wkt = wkt;
-      OGRSpatialReferenceH srs = OSRNewSpatialReference(wkt);
-      if (srs != nullptr) {
-        const char* name = OSRGetName(srs);
-        geo.crs_name = name != nullptr ? name : "";
-        geo.geographic = OSRIsGeographic(srs) != 0;
-        OGRErr err = OGRERR_NONE;
-        semi_major_m = OSRGetSemiMajor(srs, &err);
-        if (err != OGRERR_NONE) semi_major_m = 0.0;
-        if (!geo.geographic) linear_units = OSRGetLinearUnits(srs, nullptr);
-        OSRDestroySpatialReference(srs);
-      }
+/// What the CRS says about metric scale.
+struct CrsUnits {
+  double semi_major_m = 0.0;  // of the body's ellipsoid (0: unknown)
+  double linear_units = 1.0;  // metres per unit of a projected CRS
+};
+
+/// The CRS name, WKT and kind (into `geo`) and the metric scale of its units.
+CrsUnits read_crs(GDALDatasetH ds, Georeference& geo, const std::string& path) {
+  CrsUnits units;
+  const char* wkt = GDALGetProjectionRef(ds);
+  if (wkt != nullptr && *wkt != '\0') {
+    geo.crs_wkt = wkt;
+    OGRSpatialReferenceH srs = OSRNewSpatialReference(wkt);
+    if (srs != nullptr) {
+      const char* name = OSRGetName(srs);
+      geo.crs_name = name != nullptr ? name : "";
+      geo.geographic = OSRIsGeographic(srs) != 0;
+      OGRErr err = OGRERR_NONE;
+      units.semi_major_m = OSRGetSemiMajor(srs, &err);
+      if (err != OGRERR_NONE) units.semi_major_m = 0.0;
+      if (!geo.geographic) units.linear_units = OSRGetLinearUnits(srs, nullptr);
+      OSRDestroySpatialReference(srs);
     }
   }
-  if (geo.geographic && !(semi_major_m > 0.0)) {
+  if (geo.geographic && !(units.semi_major_m > 0.0)) {
     throw InputError(fmt::format("DEM '{}': geographic CRS without a usable ellipsoid ({})", path, geo.crs_name));
   }
+  return units;
+}
 
-  // The source window in pixels.
+/// The source window in pixels: the whole raster, the pixel window, or the pixels whose centres
+/// lie inside the CRS window.
+PixelWindow source_window(const DemOptions& config, const std::array<double, 6>& gt, int raster_w, int raster_h) {
+  const std::string& path = config.path;
   PixelWindow window{0, 0, raster_w, raster_h};
   auto outside = [&](const std::string& what) {
     return InputError(fmt::format("DEM '{}': {} lies outside the raster ({} x {} pixels, x {} .. {}, y {} .. {} in CRS units)",
@@ -187,38 +196,55 @@ Dem load_dem(const DemOptions& config) {
                        "make the window larger");
     }
   }
-  summary.window = window;
+  return window;
+}
 
-  // Metric scale: projected CRS units times their linear unit; geographic degrees on the sphere of
-  // the body's semi-major axis, with the longitude scale at the window's centre latitude.
+/// The local origin (the window's centre) and the metres per CRS unit: projected CRS units times
+/// their linear unit; geographic degrees on the sphere of the body's semi-major axis, with the
+/// longitude scale at the window's centre latitude.
+void set_metric_scale(Georeference& geo, const CrsUnits& units, const std::array<double, 6>& gt,
+                      const PixelWindow& window, const std::string& path) {
   const double centre_x = gt[0] + gt[1] * (static_cast<double>(window.x_offset) + 0.5 * static_cast<double>(window.width));
   const double centre_y = gt[3] + gt[5] * (static_cast<double>(window.y_offset) + 0.5 * static_cast<double>(window.height));
   if (geo.geographic) {
-    const double metres_per_degree = semi_major_m * std::numbers::pi / 180.0;
+    const double metres_per_degree = units.semi_major_m * std::numbers::pi / 180.0;
     geo.metres_per_unit_y = metres_per_degree;
     geo.metres_per_unit_x = metres_per_degree * std::cos(centre_y * std::numbers::pi / 180.0);
     if (!(geo.metres_per_unit_x > 1e-9)) {
       throw InputError(fmt::format("DEM '{}': the window is centred on a pole, which a local projection cannot map", path));
     }
   } else {
-    geo.metres_per_unit_x = linear_units;
-    geo.metres_per_unit_y = linear_units;
+    geo.metres_per_unit_x = units.linear_units;
+    geo.metres_per_unit_y = units.linear_units;
   }
   geo.origin_crs_x = centre_x;
   geo.origin_crs_y = centre_y;
-  const double pixel_w_m = gt[1] * geo.metres_per_unit_x;
-  const double pixel_h_m = std::abs(gt[5]) * geo.metres_per_unit_y;
+}
 
-  // Output grid: native pixels, or square cells of resolution_m over the same centre.
-  std::size_t nx = static_cast<std::size_t>(window.width);
-  std::size_t ny = static_cast<std::size_t>(window.height);
-  double src_x = static_cast<double>(window.x_offset);
-  double src_y = static_cast<double>(window.y_offset);
-  double src_w = static_cast<double>(window.width);
-  double src_h = static_cast<double>(window.height);
+/// The output grid and the source rectangle (in fractional pixels) it samples.
+struct Sampling {
+  std::size_t nx = 0;
+  std::size_t ny = 0;
+  double src_x = 0.0;
+  double src_y = 0.0;
+  double src_w = 0.0;
+  double src_h = 0.0;
+  bool resampled = false;
+};
+
+/// Native pixels, or square cells of resolution_m over the same centre.
+Sampling output_grid(const DemOptions& config, const PixelWindow& window, double pixel_w_m, double pixel_h_m) {
+  const std::string& path = config.path;
+  Sampling s;
+  s.nx = static_cast<std::size_t>(window.width);
+  s.ny = static_cast<std::size_t>(window.height);
+  s.src_x = static_cast<double>(window.x_offset);
+  s.src_y = static_cast<double>(window.y_offset);
+  s.src_w = static_cast<double>(window.width);
+  s.src_h = static_cast<double>(window.height);
   if (config.resolution_m > 0.0) {
-    const double width_m = src_w * pixel_w_m;
-    const double height_m = src_h * pixel_h_m;
+    const double width_m = s.src_w * pixel_w_m;
+    const double height_m = s.src_h * pixel_h_m;
     const double rx = std::floor(width_m / config.resolution_m);
     const double ry = std::floor(height_m / config.resolution_m);
     if (rx < 2.0 || ry < 2.0) {
@@ -231,27 +257,23 @@ Dem load_dem(const DemOptions& config) {
                                    config.resolution_m, rx, ry),
                        std::nullopt, "use a coarser dem.resolution_m or a smaller window");
     }
-    nx = static_cast<std::size_t>(rx);
-    ny = static_cast<std::size_t>(ry);
-    const double new_w = static_cast<double>(nx) * config.resolution_m / pixel_w_m;
-    const double new_h = static_cast<double>(ny) * config.resolution_m / pixel_h_m;
-    src_x += 0.5 * (src_w - new_w);
-    src_y += 0.5 * (src_h - new_h);
-    src_w = new_w;
-    src_h = new_h;
-    summary.resampled = true;
+    s.nx = static_cast<std::size_t>(rx);
+    s.ny = static_cast<std::size_t>(ry);
+    const double new_w = static_cast<double>(s.nx) * config.resolution_m / pixel_w_m;
+    const double new_h = static_cast<double>(s.ny) * config.resolution_m / pixel_h_m;
+    s.src_x += 0.5 * (s.src_w - new_w);
+    s.src_y += 0.5 * (s.src_h - new_h);
+    s.src_w = new_w;
+    s.src_h = new_h;
+    s.resampled = true;
   }
-  const double dx_m = src_w * pixel_w_m / static_cast<double>(nx);
-  const double dy_m = src_h * pixel_h_m / static_cast<double>(ny);
-  summary.nx = nx;
-  summary.ny = ny;
-  summary.dx_m = dx_m;
-  summary.dy_m = dy_m;
-  geo.geotransform = {gt[0] + gt[1] * src_x, gt[1] * src_w / static_cast<double>(nx), 0.0,
-                      gt[3] + gt[5] * src_y, 0.0, gt[5] * src_h / static_cast<double>(ny)};
+  return s;
+}
 
-  // Read (GDAL resamples when the buffer differs from the window).
-  std::vector<double> raw(nx * ny);
+/// The band's values on the output grid (GDAL resamples when the grid differs from the window).
+std::vector<double> read_band(GDALRasterBandH band, const Sampling& s, const PixelWindow& window, int raster_w,
+                              int raster_h, const DemOptions& config) {
+  std::vector<double> raw(s.nx * s.ny);
   GDALRasterIOExtraArg extra;
   INIT_RASTERIO_EXTRA_ARG(extra);
   extra.eResampleAlg = to_gdal(config.resampling);
@@ -259,26 +281,30 @@ Dem load_dem(const DemOptions& config) {
   int y_off = static_cast<int>(window.y_offset);
   int x_size = static_cast<int>(window.width);
   int y_size = static_cast<int>(window.height);
-  if (summary.resampled) {
+  if (s.resampled) {
     extra.bFloatingPointWindowValidity = TRUE;
-    extra.dfXOff = src_x;
-    extra.dfYOff = src_y;
-    extra.dfXSize = src_w;
-    extra.dfYSize = src_h;
-    x_off = static_cast<int>(std::floor(src_x));
-    y_off = static_cast<int>(std::floor(src_y));
-    x_size = std::min(static_cast<int>(std::lround(src_w)), raster_w - x_off);
-    y_size = std::min(static_cast<int>(std::lround(src_h)), raster_h - y_off);
+    extra.dfXOff = s.src_x;
+    extra.dfYOff = s.src_y;
+    extra.dfXSize = s.src_w;
+    extra.dfYSize = s.src_h;
+    x_off = static_cast<int>(std::floor(s.src_x));
+    y_off = static_cast<int>(std::floor(s.src_y));
+    x_size = std::min(static_cast<int>(std::lround(s.src_w)), raster_w - x_off);
+    y_size = std::min(static_cast<int>(std::lround(s.src_h)), raster_h - y_off);
     x_size = std::max(1, x_size);
     y_size = std::max(1, y_size);
   }
   CPLErrorReset();
-  if (GDALRasterIOEx(band, GF_Read, x_off, y_off, x_size, y_size, raw.data(), static_cast<int>(nx), static_cast<int>(ny),
-                     GDT_Float64, 0, 0, &extra) != CE_None) {
-    throw InputError(fmt::format("cannot read DEM '{}' (band {}): {}", path, config.band, gdal_reason()), std::nullopt,
-                     "the file may be truncated or corrupt");
+  if (GDALRasterIOEx(band, GF_Read, x_off, y_off, x_size, y_size, raw.data(), static_cast<int>(s.nx),
+                     static_cast<int>(s.ny), GDT_Float64, 0, 0, &extra) != CE_None) {
+    throw InputError(fmt::format("cannot read DEM '{}' (band {}): {}", config.path, config.band, gdal_reason()),
+                     std::nullopt, "the file may be truncated or corrupt");
   }
+  return raw;
+}
 
+/// The band's scale, offset and no-data value (the configured one wins) into `summary`.
+void read_band_scaling(GDALRasterBandH band, const DemOptions& config, DemSummary& summary) {
   int has_scale = 0;
   int has_offset = 0;
   int has_nodata = 0;
@@ -292,14 +318,17 @@ Dem load_dem(const DemOptions& config) {
   } else if (has_nodata != 0) {
     summary.nodata_raw = band_nodata;
   }
+}
 
-  // Raster rows run north to south when gt[5] < 0; grid rows run south to north.
-  dem.heightfield = Heightfield(-0.5 * dx_m * static_cast<double>(nx - 1), -0.5 * dy_m * static_cast<double>(ny - 1),
-                                dx_m, dy_m, nx, ny);
-  Heightfield& hf = dem.heightfield;
+/// Stores the scaled values in the heightfield; returns which nodes had data. Raster rows run
+/// north to south when `north_up` (gt[5] < 0); grid rows run south to north.
+std::vector<std::uint8_t> store_heights(const std::vector<double>& raw, bool north_up, const DemSummary& summary,
+                                        Heightfield& hf) {
+  const std::size_t nx = hf.nx();
+  const std::size_t ny = hf.ny();
   std::vector<std::uint8_t> valid(nx * ny, 0);
   for (std::size_t row = 0; row < ny; ++row) {
-    const std::size_t j = gt[5] < 0.0 ? ny - 1 - row : row;
+    const std::size_t j = north_up ? ny - 1 - row : row;
     for (std::size_t i = 0; i < nx; ++i) {
       const double v = raw[row * nx + i];
       const bool is_nodata = std::isnan(v) || (summary.nodata_raw && v == *summary.nodata_raw);
@@ -308,46 +337,105 @@ Dem load_dem(const DemOptions& config) {
       valid[j * nx + i] = 1;
     }
   }
-  const auto valid_count = static_cast<std::size_t>(std::count(valid.begin(), valid.end(), std::uint8_t{1}));
-  summary.nodata_filled = nx * ny - valid_count;
-  if (summary.nodata_filled > 0) {
-    if (config.nodata_fill == NoDataFill::value) {
-      for (std::size_t k = 0; k < valid.size(); ++k) {
-        if (valid[k] == 0) hf.heights()[k] = static_cast<float>(config.nodata_value_m);
-      }
-    } else {
-      if (valid_count == 0) {
-        throw InputError(fmt::format("DEM '{}': the window holds no valid elevation (all no-data)", path), std::nullopt,
-                         "choose another window, or set nodata_fill to 'value'");
-      }
-      // Multi-source breadth-first fill from the valid nodes (8-connected): each hole takes the
-      // value of the valid node that reaches it first.
-      std::deque<std::size_t> queue;
-      for (std::size_t k = 0; k < valid.size(); ++k) {
-        if (valid[k] != 0) queue.push_back(k);
-      }
-      while (!queue.empty()) {
-        const std::size_t k = queue.front();
-        queue.pop_front();
-        const std::size_t i = k % nx;
-        const std::size_t j = k / nx;
-        for (int dj = -1; dj <= 1; ++dj) {
-          for (int di = -1; di <= 1; ++di) {
-            if (di == 0 && dj == 0) continue;
-            const auto ii = static_cast<long>(i) + di;
-            const auto jj = static_cast<long>(j) + dj;
-            if (ii < 0 || jj < 0 || ii >= static_cast<long>(nx) || jj >= static_cast<long>(ny)) continue;
-            const std::size_t kk = static_cast<std::size_t>(jj) * nx + static_cast<std::size_t>(ii);
-            if (valid[kk] != 0) continue;
-            valid[kk] = 1;
-            hf.heights()[kk] = hf.heights()[k];
-            queue.push_back(kk);
-          }
-        }
+  return valid;
+}
+
+/// Multi-source breadth-first fill from the valid nodes (8-connected): each hole takes the value
+/// of the valid node that reaches it first.
+void fill_from_nearest(std::vector<std::uint8_t>& valid, Heightfield& hf) {
+  const std::size_t nx = hf.nx();
+  const std::size_t ny = hf.ny();
+  std::deque<std::size_t> queue;
+  for (std::size_t k = 0; k < valid.size(); ++k) {
+    if (valid[k] != 0) queue.push_back(k);
+  }
+  while (!queue.empty()) {
+    const std::size_t k = queue.front();
+    queue.pop_front();
+    const std::size_t i = k % nx;
+    const std::size_t j = k / nx;
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int di = -1; di <= 1; ++di) {
+        if (di == 0 && dj == 0) continue;
+        const auto ii = static_cast<long>(i) + di;
+        const auto jj = static_cast<long>(j) + dj;
+        if (ii < 0 || jj < 0 || ii >= static_cast<long>(nx) || jj >= static_cast<long>(ny)) continue;
+        const std::size_t kk = static_cast<std::size_t>(jj) * nx + static_cast<std::size_t>(ii);
+        if (valid[kk] != 0) continue;
+        valid[kk] = 1;
+        hf.heights()[kk] = hf.heights()[k];
+        queue.push_back(kk);
       }
     }
   }
-  const auto [lo, hi] = hf.height_range();
+}
+
+/// Fills the nodes without data as config.nodata_fill says; returns how many there were.
+std::size_t fill_nodata(std::vector<std::uint8_t>& valid, const DemOptions& config, Heightfield& hf) {
+  const auto valid_count = static_cast<std::size_t>(std::count(valid.begin(), valid.end(), std::uint8_t{1}));
+  const std::size_t missing = valid.size() - valid_count;
+  if (missing == 0) return 0;
+  if (config.nodata_fill == NoDataFill::value) {
+    for (std::size_t k = 0; k < valid.size(); ++k) {
+      if (valid[k] == 0) hf.heights()[k] = static_cast<float>(config.nodata_value_m);
+    }
+  } else {
+    if (valid_count == 0) {
+      throw InputError(fmt::format("DEM '{}': the window holds no valid elevation (all no-data)", config.path),
+                       std::nullopt, "choose another window, or set nodata_fill to 'value'");
+    }
+    fill_from_nearest(valid, hf);
+  }
+  return missing;
+}
+
+}  // namespace
+
+Dem load_dem(const DemOptions& config) {
+  config.validate();
+  const detail::Stopwatch watch;
+  register_gdal();
+  const QuietGdal quiet;
+  const std::string& path = config.path;
+  const Dataset dataset = open_dataset(path);
+  GDALDatasetH ds = dataset.get();
+  const int raster_w = GDALGetRasterXSize(ds);
+  const int raster_h = GDALGetRasterYSize(ds);
+  GDALRasterBandH band = open_band(ds, config);
+
+  Dem dem;
+  DemSummary& summary = dem.summary;
+  Georeference& geo = dem.georeference;
+  summary.raster_width = static_cast<std::size_t>(raster_w);
+  summary.raster_height = static_cast<std::size_t>(raster_h);
+  const std::array<double, 6> gt = north_up_geotransform(ds, raster_h, path);
+  const CrsUnits units = read_crs(ds, geo, path);
+  const PixelWindow window = source_window(config, gt, raster_w, raster_h);
+  summary.window = window;
+  set_metric_scale(geo, units, gt, window, path);
+
+  const double pixel_w_m = gt[1] * geo.metres_per_unit_x;
+  const double pixel_h_m = std::abs(gt[5]) * geo.metres_per_unit_y;
+  const Sampling sampling = output_grid(config, window, pixel_w_m, pixel_h_m);
+  const std::size_t nx = sampling.nx;
+  const std::size_t ny = sampling.ny;
+  const double dx_m = sampling.src_w * pixel_w_m / static_cast<double>(nx);
+  const double dy_m = sampling.src_h * pixel_h_m / static_cast<double>(ny);
+  summary.resampled = sampling.resampled;
+  summary.nx = nx;
+  summary.ny = ny;
+  summary.dx_m = dx_m;
+  summary.dy_m = dy_m;
+  geo.geotransform = {gt[0] + gt[1] * sampling.src_x, gt[1] * sampling.src_w / static_cast<double>(nx), 0.0,
+                      gt[3] + gt[5] * sampling.src_y, 0.0, gt[5] * sampling.src_h / static_cast<double>(ny)};
+
+  const std::vector<double> raw = read_band(band, sampling, window, raster_w, raster_h, config);
+  read_band_scaling(band, config, summary);
+  dem.heightfield = Heightfield(-0.5 * dx_m * static_cast<double>(nx - 1), -0.5 * dy_m * static_cast<double>(ny - 1),
+                                dx_m, dy_m, nx, ny);
+  std::vector<std::uint8_t> valid = store_heights(raw, gt[5] < 0.0, summary, dem.heightfield);
+  summary.nodata_filled = fill_nodata(valid, config, dem.heightfield);
+  const auto [lo, hi] = dem.heightfield.height_range();
   summary.min_elevation_m = lo;
   summary.max_elevation_m = hi;
   summary.load_s = watch.seconds();

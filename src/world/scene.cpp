@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cylinder_geometry.hpp"
 #include "internal.hpp"
 
 namespace vtb::world {
@@ -22,116 +23,6 @@ struct MeshInfo {
   ObjectClass cls;
   MaterialId material;
 };
-
-// Nearest intersection of a ray (origin o, unit direction d) with a vertical truncated cone, in
-// double precision: lateral surface plus both caps. Returns false when nothing lies in (t_near, t_far).
-bool intersect_cylinder(const CylinderObject& c, const Vec3& o, const Vec3& d, double t_near, double t_far,
-                        double& t_out, Vec3& normal_out) {
-  const double ox = o.x() - c.axis_xy.x();
-  const double oy = o.y() - c.axis_xy.y();
-  const double h = c.z_top - c.z_base;
-  const double k = (c.radius_top - c.radius_base) / h;
-  const double a0 = c.radius_base + k * (o.z() - c.z_base);  // radius at the ray's height, along the ray: a0 + b t
-  const double b = k * d.z();
-  const double qa = d.x() * d.x() + d.y() * d.y() - b * b;
-  const double qb = 2.0 * (ox * d.x() + oy * d.y() - a0 * b);
-  const double qc = ox * ox + oy * oy - a0 * a0;
-  double best = t_far;
-  bool found = false;
-  auto try_lateral = [&](double t) {
-    if (!(t > t_near && t < best)) return;
-    const double z = o.z() + t * d.z();
-    if (z < c.z_base || z > c.z_top) return;
-    const double r = a0 + b * t;
-    if (r < 0.0) return;
-    best = t;
-    found = true;
-    normal_out = Vec3(ox + t * d.x(), oy + t * d.y(), -k * r);
-  };
-  if (std::abs(qa) > 1e-14) {
-    const double disc = qb * qb - 4.0 * qa * qc;
-    if (disc >= 0.0) {
-      const double sq = std::sqrt(disc);
-      const double q = -0.5 * (qb + std::copysign(sq, qb));
-      if (q != 0.0) {
-        try_lateral(q / qa);
-        try_lateral(qc / q);
-      } else {
-        try_lateral(0.0);
-      }
-    }
-  } else if (std::abs(qb) > 1e-14) {
-    try_lateral(-qc / qb);
-  }
-  if (d.z() != 0.0) {
-    auto try_cap = [&](double z, double r, double nz) {
-      const double t = (z - o.z()) / d.z();
-      if (!(t > t_near && t < best)) return;
-      const double px = ox + t * d.x();
-      const double py = oy + t * d.y();
-      if (px * px + py * py > r * r) return;
-      best = t;
-      found = true;
-      normal_out = Vec3(0.0, 0.0, nz);
-    };
-    try_cap(c.z_top, c.radius_top, 1.0);
-    try_cap(c.z_base, c.radius_base, -1.0);
-  }
-  if (found) t_out = best;
-  return found;
-}
-
-void cylinder_bounds(const RTCBoundsFunctionArguments* args) {
-  const CylinderObject& c = static_cast<const CylinderObject*>(args->geometryUserPtr)[args->primID];
-  const double r = std::max(c.radius_base, c.radius_top) * (1.0 + 1e-6) + 1e-6;
-  RTCBounds* b = args->bounds_o;
-  b->lower_x = std::nextafter(static_cast<float>(c.axis_xy.x() - r), -INFINITY);
-  b->lower_y = std::nextafter(static_cast<float>(c.axis_xy.y() - r), -INFINITY);
-  b->lower_z = std::nextafter(static_cast<float>(c.z_base), -INFINITY);
-  b->upper_x = std::nextafter(static_cast<float>(c.axis_xy.x() + r), INFINITY);
-  b->upper_y = std::nextafter(static_cast<float>(c.axis_xy.y() + r), INFINITY);
-  b->upper_z = std::nextafter(static_cast<float>(c.z_top), INFINITY);
-}
-
-void cylinder_intersect(const RTCIntersectFunctionNArguments* args) {
-  const CylinderObject& c = static_cast<const CylinderObject*>(args->geometryUserPtr)[args->primID];
-  const unsigned n = args->N;
-  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, n);
-  RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, n);
-  for (unsigned i = 0; i < n; ++i) {
-    if (args->valid[i] != -1) continue;
-    const Vec3 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
-    const Vec3 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
-    double t = 0.0;
-    Vec3 normal;
-    if (!intersect_cylinder(c, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), t, normal)) continue;
-    RTCRayN_tfar(ray, n, i) = static_cast<float>(t);
-    RTCHitN_Ng_x(hit, n, i) = static_cast<float>(normal.x());
-    RTCHitN_Ng_y(hit, n, i) = static_cast<float>(normal.y());
-    RTCHitN_Ng_z(hit, n, i) = static_cast<float>(normal.z());
-    RTCHitN_u(hit, n, i) = 0.0F;
-    RTCHitN_v(hit, n, i) = 0.0F;
-    RTCHitN_primID(hit, n, i) = args->primID;
-    RTCHitN_geomID(hit, n, i) = args->geomID;
-    RTCHitN_instID(hit, n, i, 0) = args->context->instID[0];
-  }
-}
-
-void cylinder_occluded(const RTCOccludedFunctionNArguments* args) {
-  const CylinderObject& c = static_cast<const CylinderObject*>(args->geometryUserPtr)[args->primID];
-  const unsigned n = args->N;
-  RTCRayN* ray = args->ray;
-  for (unsigned i = 0; i < n; ++i) {
-    if (args->valid[i] != -1) continue;
-    const Vec3 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
-    const Vec3 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
-    double t = 0.0;
-    Vec3 normal;
-    if (intersect_cylinder(c, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), t, normal)) {
-      RTCRayN_tfar(ray, n, i) = -INFINITY;
-    }
-  }
-}
 
 RTCRayHit make_rayhit(const Ray& ray) {
   RTCRayHit rh{};
@@ -195,6 +86,17 @@ struct Scene::Impl {
                                      static_cast<int>(code)));
     }
   }
+
+  /// The Embree device (its errors collected in `errors`) and the empty scene.
+  void create_scene();
+  /// Terrain: one vertex per node, two triangles per cell (as a grid geometry or a triangle mesh).
+  void add_terrain(const Heightfield& heightfield);
+  /// Mesh objects (rocks, bushes): one merged triangle mesh.
+  void add_meshes(const ObjectSet& objects);
+  /// Analytic cylinders (trunks, stumps): a user geometry.
+  void add_cylinders(const ObjectSet& objects);
+  /// Builds the BVH.
+  void commit();
 };
 
 Scene::Scene(const Heightfield& heightfield, const ObjectSet& objects, const MaterialTable& materials,
@@ -206,138 +108,143 @@ Scene::Scene(const Heightfield& heightfield, const ObjectSet& objects, const Mat
   im.config = config;
   im.materials = materials.all();
   if (im.materials.empty()) im.materials.push_back(Material{});
-  im.device = rtcNewDevice(nullptr);
-  if (im.device == nullptr) throw RuntimeError("cannot create an Embree device (unsupported CPU?)");
+  im.create_scene();
+  if (!heightfield.empty()) im.add_terrain(heightfield);
+  if (!objects.mesh.triangles.empty()) im.add_meshes(objects);
+  if (!objects.cylinders.empty()) im.add_cylinders(objects);
+  im.commit();
+  im.summary.build_s = watch.seconds();
+}
+
+void Scene::Impl::create_scene() {
+  device = rtcNewDevice(nullptr);
+  if (device == nullptr) throw RuntimeError("cannot create an Embree device (unsupported CPU?)");
   auto embree_error = [](void* user, RTCError code, const char* message) {
     auto* impl = static_cast<Impl*>(user);
     std::lock_guard lock(impl->error_mutex);
     if (!impl->errors.empty()) impl->errors += "; ";
     impl->errors += fmt::format("{} ({})", message != nullptr ? message : "", static_cast<int>(code));
   };
-  rtcSetDeviceErrorFunction(im.device, embree_error, &im);
-  im.scene = rtcNewScene(im.device);
-  rtcSetSceneFlags(im.scene, config.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
-  rtcSetSceneBuildQuality(im.scene, config.high_quality_bvh ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
+  rtcSetDeviceErrorFunction(device, embree_error, this);
+  scene = rtcNewScene(device);
+  rtcSetSceneFlags(scene, config.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+  rtcSetSceneBuildQuality(scene, config.high_quality_bvh ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
+}
 
-  // Terrain: one vertex per node, two triangles per cell.
-  if (!heightfield.empty()) {
-    const std::size_t nx = heightfield.nx();
-    const std::size_t ny = heightfield.ny();
-    RTCGeometry geom = rtcNewGeometry(im.device, config.terrain_as_grid ? RTC_GEOMETRY_TYPE_GRID : RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(
-        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nx * ny));
-    im.check("allocating the terrain vertices");
-    unsigned* indices = nullptr;
-    if (config.terrain_as_grid) {
-      // Tiles of at most kTile x kTile vertices (Embree's limit is 32767), sharing their edge rows.
-      constexpr std::size_t kTile = 4096;
-      std::vector<RTCGrid> grids;
-      for (std::size_t j0 = 0; j0 + 1 < ny; j0 += kTile - 1) {
-        for (std::size_t i0 = 0; i0 + 1 < nx; i0 += kTile - 1) {
-          RTCGrid g{};
-          g.startVertexID = static_cast<unsigned>(j0 * nx + i0);
-          g.stride = static_cast<unsigned>(nx);
-          g.width = static_cast<unsigned short>(std::min(kTile, nx - i0));
-          g.height = static_cast<unsigned short>(std::min(kTile, ny - j0));
-          grids.push_back(g);
+void Scene::Impl::add_terrain(const Heightfield& heightfield) {
+  const std::size_t nx = heightfield.nx();
+  const std::size_t ny = heightfield.ny();
+  RTCGeometry geom = rtcNewGeometry(device, config.terrain_as_grid ? RTC_GEOMETRY_TYPE_GRID : RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vertices = static_cast<float*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nx * ny));
+  check("allocating the terrain vertices");
+  unsigned* indices = nullptr;
+  if (config.terrain_as_grid) {
+    // Tiles of at most kTile x kTile vertices (Embree's limit is 32767), sharing their edge rows.
+    constexpr std::size_t kTile = 4096;
+    std::vector<RTCGrid> grids;
+    for (std::size_t j0 = 0; j0 + 1 < ny; j0 += kTile - 1) {
+      for (std::size_t i0 = 0; i0 + 1 < nx; i0 += kTile - 1) {
+        RTCGrid g{};
+        g.startVertexID = static_cast<unsigned>(j0 * nx + i0);
+        g.stride = static_cast<unsigned>(nx);
+        g.width = static_cast<unsigned short>(std::min(kTile, nx - i0));
+        g.height = static_cast<unsigned short>(std::min(kTile, ny - j0));
+        grids.push_back(g);
+      }
+    }
+    auto* grid_buffer = static_cast<RTCGrid*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, sizeof(RTCGrid), grids.size()));
+    check("allocating the terrain grid");
+    std::copy(grids.begin(), grids.end(), grid_buffer);
+  } else {
+    indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(unsigned), 2 * heightfield.cell_count()));
+    check("allocating the terrain mesh");
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ny, 16), [&](const tbb::blocked_range<std::size_t>& rows) {
+    for (std::size_t j = rows.begin(); j != rows.end(); ++j) {
+      const auto y = static_cast<float>(heightfield.node_y(j));
+      for (std::size_t i = 0; i < nx; ++i) {
+        float* v = vertices + 3 * (j * nx + i);
+        v[0] = static_cast<float>(heightfield.node_x(i));
+        v[1] = y;
+        v[2] = heightfield.node(i, j);
+      }
+      if (indices != nullptr && j + 1 < ny) {
+        for (std::size_t i = 0; i + 1 < nx; ++i) {
+          const auto v00 = static_cast<unsigned>(j * nx + i);
+          const auto v10 = v00 + 1;
+          const auto v01 = static_cast<unsigned>(v00 + nx);
+          const auto v11 = v01 + 1;
+          unsigned* t = indices + 6 * (j * (nx - 1) + i);
+          t[0] = v00, t[1] = v10, t[2] = v11;
+          t[3] = v00, t[4] = v11, t[5] = v01;
         }
       }
-      auto* grid_buffer = static_cast<RTCGrid*>(
-          rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, sizeof(RTCGrid), grids.size()));
-      im.check("allocating the terrain grid");
-      std::copy(grids.begin(), grids.end(), grid_buffer);
-    } else {
-      indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                               3 * sizeof(unsigned), 2 * heightfield.cell_count()));
-      im.check("allocating the terrain mesh");
     }
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ny, 16), [&](const tbb::blocked_range<std::size_t>& rows) {
-      for (std::size_t j = rows.begin(); j != rows.end(); ++j) {
-        const auto y = static_cast<float>(heightfield.node_y(j));
-        for (std::size_t i = 0; i < nx; ++i) {
-          float* v = vertices + 3 * (j * nx + i);
-          v[0] = static_cast<float>(heightfield.node_x(i));
-          v[1] = y;
-          v[2] = heightfield.node(i, j);
-        }
-        if (indices != nullptr && j + 1 < ny) {
-          for (std::size_t i = 0; i + 1 < nx; ++i) {
-            const auto v00 = static_cast<unsigned>(j * nx + i);
-            const auto v10 = v00 + 1;
-            const auto v01 = static_cast<unsigned>(v00 + nx);
-            const auto v11 = v01 + 1;
-            unsigned* t = indices + 6 * (j * (nx - 1) + i);
-            t[0] = v00, t[1] = v10, t[2] = v11;
-            t[3] = v00, t[4] = v11, t[5] = v01;
-          }
-        }
-      }
-    });
-    rtcCommitGeometry(geom);
-    im.terrain_geom = rtcAttachGeometry(im.scene, geom);
-    rtcReleaseGeometry(geom);
-    im.cells_x = nx - 1;
-    im.cells_y = ny - 1;
-    im.x0 = heightfield.x0();
-    im.y0 = heightfield.y0();
-    im.dx = heightfield.dx();
-    im.dy = heightfield.dy();
-    im.cell_material = heightfield.cell_materials();
-    im.summary.terrain_triangles = 2 * heightfield.cell_count();
-  }
+  });
+  rtcCommitGeometry(geom);
+  terrain_geom = rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  cells_x = nx - 1;
+  cells_y = ny - 1;
+  x0 = heightfield.x0();
+  y0 = heightfield.y0();
+  dx = heightfield.dx();
+  dy = heightfield.dy();
+  cell_material = heightfield.cell_materials();
+  summary.terrain_triangles = 2 * heightfield.cell_count();
+}
 
-  // Mesh objects (rocks, bushes): one merged mesh.
-  if (!objects.mesh.triangles.empty()) {
-    const TriangleMesh& mesh = objects.mesh;
-    RTCGeometry geom = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                                 3 * sizeof(float), mesh.vertices.size()));
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                   3 * sizeof(unsigned), mesh.triangles.size()));
-    im.check("allocating the object mesh");
-    for (std::size_t k = 0; k < mesh.vertices.size(); ++k) {
-      vertices[3 * k] = mesh.vertices[k].x;
-      vertices[3 * k + 1] = mesh.vertices[k].y;
-      vertices[3 * k + 2] = mesh.vertices[k].z;
-    }
-    for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
-      indices[3 * k] = mesh.triangles[k][0];
-      indices[3 * k + 1] = mesh.triangles[k][1];
-      indices[3 * k + 2] = mesh.triangles[k][2];
-    }
-    im.triangle_object.assign(mesh.triangles.size(), 0);
-    im.mesh_info.reserve(objects.meshes.size());
-    for (std::size_t m = 0; m < objects.meshes.size(); ++m) {
-      const MeshObject& object = objects.meshes[m];
-      im.mesh_info.push_back({object.id, object.cls, object.material});
-      std::fill_n(im.triangle_object.begin() + object.first_triangle, object.triangle_count, static_cast<std::uint32_t>(m));
-    }
-    rtcCommitGeometry(geom);
-    im.objects_geom = rtcAttachGeometry(im.scene, geom);
-    rtcReleaseGeometry(geom);
-    im.summary.object_triangles = mesh.triangles.size();
+void Scene::Impl::add_meshes(const ObjectSet& objects) {
+  const TriangleMesh& mesh = objects.mesh;
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), mesh.vertices.size()));
+  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(unsigned), mesh.triangles.size()));
+  check("allocating the object mesh");
+  for (std::size_t k = 0; k < mesh.vertices.size(); ++k) {
+    vertices[3 * k] = mesh.vertices[k].x;
+    vertices[3 * k + 1] = mesh.vertices[k].y;
+    vertices[3 * k + 2] = mesh.vertices[k].z;
   }
-
-  // Analytic cylinders (trunks, stumps).
-  if (!objects.cylinders.empty()) {
-    im.cylinders = objects.cylinders;
-    RTCGeometry geom = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(im.cylinders.size()));
-    rtcSetGeometryUserData(geom, im.cylinders.data());
-    rtcSetGeometryBoundsFunction(geom, cylinder_bounds, nullptr);
-    rtcSetGeometryIntersectFunction(geom, cylinder_intersect);
-    rtcSetGeometryOccludedFunction(geom, cylinder_occluded);
-    rtcCommitGeometry(geom);
-    im.cylinders_geom = rtcAttachGeometry(im.scene, geom);
-    rtcReleaseGeometry(geom);
-    im.summary.cylinders = im.cylinders.size();
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+    indices[3 * k] = mesh.triangles[k][0];
+    indices[3 * k + 1] = mesh.triangles[k][1];
+    indices[3 * k + 2] = mesh.triangles[k][2];
   }
+  triangle_object.assign(mesh.triangles.size(), 0);
+  mesh_info.reserve(objects.meshes.size());
+  for (std::size_t m = 0; m < objects.meshes.size(); ++m) {
+    const MeshObject& object = objects.meshes[m];
+    mesh_info.push_back({object.id, object.cls, object.material});
+    std::fill_n(triangle_object.begin() + object.first_triangle, object.triangle_count, static_cast<std::uint32_t>(m));
+  }
+  rtcCommitGeometry(geom);
+  objects_geom = rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  summary.object_triangles = mesh.triangles.size();
+}
 
+void Scene::Impl::add_cylinders(const ObjectSet& objects) {
+  cylinders = objects.cylinders;
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+  rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(cylinders.size()));
+  rtcSetGeometryUserData(geom, cylinders.data());
+  detail::set_cylinder_functions(geom);
+  rtcCommitGeometry(geom);
+  cylinders_geom = rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  summary.cylinders = cylinders.size();
+}
+
+void Scene::Impl::commit() {
   const detail::Stopwatch commit_watch;
-  rtcCommitScene(im.scene);
-  im.summary.commit_s = commit_watch.seconds();
-  im.check("building the scene");
-  im.summary.build_s = watch.seconds();
+  rtcCommitScene(scene);
+  summary.commit_s = commit_watch.seconds();
+  check("building the scene");
 }
 
 Scene::~Scene() = default;
