@@ -5,8 +5,8 @@
 #include <span>
 #include <string_view>
 
-#include "mcap_io.hpp"
-#include "vtb/record/mcap_records.hpp"
+#include "parse.hpp"
+#include "vtb/mcap/records.hpp"
 
 namespace vtb::mcap::detail {
 
