@@ -1,5 +1,5 @@
 vtb_module(core
-  SOURCES base64.cpp error.cpp random.cpp suggest.cpp version.cpp
+  SOURCES base64.cpp error.cpp geodetic.cpp output_path.cpp random.cpp suggest.cpp version.cpp
   DEPS Eigen3::Eigen fmt::fmt)
 target_compile_definitions(vtb_core PRIVATE VTB_VERSION_STRING="${PROJECT_VERSION}"
                                             VTB_GIT_REVISION_STRING="${VTB_GIT_REVISION}")
