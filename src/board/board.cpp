@@ -98,6 +98,7 @@ void Board::create_components(const Registry& registry, const Resources* resourc
       throw InputError(fmt::format("component '{}' ({}): {}", spec.name, spec.type, e.message()),
                        e.where() ? e.where() : std::optional<SourceLocation>(spec.where), e.suggestion());
     }
+    if (const auto kind = registry.kind_of(spec.type)) kinds_.emplace(component.get(), *kind);
     owned_.push_back(std::move(component));
   }
   for (const auto& o : scenario_.overrides) {
@@ -114,6 +115,12 @@ Component* Board::find(std::string_view name) const {
     if (c->name() == name) return c.get();
   }
   return nullptr;
+}
+
+std::optional<ComponentKind> Board::kind_of(const Component& component) const {
+  const auto it = kinds_.find(&component);
+  if (it == kinds_.end()) return std::nullopt;
+  return it->second;
 }
 
 Component& Board::get(std::string_view name) const {

@@ -37,6 +37,8 @@ const std::string* intern(std::string_view name) {
 Frame::Frame() : name_(intern("")) {}
 Frame::Frame(std::string_view name) : name_(intern(name)) {}
 
+std::string OutputBase::topic() const { return topic_.empty() ? owner_->name() + "." + name_ : topic_; }
+
 void OutputBase::set_post_on_change(bool on) {
   if (on && !type_->equal) {
     throw InputError(fmt::format("output '{}.{}' of type {} cannot post on change: the type has no equality",

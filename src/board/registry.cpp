@@ -24,6 +24,16 @@ std::string_view to_string(ComponentKind kind) {
   return "utility";
 }
 
+std::optional<ComponentKind> parse_component_kind(std::string_view name) {
+  for (const ComponentKind kind :
+       {ComponentKind::kSimulatedSensor, ComponentKind::kRealSensor, ComponentKind::kVirtualSensor,
+        ComponentKind::kErrorModel, ComponentKind::kPerception, ComponentKind::kLocalization, ComponentKind::kExperiment,
+        ComponentKind::kSimulation, ComponentKind::kUtility}) {
+    if (to_string(kind) == name) return kind;
+  }
+  return std::nullopt;
+}
+
 void Registry::add_component_type(ComponentTypeInfo info) {
   const std::string key = info.type;
   if (!components_.emplace(key, std::move(info)).second) {

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -296,6 +297,11 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
 }
 
 Scenario load_scenario(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError("this is a directory, not a scenario file", SourceLocation{path},
+                     "give a scenario file, e.g. scenarios/mars-traverse.yaml");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot open scenario file: " + std::string(std::strerror(errno)), SourceLocation{path});
   std::ostringstream text;

@@ -3,7 +3,9 @@
 // creates every component, sets and validates its parameters, configures it, wires and
 // type-checks every connection, rejects trigger cycles, and fixes the execution order.
 
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,9 @@ class Board {
   [[nodiscard]] Component* find(std::string_view name) const;
   [[nodiscard]] Component& get(std::string_view name) const;  // throws InputError
   [[nodiscard]] BoardEvents& events() const { return *events_; }
+  /// The registered kind of a component's type (the registry's, kept from building the board);
+  /// nullopt for the board's own event component.
+  [[nodiscard]] std::optional<ComponentKind> kind_of(const Component& component) const;
 
   /// Changes a runtime-changeable parameter while running; publishes an Event stamped `now`.
   /// Throws InputError if the parameter does not exist, is not runtime-changeable, or the value is invalid.
@@ -57,6 +62,7 @@ class Board {
   std::vector<std::unique_ptr<Component>> owned_;
   BoardEvents* events_ = nullptr;
   std::vector<Component*> order_;
+  std::map<const Component*, ComponentKind> kinds_;
 };
 
 /// Sets a parameter from a scenario value (the type decides how the YAML is read); errors are

@@ -57,6 +57,11 @@ class OutputBase {
   void set_default_frame(Frame f) { frame_ = f; }
   [[nodiscard]] OutputRole role() const { return role_; }
   void set_role(OutputRole role) { role_ = role; }
+  /// The output's name in recordings and in `record.topics`: "component.port", unless set. Playback
+  /// publishes each recorded topic under its recorded name, so that on a replay board the outputs
+  /// of the replaced producers keep the names they had in the recorded run.
+  [[nodiscard]] std::string topic() const;
+  void set_topic(std::string topic) { topic_ = std::move(topic); }
 
   /// Samples published so far (= the sequence number of the next sample).
   [[nodiscard]] std::uint64_t published() const { return published_; }
@@ -93,6 +98,7 @@ class OutputBase {
   std::string doc_;
   Frame frame_;
   OutputRole role_ = OutputRole::kData;
+  std::string topic_;  // "" = owner.port
   std::uint64_t published_ = 0;
   std::uint64_t suppressed_ = 0;
   std::size_t capacity_ = 1;

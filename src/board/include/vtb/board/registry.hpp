@@ -36,6 +36,8 @@ enum class ComponentKind {
 };
 /// "simulated_sensor", "error_model", ...
 [[nodiscard]] std::string_view to_string(ComponentKind kind);
+/// The kind named by to_string(); nullopt for anything else.
+[[nodiscard]] std::optional<ComponentKind> parse_component_kind(std::string_view name);
 
 struct ComponentTypeInfo {
   std::string type;
