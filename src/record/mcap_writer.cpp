@@ -59,6 +59,7 @@ struct Writer::State {
 
   std::vector<Schema> schemas;    ///< schemas[id - 1]
   std::vector<Channel> channels;  ///< channels[id - 1]
+  std::set<SchemaId> data_section_schemas;  ///< schemas written outside chunks (with their first channel)
   std::map<ChannelId, std::uint64_t> channel_message_counts;
   std::vector<ChunkIndex> chunk_indexes;
   std::vector<MetadataIndex> metadata_indexes;
@@ -221,6 +222,12 @@ ChannelId Writer::add_channel(std::string_view topic, std::string_view message_e
   channel.message_encoding = message_encoding;
   channel.metadata = metadata;
   s.channels.push_back(std::move(channel));
+  // Also written to the data section now (outside chunks, with its schema), so that a file cut short
+  // still lists the channels that had no message yet.
+  s.scratch.clear();
+  if (schema_id != 0 && s.data_section_schemas.insert(schema_id).second) detail::append_record(s.scratch, s.schemas[schema_id - 1U]);
+  detail::append_record(s.scratch, s.channels.back());
+  s.write_data(s.scratch);
   s.channel_message_counts[s.channels.back().id] = 0;
   s.summary.channel_count += 1;
   return s.channels.back().id;

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -607,6 +608,46 @@ TEST_F(McapTest, TruncatedFileIsStreamedAndRecovered) {
   EXPECT_TRUE(stream_messages(recovered).size() == expected);
 
   EXPECT_NE(error_of([&] { (void)recover(truncated, truncated); }).find("over its input"), std::string::npos);
+}
+
+TEST_F(McapTest, RecoveryKeepsChannelsThatHadNoMessageYet) {
+  // A recording cut after its first chunk: channel /late (and its schema) has no message in it.
+  const auto file = path("cut.mcap");
+  std::uint64_t first_chunk_end = 0;
+  {
+    WriterOptions options;
+    options.chunk_size_bytes = 1U << 20;
+    Writer writer(file, options);
+    const auto pose = writer.add_schema("vtb.Pose", "jsonschema", std::string_view(R"({"type":"object"})"));
+    const auto late_schema = writer.add_schema("vtb.Late", "jsonschema", std::string_view(R"({"title":"late"})"));
+    const ChannelId early = writer.add_channel("/early", "json", pose);
+    const ChannelId late = writer.add_channel("/late", "json", late_schema, {{"vtb.role", "ground_truth"}});
+    for (std::uint32_t i = 0; i < 20; ++i) writer.write(early, i, i, i, payload_for(i));
+    writer.flush();
+    first_chunk_end = fs::file_size(file);
+    writer.write(late, 100, 100, 0, payload_for(1));
+    writer.close();
+  }
+  const ByteBuffer full = read_file(file);
+  const auto truncated = path("truncated.mcap");
+  write_file(truncated, std::span<const std::byte>(full).first(first_chunk_end + 5));
+  const FileSummary summary = read_summary(truncated);
+  ASSERT_TRUE(summary.truncated);
+  EXPECT_EQ(summary.message_count, 20U);
+  ASSERT_EQ(summary.channels.size(), 2U) << "the stream lists the channel without messages";
+
+  const auto recovered = path("recovered.mcap");
+  const RecoverySummary result = recover(truncated, recovered);
+  EXPECT_EQ(result.messages_kept, 20U);
+  auto reader = IndexedReader::open(recovered);
+  std::map<std::string, const ChannelSummary*> by_topic;
+  for (const auto& [id, c] : reader.summary().channels) by_topic[c.channel.topic] = &c;
+  ASSERT_EQ(by_topic.size(), 2U);
+  ASSERT_TRUE(by_topic.count("/late"));
+  EXPECT_EQ(by_topic.at("/late")->message_count, 0U);
+  EXPECT_EQ(by_topic.at("/late")->schema_name, "vtb.Late");
+  EXPECT_EQ(by_topic.at("/late")->channel.metadata.at("vtb.role"), "ground_truth");
+  EXPECT_EQ(by_topic.at("/early")->message_count, 20U);
 }
 
 TEST(McapCrc, EqualsZlibForEveryLengthAndAlignment) {

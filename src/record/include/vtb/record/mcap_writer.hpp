@@ -9,7 +9,9 @@
 //
 // Layout written: magic, Header, data section (Chunks — each one self-contained, i.e. carrying
 // the Schema and Channel records of the messages in it — each followed by its MessageIndex
-// records; Metadata and Attachment records between chunks), DataEnd with the data section CRC,
+// records; between chunks Metadata and Attachment records, and each Channel (with its Schema,
+// the first time) as it is added, so that a truncated file still lists every channel that existed
+// when it was cut), DataEnd with the data section CRC,
 // summary section (Schemas, Channels, Statistics, ChunkIndexes, MetadataIndexes,
 // AttachmentIndexes), SummaryOffsets, Footer, magic.
 //
