@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <set>
 #include <sstream>
 
@@ -29,7 +30,8 @@ void Playback::configure() {
     const RecordedTopic& t = reader_->topics()[i];
     if (t.type == nullptr || (!wanted.empty() && wanted.count(t.topic) == 0)) continue;
     ports_[i] = &adopt_output(registry->make_output(*t.type, *this, t.topic, "recorded " + t.schema_name, Frame(t.topic)));
-    ports_[i]->set_role(t.role);
+    ports_[i]->set_role(t.info.role);
+    if (keep_topics_.value()) ports_[i]->set_topic(t.topic);
     played_.push_back(t.topic);
     missing.erase(t.topic);
   }
@@ -88,14 +90,21 @@ std::vector<std::string> apply_replay(Scenario& scenario, const std::string& rec
   for (const auto& t : reader.topics()) {
     if (t.type != nullptr) topics.insert(t.topic);
   }
-  // Replace the simulation's sources (simulated sensors, the simulated robot) whose outputs were
-  // recorded.
+  // Replace the simulation's sources whose outputs were recorded: simulated sensors, the simulated
+  // robot, and utility sources that nothing feeds (signal generators such as util.random_walk).
+  auto fed = [&](const std::string& name) {
+    return std::any_of(scenario.connections.begin(), scenario.connections.end(),
+                       [&](const ConnectionSpec& c) { return c.consumer == name; });
+  };
+  auto component_of = [](const std::string& topic) { return topic.substr(0, topic.find('.')); };
   std::set<std::string> replaced;
   for (const auto& c : scenario.components) {
     const auto kind = registry.kind_of(c.type);
-    if (kind != ComponentKind::kSimulatedSensor && kind != ComponentKind::kSimulation) continue;
+    const bool source = kind == ComponentKind::kSimulatedSensor || kind == ComponentKind::kSimulation ||
+                        (kind == ComponentKind::kUtility && !fed(c.name));
+    if (!source) continue;
     for (const auto& t : topics) {
-      if (t.rfind(c.name + ".", 0) == 0) replaced.insert(c.name);
+      if (component_of(t) == c.name) replaced.insert(c.name);
     }
   }
   std::vector<ComponentSpec> kept;
@@ -103,10 +112,14 @@ std::vector<std::string> apply_replay(Scenario& scenario, const std::string& rec
     if (replaced.count(c.name) == 0) kept.push_back(std::move(c));
   }
   scenario.components = std::move(kept);
-  // Connections into replaced components go with them; connections from replaced or absent
-  // producers are fed from the recording.
+  // The replaced producers' recorded topics stand in for them (so that the record section can
+  // select them as before); connections into replaced components go with them; connections from
+  // replaced or absent producers are fed from the recording.
+  std::set<std::string> played;
+  for (const auto& t : topics) {
+    if (replaced.count(component_of(t)) > 0) played.insert(t);
+  }
   std::erase_if(scenario.connections, [&](const ConnectionSpec& c) { return replaced.count(c.consumer) > 0; });
-  std::set<std::string> used;
   for (auto& c : scenario.connections) {
     if (scenario.find_component(c.producer) != nullptr) continue;
     const std::string topic = c.producer + "." + c.output;
@@ -117,11 +130,12 @@ std::vector<std::string> apply_replay(Scenario& scenario, const std::string& rec
     }
     c.producer = "replay";
     c.output = topic;
-    used.insert(topic);
+    played.insert(topic);
   }
-  if (used.empty()) {
-    throw InputError(fmt::format("replay: no connection of {} can be fed from {}", scenario.path, recording_path),
-                     std::nullopt, "connect inputs to recorded topics (component.port names)");
+  if (played.empty()) {
+    throw InputError(fmt::format("replay: nothing of {} can be fed from {}", scenario.path, recording_path),
+                     std::nullopt,
+                     "connect inputs to recorded topics (component.port names), or record the scenario's sources");
   }
   // Overrides and schedule entries that name replaced components no longer apply.
   std::erase_if(scenario.overrides, [&](const ParamAssignment& a) { return replaced.count(a.component) > 0; });
@@ -135,9 +149,11 @@ std::vector<std::string> apply_replay(Scenario& scenario, const std::string& rec
   YAML::Node file_node(recording_path);
   playback.params.push_back(ComponentSpec::ParamEntry{"file", playback.where, ScenarioValue{file_node, playback.where}});
   std::string topic_list;
-  for (const auto& t : used) topic_list += (topic_list.empty() ? "" : ",") + t;
+  for (const auto& t : played) topic_list += (topic_list.empty() ? "" : ",") + t;
   YAML::Node topics_node(topic_list);
   playback.params.push_back(ComponentSpec::ParamEntry{"topics", playback.where, ScenarioValue{topics_node, playback.where}});
+  YAML::Node keep_node(true);
+  playback.params.push_back(ComponentSpec::ParamEntry{"keep_topics", playback.where, ScenarioValue{keep_node, playback.where}});
   scenario.components.insert(scenario.components.begin(), std::move(playback));
   return {replaced.begin(), replaced.end()};
 }

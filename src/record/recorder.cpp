@@ -56,7 +56,10 @@ RecordOptions parse_record_section(const ScenarioValue& section, const std::stri
     if (node["file"]) o.file = node["file"].as<std::string>();
     if (node["topics"]) {
       if (!node["topics"].IsSequence()) throw InputError("record.topics must be a list", location_of(node["topics"], file));
-      for (const auto& t : node["topics"]) o.topics.push_back(t.as<std::string>());
+      for (const auto& t : node["topics"]) {
+        o.topics.push_back(t.as<std::string>());
+        o.topics_where.push_back(location_of(t, file));
+      }
     }
     if (node["compression"]) {
       try {
@@ -108,6 +111,12 @@ RecordOptions parse_record_section(const ScenarioValue& section, const std::stri
   return o;
 }
 
+GeodeticOrigin geodetic_origin_of(const Scenario& scenario) {
+  const YAML::Node& node = scenario.record.node;
+  if (!node.IsDefined() || node.IsNull()) return GeodeticOrigin{};
+  return parse_record_section(scenario.record, scenario.path).geodetic_origin;
+}
+
 json board_parameters(const Board& board) {
   json params = json::object();
   for (const Component* c : board.order()) {
@@ -127,12 +136,14 @@ struct Recorder::State {
 };
 
 namespace {
-bool selected(const std::vector<std::string>& patterns, const std::string& topic, const std::string& component) {
-  if (patterns.empty()) return true;
-  for (const auto& p : patterns) {
-    if (p == topic || p == "*" || p == component + ".*") return true;
-  }
-  return false;
+/// "a.b" names topic a.b; "a.*" every topic starting with "a."; "*" every topic.
+bool matches(const std::string& pattern, const std::string& topic) {
+  if (pattern == "*" || pattern == topic) return true;
+  return pattern.ends_with(".*") && topic.starts_with(std::string_view(pattern).substr(0, pattern.size() - 1));
+}
+
+bool selected(const std::vector<std::string>& patterns, const std::string& topic) {
+  return patterns.empty() || std::any_of(patterns.begin(), patterns.end(), [&](const auto& p) { return matches(p, topic); });
 }
 
 std::string iso_now() {
@@ -145,8 +156,39 @@ std::string iso_now() {
 }
 }  // namespace
 
-Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_metadata) {
+void check_selection(const Board& board, const RecordOptions& options) {
   options.validate();
+  std::vector<std::string> known;
+  for (const Component* c : board.order()) {
+    for (const auto& out : c->outputs()) known.push_back(out->topic());
+  }
+  for (std::size_t i = 0; i < options.topics.size(); ++i) {
+    const std::string& pattern = options.topics[i];
+    if (std::any_of(known.begin(), known.end(), [&](const auto& t) { return matches(pattern, t); })) continue;
+    throw InputError(fmt::format("record.topics: no output '{}' on the board", pattern),
+                     i < options.topics_where.size() ? std::optional(options.topics_where[i]) : std::nullopt,
+                     suggestion_for(pattern, known));
+  }
+}
+
+namespace {
+/// The channel metadata of an output: its role, its producer's kind and the topic that feeds the
+/// producer's only connected trigger input.
+TopicInfo topic_info(const Board& board, const OutputBase& out) {
+  TopicInfo info{.role = out.role(), .producer_kind = board.kind_of(out.owner()), .source = {}};
+  int triggers = 0;
+  for (const auto& in : out.owner().inputs()) {
+    if (in->kind() != InputKind::kTrigger || !in->connected()) continue;
+    ++triggers;
+    info.source = in->source()->topic();
+  }
+  if (triggers != 1) info.source.clear();
+  return info;
+}
+}  // namespace
+
+Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_metadata) {
+  check_selection(board, options);
   mcap::WriterOptions writer_options;
   writer_options.compression = options.compression;
   writer_options.max_chunk_duration_ns = static_cast<mcap::Timestamp>(seconds_to_ns(options.chunk_s));
@@ -180,13 +222,11 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
     }
   }
 
-  std::vector<std::string> known;
   for (const Component* c : board.order()) {
     for (const auto& out : c->outputs()) {
-      const std::string topic = c->name() + "." + out->name();
-      known.push_back(topic);
-      if (!selected(options.topics, topic, c->name())) continue;
-      const std::size_t id = state_->writer.add_topic(topic, out->type(), out->role());
+      const std::string topic = out->topic();
+      if (!selected(options.topics, topic)) continue;
+      const std::size_t id = state_->writer.add_topic(topic, out->type(), topic_info(board, *out));
       ++state_->topics;
       std::weak_ptr<State> weak = state_;
       struct Views {
@@ -223,18 +263,6 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
           if (!message.is_null()) s->writer.write_view(views->topics[k], sample.stamp, message);
         }
       });
-    }
-  }
-  for (const auto& pattern : options.topics) {
-    if (pattern == "*") continue;
-    const auto dot = pattern.find(".*");
-    bool matched = false;
-    for (const auto& t : known) {
-      matched = matched || t == pattern || (dot != std::string::npos && t.rfind(pattern.substr(0, dot + 1), 0) == 0);
-    }
-    if (!matched) {
-      throw InputError(fmt::format("record.topics: no output '{}' on the board", pattern), std::nullopt,
-                       suggestion_for(pattern, known));
     }
   }
 }

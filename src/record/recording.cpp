@@ -20,7 +20,7 @@ RecordingWriter::RecordingWriter(const std::filesystem::path& path, mcap::Writer
 
 RecordingWriter::~RecordingWriter() = default;
 
-std::size_t RecordingWriter::add_topic(const std::string& topic, const PayloadType& type, OutputRole role) {
+std::size_t RecordingWriter::add_topic(const std::string& topic, const PayloadType& type, const TopicInfo& info) {
   auto it = schemas_.find(type.name);
   if (it == schemas_.end()) {
     const json schema = json{{"$schema", "https://json-schema.org/draft/2020-12/schema"},
@@ -31,7 +31,9 @@ std::size_t RecordingWriter::add_topic(const std::string& topic, const PayloadTy
     it = schemas_.emplace(type.name, writer_.add_schema(type.name, "jsonschema", schema.dump())).first;
   }
   std::map<std::string, std::string> metadata{{"vtb.payload", type.name}};
-  if (role != OutputRole::kData) metadata.emplace("vtb.role", std::string(to_string(role)));
+  if (info.role != OutputRole::kData) metadata.emplace("vtb.role", std::string(to_string(info.role)));
+  if (info.producer_kind) metadata.emplace("vtb.producer_kind", std::string(to_string(*info.producer_kind)));
+  if (!info.source.empty()) metadata.emplace("vtb.source", info.source);
   const auto channel = writer_.add_channel(topic, "json", it->second, metadata);
   topics_.push_back(Topic{channel});
   return topics_.size() - 1;
@@ -111,8 +113,23 @@ AnySample decode_message(const PayloadType& type, std::string_view json_text, Ti
   return AnySample{stamp, Frame(frame), type.decode(message["data"]), &type};
 }
 
+namespace {
+/// The indexed reader, or an error whose hint is the command that repairs the file.
+mcap::IndexedReader open_indexed(const std::filesystem::path& path) {
+  try {
+    return mcap::IndexedReader::open(path);
+  } catch (const InputError& e) {
+    if (!std::filesystem::is_regular_file(path)) throw;
+    throw InputError(e.message(), e.where(),
+                     fmt::format("if it is a recording cut short, `vtb log recover {} FIXED.mcap` writes its intact part "
+                                 "to a valid file",
+                                 path.string()));
+  }
+}
+}  // namespace
+
 RecordingReader::RecordingReader(const std::filesystem::path& path, const Registry& registry)
-    : path_(path), reader_(mcap::IndexedReader::open(path)) {
+    : path_(path), reader_(open_indexed(path)) {
   for (const auto& [id, channel] : reader_.summary().channels) {
     RecordedTopic t;
     t.topic = channel.channel.topic;
@@ -120,8 +137,11 @@ RecordingReader::RecordingReader(const std::filesystem::path& path, const Regist
     t.message_count = channel.message_count;
     const bool view = channel.channel.metadata.count("vtb.view") > 0;
     if (!view && channel.channel.message_encoding == "json") t.type = registry.find_payload(channel.schema_name);
-    if (const auto role = channel.channel.metadata.find("vtb.role"); role != channel.channel.metadata.end())
-      t.role = parse_output_role(role->second);
+    const auto& meta = channel.channel.metadata;
+    if (const auto role = meta.find("vtb.role"); role != meta.end()) t.info.role = parse_output_role(role->second);
+    if (const auto kind = meta.find("vtb.producer_kind"); kind != meta.end())
+      t.info.producer_kind = parse_component_kind(kind->second);
+    if (const auto source = meta.find("vtb.source"); source != meta.end()) t.info.source = source->second;
     channel_to_topic_[id] = topics_.size();
     topics_.push_back(std::move(t));
   }

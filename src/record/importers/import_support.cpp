@@ -300,7 +300,9 @@ std::size_t ImportSink::add_topic_of(const std::string& topic, const PayloadType
   Topic t;
   t.name = topic;
   t.frame = Frame(frame);
-  t.handle = writer_->add_topic(topic, type, role);
+  TopicInfo info;
+  info.role = role;
+  t.handle = writer_->add_topic(topic, type, info);
   topics_.push_back(std::move(t));
   summary_.messages[topic] = 0;
   return topics_.size() - 1;

@@ -4,9 +4,13 @@
 // so every downstream component runs unchanged on recorded or real data.
 //
 // `vtb replay FILE --scenario S.yaml` reruns the downstream chain of S on a recording: the
-// simulated sources of S (components of type sim.*) whose outputs were recorded are replaced by
-// one playback component named "replay", and every connection from a replaced or absent producer
-// whose topic is in the recording is fed from it.
+// sources of S whose outputs were recorded (simulated sensors, the simulated robot, and utility
+// components that nothing feeds, such as util.random_walk) are replaced by one playback component
+// named "replay". It plays the replaced sources' recorded topics and every recorded topic that a
+// connection takes from a replaced or absent producer. Its outputs keep their recorded topic
+// names (`keep_topics`): on the replay board `laser.scan` is still called `laser.scan` in the
+// recording and in `record.topics`, so the scenario's record section selects the same outputs as
+// in the original run, and a replay's recording can be replayed again.
 
 #include <memory>
 #include <optional>
@@ -34,6 +38,9 @@ class Playback final : public Component {
   Param<double>& end_s_ = param<double>("end_s", 0.0).unit("s").at_least(0.0).doc("stop at this recording time (0 = the end)");
   Param<double>& rate_ = param<double>("rate", 1.0).range(1e-3, 1e6).doc("recorded seconds per sim second");
   Param<bool>& loop_ = param<bool>("loop", false).doc("start over at the end");
+  Param<bool>& keep_topics_ = param<bool>("keep_topics", false)
+                                  .doc("record (and select in record.topics) each played topic under its recorded "
+                                       "name, laser.scan, not as the port replay.laser.scan; vtb replay sets it");
 
   std::unique_ptr<RecordingReader> reader_;
   std::vector<OutputBase*> ports_;  // by topic index; null for topics not played

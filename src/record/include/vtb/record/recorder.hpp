@@ -37,6 +37,7 @@ namespace vtb::record {
 struct RecordOptions {
   std::filesystem::path file;           ///< the MCAP file to write
   std::vector<std::string> topics;      ///< "component.port" or "component.*"; empty = every output
+  std::vector<SourceLocation> topics_where;  ///< where each of `topics` is written (empty when not from a file)
   mcap::Compression compression = mcap::Compression::kZstd;  ///< chunk compression
   double chunk_s = 1.0;                 ///< maximum chunk duration [s of sim time]
   bool foxglove = true;                 ///< also write Foxglove view channels
@@ -50,6 +51,8 @@ struct RecordOptions {
 /// Parses the scenario's `record` section (unknown keys are errors, located).
 [[nodiscard]] RecordOptions parse_record_section(const ScenarioValue& section, const std::string& file);
 [[nodiscard]] mcap::Compression parse_compression(const std::string& name);
+/// The scenario's `record.geodetic_origin` (the default origin without one).
+[[nodiscard]] GeodeticOrigin geodetic_origin_of(const Scenario& scenario);
 
 struct RecorderSummary {
   std::uint64_t messages = 0;
@@ -58,9 +61,14 @@ struct RecorderSummary {
   std::uint64_t file_bytes = 0;
 };
 
+/// Checks `options` (validate()) and that every `topics` entry names an output of `board`
+/// (OutputBase::topic()); throws InputError located at the entry, with a suggestion. Writes nothing.
+void check_selection(const Board& board, const RecordOptions& options);
+
 class Recorder {
  public:
-  /// Opens the file, writes the run metadata, and taps every selected output of `board`.
+  /// Checks the options (check_selection; nothing is written when they are bad), opens the file,
+  /// writes the run metadata, and taps every selected output of `board`.
   /// `run_metadata` values are stored as the "vtb.run" metadata record (JSON text per key).
   Recorder(Board& board, const RecordOptions& options, const nlohmann::json& run_metadata);
   ~Recorder();

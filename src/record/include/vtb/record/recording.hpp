@@ -4,8 +4,12 @@
 // Conventions (profile "vtb"):
 //  - topic = "component.port" of the output (the name a connection uses);
 //  - message encoding "json", schema encoding "jsonschema", schema name = the payload type's
-//    stable name ("vtb.LaserScan"); channel metadata "vtb.payload" = that name, and "vtb.role" =
-//    "ground_truth" for the true pose (OutputRole; absent for ordinary data);
+//    stable name ("vtb.LaserScan"); channel metadata "vtb.payload" = that name, "vtb.role" =
+//    "ground_truth" for the true pose (OutputRole; absent for ordinary data), and where the
+//    recorder knows them "vtb.producer_kind" = the producing component's kind ("simulated_sensor",
+//    "error_model", ...; ComponentKind) and "vtb.source" = the topic that feeds the producer's
+//    trigger input (when it has exactly one connected), so that a reader can follow a chain
+//    (sensor -> error models) from the recording alone;
 //  - a message is {"frame": <frame name>, "data": <the payload as PayloadTraits::to_json>} with
 //    log time = publish time = the sample's stamp (ns, must not be negative);
 //  - Foxglove view channels (topic + "/foxglove", a foxglove.* schema) are for viewers only and
@@ -34,6 +38,13 @@ namespace vtb::record {
 inline constexpr std::string_view kProfile = "vtb";
 inline constexpr std::string_view kFoxgloveSuffix = "/foxglove";
 
+/// What a recorded topic is beyond its payload type (the channel metadata described above).
+struct TopicInfo {
+  OutputRole role = OutputRole::kData;        ///< "vtb.role"
+  std::optional<ComponentKind> producer_kind; ///< "vtb.producer_kind"; nullopt = not known
+  std::string source;                         ///< "vtb.source"; "" = none (or several trigger inputs)
+};
+
 class RecordingWriter {
  public:
   RecordingWriter(const std::filesystem::path& path, mcap::WriterOptions options = {});
@@ -41,9 +52,9 @@ class RecordingWriter {
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
-  /// Adds a topic of the given payload type; returns its handle. Topics are unique. A role other
-  /// than data is kept in the channel metadata ("vtb.role") and restored by playback.
-  std::size_t add_topic(const std::string& topic, const PayloadType& type, OutputRole role = OutputRole::kData);
+  /// Adds a topic of the given payload type; returns its handle. Topics are unique. `info` goes to
+  /// the channel metadata (see above); a role other than data is restored by playback.
+  std::size_t add_topic(const std::string& topic, const PayloadType& type, const TopicInfo& info = {});
   /// Adds a view-only channel with a foreign (e.g. foxglove.*) JSON schema.
   std::size_t add_view_topic(const std::string& topic, const std::string& schema_name, const nlohmann::json& schema);
 
@@ -82,7 +93,7 @@ struct RecordedTopic {
   const PayloadType* type = nullptr;  ///< null for view channels and unknown payload types
   std::string schema_name;
   std::uint64_t message_count = 0;
-  OutputRole role = OutputRole::kData;  ///< channel metadata "vtb.role"
+  TopicInfo info;  ///< from the channel metadata
 };
 
 /// A decoded recorded sample.
