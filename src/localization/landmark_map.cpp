@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "vtb/core/error.hpp"
 
@@ -266,79 +265,30 @@ std::string LandmarkMap::to_csv() const {
 // --- GeoJSON ------------------------------------------------------------------------------------
 
 LandmarkMap LandmarkMap::from_geojson(std::string_view text, const std::string& source_name) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(fmt::format("not valid JSON: {}", e.what()), SourceLocation{source_name});
-  }
   const SourceLocation file{source_name};
-  if (!doc.is_object() || doc.value("type", std::string()) != "FeatureCollection")
-    throw InputError("the top level is not a GeoJSON FeatureCollection", file);
-  if (!doc.contains("features") || !doc["features"].is_array())
-    throw InputError("the FeatureCollection has no 'features' array", file);
   LandmarkMap map;
-  const auto& features = doc["features"];
+  const std::vector<world::GeoJsonLandmark> features = world::landmarks_from_geojson(text, source_name);
   for (std::size_t i = 0; i < features.size(); ++i) {
-    const auto& f = features[i];
-    auto fail = [&](const std::string& what) -> InputError {
-      return InputError(fmt::format("feature {}: {}", i, what), file);
-    };
-    if (!f.is_object() || f.value("type", std::string()) != "Feature") throw fail("not a GeoJSON Feature");
-    if (!f.contains("geometry") || !f["geometry"].is_object()) throw fail("no geometry");
-    const auto& g = f["geometry"];
-    if (g.value("type", std::string()) != "Point") throw fail("geometry is not a Point");
-    if (!g.contains("coordinates") || !g["coordinates"].is_array()) throw fail("the Point has no coordinates");
-    const auto& c = g["coordinates"];
-    if (c.size() != 2 && c.size() != 3) throw fail("coordinates must be [x, y] or [x, y, z]");
-    for (const auto& v : c) {
-      if (!v.is_number()) throw fail("coordinates must be numbers");
-    }
-    if (!f.contains("properties") || !f["properties"].is_object()) throw fail("no properties object");
-    const auto& p = f["properties"];
-    auto number = [&](const char* key, bool required) -> double {
-      if (!p.contains(key) || p[key].is_null()) {
-        if (required) throw fail(fmt::format("property '{}' is missing", key));
-        return 0.0;
-      }
-      if (!p[key].is_number()) throw fail(fmt::format("property '{}' is not a number", key));
-      return p[key].get<double>();
-    };
-    if (!p.contains("id")) throw fail("property 'id' is missing");
-    if (!p["id"].is_number_unsigned() && !(p["id"].is_number_integer() && p["id"].get<std::int64_t>() >= 0))
-      throw fail("property 'id' is not a non-negative integer");
-    const auto id64 = p["id"].get<std::uint64_t>();
-    if (id64 > std::numeric_limits<std::uint32_t>::max()) throw fail("property 'id' does not fit 32 bits");
-    if (!p.contains("class") || !p["class"].is_string()) throw fail("property 'class' is missing or not a string");
-    const double x = c[0].get<double>();
-    const double y = c[1].get<double>();
-    const double z = c.size() == 3 ? c[2].get<double>() : 0.0;
+    const world::GeoJsonLandmark& f = features[i];
     try {
-      map.add(static_cast<std::uint32_t>(id64), p["class"].get<std::string>(), x, y, z, number("diameter", false),
-              number("height", false), number("sigma_xy", true));
+      if (!f.sigma_xy_m) throw InputError("property 'sigma_xy' is missing");
+      map.add(f.id, f.landmark_class, f.position_m.x(), f.position_m.y(), f.position_m.z(), f.diameter_m.value_or(0.0),
+              f.height_m.value_or(0.0), *f.sigma_xy_m);
     } catch (const InputError& e) {
-      throw fail(e.message());
+      throw InputError(fmt::format("feature {}: {}", i, e.message()), file);
     }
   }
   if (map.empty()) throw InputError("the landmark map has no landmarks (empty FeatureCollection)", file);
   return map;
 }
 
-std::string LandmarkMap::to_geojson() const {
-  // Numbers are written by hand (shortest round trip) rather than through nlohmann's dump,
-  // which is also round-trip exact but keeps this symmetrical with to_csv().
-  std::string out = "{\"type\": \"FeatureCollection\", \"features\": [";
-  for (std::size_t i = 0; i < landmarks_.size(); ++i) {
-    const auto& l = landmarks_[i];
-    out += fmt::format(
-        "{}\n  {{\"type\": \"Feature\", \"geometry\": {{\"type\": \"Point\", \"coordinates\": [{}, {}, {}]}}, "
-        "\"properties\": {{\"id\": {}, \"class\": {}, \"diameter\": {}, \"height\": {}, \"sigma_xy\": {}}}}}",
-        i == 0 ? "" : ",", format_double(l.x), format_double(l.y), format_double(l.z), l.id,
-        nlohmann::json(class_name(l.class_id)).dump(), format_double(l.diameter), format_double(l.height),
-        format_double(l.sigma_xy));
+std::string LandmarkMap::to_geojson(const world::GeodeticMapping& mapping) const {
+  std::vector<world::GeoJsonLandmark> features;
+  features.reserve(landmarks_.size());
+  for (const auto& l : landmarks_) {
+    features.push_back({l.id, std::string(class_name(l.class_id)), Vec3(l.x, l.y, l.z), l.diameter, l.height, l.sigma_xy});
   }
-  out += "\n]}\n";
-  return out;
+  return world::landmarks_to_geojson(features, mapping);
 }
 
 // --- Files --------------------------------------------------------------------------------------
@@ -353,7 +303,7 @@ LandmarkMap LandmarkMap::read(const std::filesystem::path& path) {
   return ext == ".csv" ? from_csv(text, path.string()) : from_geojson(text, path.string());
 }
 
-void LandmarkMap::write(const std::filesystem::path& path) const {
+void LandmarkMap::write(const std::filesystem::path& path, const world::GeodeticMapping& mapping) const {
   const std::string ext = lower_extension(path);
   if (ext != ".csv" && ext != ".geojson" && ext != ".json") {
     throw InputError(fmt::format("unknown landmark map extension '{}'", ext), SourceLocation{path.string()},
@@ -361,7 +311,7 @@ void LandmarkMap::write(const std::filesystem::path& path) const {
   }
   std::ofstream out(path, std::ios::binary);
   if (!out) throw RuntimeError(fmt::format("cannot write landmark map '{}'", path.string()));
-  out << (ext == ".csv" ? to_csv() : to_geojson());
+  out << (ext == ".csv" ? to_csv() : to_geojson(mapping));
   if (!out) throw RuntimeError(fmt::format("error while writing landmark map '{}'", path.string()));
 }
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <vector>
@@ -16,6 +17,38 @@
 #include "internal.hpp"
 
 namespace vtb::world {
+
+std::optional<GeodeticMapping> geodetic_mapping(const Georeference& geo) {
+  if (geo.crs_wkt.empty()) return std::nullopt;
+  if (geo.geographic) {
+    return GeodeticMapping{[geo](const Vec3& p) {
+                             const Vec2 lon_lat = geo.to_crs(p.head<2>());
+                             return GeodeticPosition{lon_lat.y(), lon_lat.x(), p.z()};
+                           },
+                           fmt::format("longitude/latitude of the DEM's CRS, {}", geo.crs_name)};
+  }
+  const std::shared_ptr<void> projected(OSRNewSpatialReference(geo.crs_wkt.c_str()), OSRDestroySpatialReference);
+  if (!projected) throw InputError(fmt::format("the DEM's CRS '{}' cannot be read by OGR", geo.crs_name));
+  const std::shared_ptr<void> geographic(OSRCloneGeogCS(projected.get()), OSRDestroySpatialReference);
+  if (!geographic) throw InputError(fmt::format("the DEM's CRS '{}' has no geographic CRS", geo.crs_name));
+  OSRSetAxisMappingStrategy(projected.get(), OAMS_TRADITIONAL_GIS_ORDER);
+  OSRSetAxisMappingStrategy(geographic.get(), OAMS_TRADITIONAL_GIS_ORDER);  // x = longitude
+  const std::shared_ptr<void> transform(OCTNewCoordinateTransformation(projected.get(), geographic.get()),
+                                        OCTDestroyCoordinateTransformation);
+  if (!transform) throw InputError(fmt::format("OGR cannot map the DEM's CRS '{}' to longitude/latitude", geo.crs_name));
+  const char* geographic_name = OSRGetName(geographic.get());
+  return GeodeticMapping{[geo, transform](const Vec3& p) {
+                           const Vec2 crs = geo.to_crs(p.head<2>());
+                           double x = crs.x();
+                           double y = crs.y();
+                           if (!OCTTransform(transform.get(), 1, &x, &y, nullptr)) {
+                             throw RuntimeError(fmt::format("OGR could not map ({}, {}) to longitude/latitude", crs.x(), crs.y()));
+                           }
+                           return GeodeticPosition{y, x, p.z()};
+                         },
+                         fmt::format("the DEM's CRS, {}, mapped to {}", geo.crs_name,
+                                     geographic_name != nullptr ? geographic_name : "its geographic CRS")};
+}
 
 void DemOptions::validate() const {
   if (path.empty()) throw InputError("dem.path is empty", std::nullopt, "give the path of a GDAL-readable raster");

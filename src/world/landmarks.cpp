@@ -7,7 +7,6 @@
 #include <cassert>
 #include <charconv>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "vtb/core/error.hpp"
@@ -192,68 +191,41 @@ LandmarkCatalogue catalogue_from_csv(std::string_view text, const std::string& s
   return catalogue;
 }
 
-std::string catalogue_to_geojson(const LandmarkCatalogue& catalogue) {
-  nlohmann::json features = nlohmann::json::array();
+std::string catalogue_to_geojson(const LandmarkCatalogue& catalogue, const GeodeticMapping& mapping) {
+  std::vector<GeoJsonLandmark> features;
+  features.reserve(catalogue.size());
   for (const auto& l : catalogue.landmarks()) {
-    features.push_back({{"type", "Feature"},
-                        {"geometry", {{"type", "Point"}, {"coordinates", {l.position.x(), l.position.y(), l.position.z()}}}},
-                        {"properties",
-                         {{"id", l.id},
-                          {"class", std::string(to_string(l.cls))},
-                          {"diameter", l.diameter_m},
-                          {"height", l.height_m},
-                          {"sigma_xy", l.sigma_xy_m}}}});
+    features.push_back({l.id, std::string(to_string(l.cls)), l.position, l.diameter_m, l.height_m, l.sigma_xy_m});
   }
-  const nlohmann::json doc{{"type", "FeatureCollection"},
-                           {"vtb_frame", "local world frame, metres (x east, y north, z up)"},
-                           {"features", features}};
-  return doc.dump(1) + "\n";
+  return landmarks_to_geojson(features, mapping);
 }
 
 LandmarkCatalogue catalogue_from_geojson(std::string_view text, const std::string& source_name) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(fmt::format("not valid JSON: {}", e.what()), SourceLocation{source_name, 0, 0});
-  }
   const SourceLocation file{source_name, 0, 0};
-  if (!doc.is_object() || doc.value("type", "") != "FeatureCollection" || !doc.contains("features") ||
-      !doc["features"].is_array()) {
-    throw InputError("expected a GeoJSON FeatureCollection with a 'features' array", file);
-  }
   LandmarkCatalogue catalogue;
-  std::size_t index = 0;
-  for (const auto& f : doc["features"]) {
-    const std::string what = fmt::format("feature {}", index++);
+  const std::vector<GeoJsonLandmark> features = landmarks_from_geojson(text, source_name);
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    const GeoJsonLandmark& f = features[i];
     try {
-      const auto& coords = f.at("geometry").at("coordinates");
-      if (f.at("geometry").value("type", "") != "Point" || !coords.is_array() || coords.size() < 2) {
-        throw InputError(what + ": geometry must be a Point with [x, y, z] coordinates", file);
-      }
-      const auto& p = f.at("properties");
+      if (!f.diameter_m) throw InputError("property 'diameter' is missing", file);
       Landmark l;
-      l.id = p.at("id").get<std::uint32_t>();
-      l.cls = parse_object_class(p.at("class").get<std::string>());
-      l.position = Vec3(coords[0].get<double>(), coords[1].get<double>(), coords.size() > 2 ? coords[2].get<double>() : 0.0);
-      l.diameter_m = p.at("diameter").get<double>();
-      l.height_m = p.value("height", 0.0);
-      l.sigma_xy_m = p.value("sigma_xy", 0.0);
+      l.id = f.id;
+      l.cls = parse_object_class(f.landmark_class);
+      l.position = f.position_m;
+      l.diameter_m = *f.diameter_m;
+      l.height_m = f.height_m.value_or(0.0);
+      l.sigma_xy_m = f.sigma_xy_m.value_or(0.0);
       add_checked(catalogue, l, file);
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(fmt::format("{}: {}", what, e.what()), file,
-                       "each feature needs properties id, class, diameter (height, sigma_xy optional)");
     } catch (const InputError& e) {
-      if (e.message().rfind("feature", 0) == 0) throw;
-      throw InputError(what + ": " + e.message(), file, e.suggestion());
+      throw InputError(fmt::format("feature {}: {}", i, e.message()), file, e.suggestion());
     }
   }
   return catalogue;
 }
 
-void write_catalogue(const std::filesystem::path& path, const LandmarkCatalogue& catalogue) {
+void write_catalogue(const std::filesystem::path& path, const LandmarkCatalogue& catalogue, const GeodeticMapping& mapping) {
   const Format format = format_of(path);
-  const std::string text = format == Format::csv ? catalogue_to_csv(catalogue) : catalogue_to_geojson(catalogue);
+  const std::string text = format == Format::csv ? catalogue_to_csv(catalogue) : catalogue_to_geojson(catalogue, mapping);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << text;
   out.close();

@@ -238,6 +238,26 @@ TEST(Dem, NoDataFilledByNearestOrValueAndCounted) {
   EXPECT_EQ(filled.summary.nodata_filled, 3u);
 }
 
+TEST(Dem, GeodeticMappingGivesLongitudeLatitudeOfAProjectedCrs) {
+  DemOptions config;
+  config.path = write_projected_tiff("projected-lonlat.tif");
+  const Dem dem = load_dem(config);
+  const auto mapping = geodetic_mapping(dem.georeference);
+  ASSERT_TRUE(mapping.has_value());
+  // Local x = -6 m is easting 500000 m: the central meridian of UTM zone 33, 15 deg E; northing
+  // 4000005 m lies at 36.1448 deg N (WGS84).
+  const GeodeticPosition g = mapping->to_geodetic(Vec3(-6.0, 0.0, 110.0));
+  EXPECT_NEAR(g.longitude_deg, 15.0, 1e-9);
+  EXPECT_NEAR(g.latitude_deg, 36.1447631774479, 1e-7);  // gdaltransform -s_srs EPSG:32633 -t_srs EPSG:4326
+  EXPECT_DOUBLE_EQ(g.altitude_m, 110.0);
+  // East is east: 1 km of easting is about 1 / (111.32 km cos(36.145 deg)) of longitude.
+  const GeodeticPosition east = mapping->to_geodetic(Vec3(994.0, 0.0, 0.0));
+  EXPECT_NEAR(east.longitude_deg - 15.0, 1000.0 / (111'320.0 * std::cos(36.145 * std::numbers::pi / 180.0)), 2e-4);
+  EXPECT_NE(mapping->description.find("UTM zone 33N"), std::string::npos) << mapping->description;
+  // No CRS, no mapping.
+  EXPECT_FALSE(geodetic_mapping(Georeference{}).has_value());
+}
+
 TEST(Dem, ValidateRejectsBadConfigs) {
   DemOptions config;
   EXPECT_THROW(config.validate(), InputError);  // empty path

@@ -25,6 +25,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "vtb/world/geojson.hpp"
+
 namespace vtb::localization {
 
 /// Small integer naming a landmark class ("tree", "rock", ...) within one LandmarkMap.
@@ -79,15 +81,18 @@ class LandmarkMap {
   // Readers throw vtb::InputError naming the file and line (CSV) or feature index (GeoJSON) for
   // malformed content, and for an empty map. Writers throw vtb::RuntimeError if the file cannot
   // be written. Numbers are written in shortest round-trip form: read(write(m)) == m exactly.
+  // GeoJSON is world/geojson.hpp's: longitude/latitude coordinates by `mapping`, the local
+  // position in properties x_m, y_m, z_m (which the reader uses).
 
   /// Reads `.csv`, `.geojson` or `.json` by extension.
   [[nodiscard]] static LandmarkMap read(const std::filesystem::path& path);
-  void write(const std::filesystem::path& path) const;
+  void write(const std::filesystem::path& path,
+             const world::GeodeticMapping& mapping = world::geodetic_mapping(GeodeticOrigin{})) const;
 
   [[nodiscard]] static LandmarkMap from_csv(std::string_view text, const std::string& source_name);
   [[nodiscard]] static LandmarkMap from_geojson(std::string_view text, const std::string& source_name);
   [[nodiscard]] std::string to_csv() const;
-  [[nodiscard]] std::string to_geojson() const;
+  [[nodiscard]] std::string to_geojson(const world::GeodeticMapping& mapping = world::geodetic_mapping(GeodeticOrigin{})) const;
 
  private:
   void check(const Landmark& landmark) const;

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "vtb/core/geometry.hpp"
+#include "vtb/world/geojson.hpp"
 #include "vtb/world/heightfield.hpp"
 
 namespace vtb::world {
@@ -66,6 +67,11 @@ struct Georeference {
     return {(p_crs.x() - origin_crs_x) * metres_per_unit_x, (p_crs.y() - origin_crs_y) * metres_per_unit_y};
   }
 };
+
+/// Longitude/latitude (and altitude = z) of local positions through the raster's CRS: a
+/// geographic CRS directly, a projected one through OGR to its geographic CRS. nullopt when the
+/// raster has no CRS.
+[[nodiscard]] std::optional<GeodeticMapping> geodetic_mapping(const Georeference& georeference);
 
 struct DemSummary {
   std::size_t raster_width = 0;    // full raster size (pixels)

@@ -1,7 +1,8 @@
 #pragma once
 // The ground-truth landmark catalogue: every rock, crater, tree, hill and clutter object a world
 // contains. The file format (CSV or GeoJSON, chosen by the extension) is shared with the map
-// module: CSV columns id,class,x,y,z,diameter,height,sigma_xy (metres, world frame).
+// module: CSV columns id,class,x,y,z,diameter,height,sigma_xy (metres, world frame); GeoJSON as
+// in geojson.hpp (longitude/latitude coordinates, the local position in properties).
 
 #include <cstddef>
 #include <cstdint>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "vtb/core/geometry.hpp"
+#include "vtb/world/geojson.hpp"
 
 namespace vtb::world {
 
@@ -69,16 +71,19 @@ class LandmarkCatalogue {
   std::vector<Landmark> landmarks_;
 };
 
-/// Writes `.csv` or `.geojson`/`.json` (by extension; anything else is an InputError).
+/// Writes `.csv` (local metres) or `.geojson`/`.json` (by extension; anything else is an
+/// InputError); GeoJSON coordinates are longitude/latitude by `mapping` (see geojson.hpp).
 /// Throws vtb::RuntimeError when the file cannot be written.
-void write_catalogue(const std::filesystem::path& path, const LandmarkCatalogue& catalogue);
+void write_catalogue(const std::filesystem::path& path, const LandmarkCatalogue& catalogue,
+                     const GeodeticMapping& mapping = geodetic_mapping(GeodeticOrigin{}));
 /// Reads a file written by write_catalogue (or by hand). Bad content throws vtb::InputError
 /// naming the file, the line (CSV) or feature index (GeoJSON) and what is wrong.
 [[nodiscard]] LandmarkCatalogue read_catalogue(const std::filesystem::path& path);
 
 /// The same as text (for tests and pipes).
 [[nodiscard]] std::string catalogue_to_csv(const LandmarkCatalogue& catalogue);
-[[nodiscard]] std::string catalogue_to_geojson(const LandmarkCatalogue& catalogue);
+[[nodiscard]] std::string catalogue_to_geojson(const LandmarkCatalogue& catalogue,
+                                               const GeodeticMapping& mapping = geodetic_mapping(GeodeticOrigin{}));
 /// `source_name` is used in error messages.
 [[nodiscard]] LandmarkCatalogue catalogue_from_csv(std::string_view text, const std::string& source_name);
 [[nodiscard]] LandmarkCatalogue catalogue_from_geojson(std::string_view text, const std::string& source_name);
