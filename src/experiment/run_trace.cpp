@@ -18,8 +18,6 @@ double yaw_of(const std::array<double, 4>& q) {  // (w, x, y, z)
   return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
 }
 
-std::string topic_of(const OutputBase& out) { return out.owner().name() + "." + out.name(); }
-
 /// True when a sample at t should be kept after one at `last` (thinning).
 bool due(double t, double& last, double interval) {
   if (t < last + interval) return false;
@@ -42,7 +40,7 @@ TraceCollector::TraceCollector(Board& board, TimeNs start_time, TraceOptions opt
       if (out->type().cpp_type == typeid(Pose3DWithCovariance) && !truth && out->role() == OutputRole::kGroundTruth)
         truth = out.get();
   if (truth) {
-    trace_.truth_topic = topic_of(*truth);
+    trace_.truth_topic = truth->topic();
     auto last = std::make_shared<double>(-1e300);
     truth->add_tap([trace, last, interval](const OutputBase&, const AnySample& s) {
       const double t = ns_to_seconds(s.stamp);
@@ -58,7 +56,7 @@ TraceCollector::TraceCollector(Board& board, TimeNs start_time, TraceOptions opt
       auto last = std::make_shared<double>(-1e300);
       if (type.cpp_type == typeid(GpsFix)) {
         const std::size_t k = trace_.fixes.size();
-        trace_.fixes.push_back({topic_of(*out), c->type(), {}});
+        trace_.fixes.push_back({out->topic(), c->type(), {}});
         out->add_tap([trace, k, last, interval](const OutputBase&, const AnySample& s) {
           const double t = ns_to_seconds(s.stamp);
           if (!due(t, *last, interval)) return;
@@ -69,7 +67,7 @@ TraceCollector::TraceCollector(Board& board, TimeNs start_time, TraceOptions opt
         });
       } else if (type.cpp_type == typeid(Odometry)) {
         const std::size_t k = trace_.odometry.size();
-        trace_.odometry.push_back({topic_of(*out), c->type(), {}});
+        trace_.odometry.push_back({out->topic(), c->type(), {}});
         out->add_tap([trace, k, last, interval](const OutputBase&, const AnySample& s) {
           const double t = ns_to_seconds(s.stamp);
           if (!due(t, *last, interval)) return;
@@ -78,7 +76,7 @@ TraceCollector::TraceCollector(Board& board, TimeNs start_time, TraceOptions opt
         });
       } else if (type.cpp_type == typeid(LandmarkObservations)) {
         const std::size_t k = trace_.detections.size();
-        trace_.detections.push_back({topic_of(*out), c->type(), {}});
+        trace_.detections.push_back({out->topic(), c->type(), {}});
         const double every = options_.detection_interval_s;
         out->add_tap([trace, k, max_detections, last, every](const OutputBase&, const AnySample& s) {
           auto& series = trace->detections[k].samples;
@@ -92,7 +90,7 @@ TraceCollector::TraceCollector(Board& board, TimeNs start_time, TraceOptions opt
         });
       } else if (type.name == "vtb.FilterStatistics") {
         const std::size_t k = trace_.statistics.size();
-        trace_.statistics.push_back({topic_of(*out), {}});
+        trace_.statistics.push_back({out->topic(), {}});
         out->add_tap([trace, k, last, interval](const OutputBase&, const AnySample& s) {
           const double t = ns_to_seconds(s.stamp);
           if (!due(t, *last, interval)) return;
