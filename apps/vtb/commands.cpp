@@ -2,75 +2,15 @@
 
 #include <fmt/format.h>
 
-#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "modules.hpp"
-#include "run_scenario.hpp"
-#include "vtb/board/board.hpp"
 #include "vtb/core/error.hpp"
 
 namespace vtb::app {
 
 using nlohmann::json;
-
-namespace {
-
-void add_scenario_options(CLI::App& cmd, RunOptions& o) {
-  cmd.add_option("SCENARIO", o.scenario_path, "scenario file (YAML)")->required();
-  cmd.add_option("--seed", o.seed, "override the scenario's seed");
-  cmd.add_option("--duration", o.duration_s, "override the run duration (seconds of sim time)");
-  cmd.add_option("--set", o.sets, "override a parameter: component.param=value (repeatable)")
-      ->allow_extra_args(false)
-      ->take_all();
-  cmd.add_flag("--ideal", o.ideal, "switch every error model (error.*) off: ideal sensor data");
-  cmd.add_option("--threads", o.threads,
-                 "threads inside components (0 = every core; results are the same with any number)");
-}
-
-std::string default_out_dir(const std::string& scenario_path) {
-  return (std::filesystem::path("out") / std::filesystem::path(scenario_path).stem()).string();
-}
-
-}  // namespace
-
-void add_run_command(CLI::App& app) {
-  auto options = std::make_shared<RunOptions>();
-  auto out = std::make_shared<std::string>();
-  auto quiet = std::make_shared<bool>(false);
-  CLI::App* cmd = app.add_subcommand("run", "run a scenario; writes DIR/summary.json, DIR/report.html and DIR/metrics.csv");
-  add_scenario_options(*cmd, *options);
-  cmd->add_option("--out", *out, "output directory (default: out/<scenario name>)");
-  cmd->add_option("--realtime", options->realtime_factor,
-                  "pace sim time to wall time by this factor (1 = wall clock; 0 = as fast as possible)");
-  cmd->add_option("--record", options->record_path, "record every output to this MCAP file (see the record section)");
-  cmd->add_flag("--quiet,-q", *quiet, "no progress output");
-  cmd->callback([options, out, quiet] {
-    options->out_dir = out->empty() ? default_out_dir(options->scenario_path) : *out;
-    options->progress = !*quiet;
-    const json summary = run_scenario(*options, full_registry());
-    fmt::print("{}: {:.1f} s of sim time in {:.2f} s (real-time factor {:.1f}); summary in {}, report {}\n",
-               summary["scenario"].get<std::string>(), summary["sim_time_s"].get<double>(),
-               summary["wall_time_s"].get<double>(), summary["real_time_factor"].get<double>(),
-               (options->out_dir / "summary.json").string(), (options->out_dir / "report.html").string());
-  });
-}
-
-void add_validate_command(CLI::App& app) {
-  auto options = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand("validate", "check a scenario (types, parameters, connections, cycles) without running it");
-  add_scenario_options(*cmd, *options);
-  cmd->callback([options] {
-    const Registry registry = full_registry();
-    Scenario scenario = prepare_scenario(*options, registry);
-    Resources resources;
-    apply_sections(registry, scenario, resources);
-    const Board board(scenario, registry, &resources);
-    fmt::print("{}: ok ({} components, {} connections, {} scheduled changes, {:.1f} s)\n", scenario.path,
-               scenario.components.size(), scenario.connections.size(), scenario.schedule.size(), scenario.duration_s);
-  });
-}
 
 namespace {
 

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/record/importers.hpp"
 
 namespace vtb::app {
@@ -22,7 +23,7 @@ struct CommonFlags {
 };
 
 void add_common(CLI::App& cmd, CommonFlags& flags, bool with_max_lines) {
-  cmd.add_option("-o,--output", flags.output, "the recording to write (.mcap; overwritten)")->required();
+  cmd.add_option("-o,--output", flags.output, "the recording to write (.mcap; overwritten; folders created)")->required();
   cmd.add_option("--time-tolerance", flags.time_tolerance_s,
                  "seconds a sample may be stamped before its topic's previous sample (kept, counted); more is an error")
       ->capture_default_str();
@@ -32,6 +33,7 @@ void add_common(CLI::App& cmd, CommonFlags& flags, bool with_max_lines) {
 }
 
 record::ImportOptions common_options(const CommonFlags& flags) {
+  make_output_file_parents(flags.output, "recording");
   record::ImportOptions o;
   o.output = flags.output;
   o.time_tolerance_s = flags.time_tolerance_s;

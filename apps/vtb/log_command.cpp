@@ -1,4 +1,4 @@
-// vtb log info | cat | recover, and vtb replay.
+// vtb log info | cat | recover.
 
 #include <fmt/format.h>
 
@@ -7,8 +7,8 @@
 
 #include "commands.hpp"
 #include "modules.hpp"
-#include "run_scenario.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/record/mcap_reader.hpp"
 
 namespace vtb::app {
@@ -77,6 +77,75 @@ void print_info(const json& j) {
   }
 }
 
+std::string recover_hint(const std::string& file) {
+  return fmt::format("`vtb log recover {} FIXED.mcap` writes the intact part to a valid file", file);
+}
+
+/// One JSON line per message.
+void print_message(const mcap::Channel& channel, const mcap::Message& m, std::string& line) {
+  line = "{\"topic\":" + json(channel.topic).dump() + ",\"log_time_ns\":" + std::to_string(m.log_time) +
+         ",\"sequence\":" + std::to_string(m.sequence) + ",\"message\":";
+  if (channel.message_encoding == "json") {
+    line += m.data_as_string();
+  } else {
+    line += json(fmt::format("<{} bytes of {}>", m.data.size(), channel.message_encoding)).dump();
+  }
+  line += "}\n";
+  std::fwrite(line.data(), 1, line.size(), stdout);
+}
+
+void check_topics(const std::string& file, const mcap::FileSummary& summary, const std::vector<std::string>& topics) {
+  for (const auto& t : topics) {
+    bool known = false;
+    for (const auto& [id, c] : summary.channels) known = known || c.channel.topic == t;
+    if (!known) throw InputError(fmt::format("{}: no topic '{}' (see `vtb log info`)", file, t));
+  }
+}
+
+/// A file without a usable index (truncated: the recording process was killed): its messages in
+/// file order, up to the last complete record, with a note on stderr.
+void cat_streamed(const std::string& file, const std::vector<std::string>& topics) {
+  const mcap::FileSummary summary = mcap::read_summary(file);
+  check_topics(file, summary, topics);
+  mcap::StreamReaderOptions options;
+  options.allow_truncation = true;
+  auto reader = mcap::StreamReader::open(file, options);
+  std::string line;
+  std::uint64_t printed = 0;
+  while (auto m = reader.next_message()) {
+    const mcap::Channel& channel = reader.channels().at(m->channel_id);
+    if (!topics.empty() && std::find(topics.begin(), topics.end(), channel.topic) == topics.end()) continue;
+    print_message(channel, *m, line);
+    ++printed;
+  }
+  std::fflush(stdout);
+  const mcap::StreamStatus& status = reader.status();
+  fmt::print(stderr, "{}: not a finished recording ({}); {} messages printed in file order{}\n", file,
+             status.truncated ? status.truncation_reason : "no index", printed,
+             status.truncated ? "; " + recover_hint(file) : std::string());
+}
+
+void cat_recording(const std::string& file, const std::vector<std::string>& topics) {
+  std::optional<mcap::IndexedReader> reader;
+  try {
+    reader.emplace(mcap::IndexedReader::open(file));
+  } catch (const InputError& indexed_error) {
+    try {
+      cat_streamed(file, topics);
+      return;
+    } catch (const InputError&) {
+      // Not even the start of the file reads as MCAP: refuse with the first reader's diagnosis.
+      throw InputError(indexed_error.message(), indexed_error.where(), recover_hint(file));
+    }
+  }
+  check_topics(file, reader->summary(), topics);
+  mcap::MessageFilter filter;
+  filter.topics = topics;
+  auto cursor = reader->messages(filter);
+  std::string line;
+  while (auto m = cursor.next()) print_message(reader->channel(m->channel_id), *m, line);
+}
+
 }  // namespace
 
 void add_log_command(CLI::App& app) {
@@ -99,30 +168,7 @@ void add_log_command(CLI::App& app) {
   CLI::App* cat = log->add_subcommand("cat", "one JSON line per message, in log-time order");
   cat->add_option("FILE", *cat_file, "the recording")->required();
   cat->add_option("--topic", *cat_topics, "only this topic (repeatable)");
-  cat->callback([cat_file, cat_topics] {
-    auto reader = mcap::IndexedReader::open(*cat_file);
-    mcap::MessageFilter filter;
-    filter.topics = *cat_topics;
-    for (const auto& t : *cat_topics) {
-      bool known = false;
-      for (const auto& [id, c] : reader.summary().channels) known = known || c.channel.topic == t;
-      if (!known) throw InputError(fmt::format("{}: no topic '{}' (see `vtb log info`)", *cat_file, t));
-    }
-    auto cursor = reader.messages(filter);
-    std::string line;
-    while (auto m = cursor.next()) {
-      const auto& channel = reader.channel(m->channel_id);
-      line = "{\"topic\":" + json(channel.topic).dump() + ",\"log_time_ns\":" + std::to_string(m->log_time) +
-             ",\"sequence\":" + std::to_string(m->sequence) + ",\"message\":";
-      if (channel.message_encoding == "json") {
-        line += m->data_as_string();
-      } else {
-        line += json(fmt::format("<{} bytes of {}>", m->data.size(), channel.message_encoding)).dump();
-      }
-      line += "}\n";
-      std::fwrite(line.data(), 1, line.size(), stdout);
-    }
-  });
+  cat->callback([cat_file, cat_topics] { cat_recording(*cat_file, *cat_topics); });
 
   auto in = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
@@ -130,39 +176,12 @@ void add_log_command(CLI::App& app) {
   recover->add_option("IN", *in, "the damaged recording")->required();
   recover->add_option("OUT", *out, "the repaired recording to write")->required();
   recover->callback([in, out] {
+    make_output_file_parents(*out, "repaired recording");
     const auto r = mcap::recover(*in, *out);
     fmt::print("{}: {} messages in {} chunks kept, {} chunks dropped, {} of {} bytes not recovered{}{}\n", *out,
                r.messages_kept, r.chunks_kept, r.chunks_dropped, r.bytes_dropped, r.input_bytes,
                r.input_was_complete ? " (the input was complete)" : "",
                r.stop_reason.empty() ? "" : "; stopped: " + r.stop_reason);
-  });
-}
-
-void add_replay_command(CLI::App& app) {
-  auto options = std::make_shared<RunOptions>();
-  auto out = std::make_shared<std::string>();
-  auto quiet = std::make_shared<bool>(false);
-  CLI::App* cmd = app.add_subcommand("replay", "rerun a scenario's downstream chain on a recording, write DIR/summary.json");
-  cmd->add_option("FILE", options->replay_path, "the recording (MCAP)")->required();
-  cmd->add_option("--scenario", options->scenario_path, "the scenario whose chain runs on the recording")->required();
-  cmd->add_option("--out", *out, "output directory (default: out/<scenario name>-replay)");
-  cmd->add_option("--seed", options->seed, "override the scenario's seed");
-  cmd->add_option("--duration", options->duration_s, "replay only this much (seconds of recording)");
-  cmd->add_option("--set", options->sets, "override a parameter: component.param=value (repeatable)")->take_all();
-  cmd->add_option("--record", options->record_path, "record every output of the replay to this file");
-  cmd->add_option("--threads", options->threads,
-                  "threads inside components (0 = every core; results are the same with any number)");
-  cmd->add_flag("--quiet,-q", *quiet, "no progress output");
-  cmd->callback([options, out, quiet] {
-    options->out_dir = out->empty()
-                           ? std::filesystem::path("out") / (std::filesystem::path(options->scenario_path).stem().string() + "-replay")
-                           : std::filesystem::path(*out);
-    options->progress = !*quiet;
-    const json summary = run_scenario(*options, full_registry());
-    fmt::print("replay of {}: {:.1f} s in {:.2f} s (real-time factor {:.1f}); summary in {}, report {}\n",
-               options->replay_path, summary["sim_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
-               summary["real_time_factor"].get<double>(), (options->out_dir / "summary.json").string(),
-               (options->out_dir / "report.html").string());
   });
 }
 

@@ -7,16 +7,17 @@
 #include <exception>
 
 #include "commands.hpp"
+#include "usage.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/version.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"vtb: virtual testbed for the self-localization of planetary exploration robots"};
+  CLI::App app{"vtb: virtual testbed for the self-localization of planetary exploration robots", "vtb"};
   app.set_version_flag("--version", fmt::format("vtb {} (git {})", vtb::version(), vtb::git_revision()),
                        "print the version and exit");
   app.require_subcommand(1);
-  app.footer("Run `vtb COMMAND --help` for a command's options. Exit status: 0 success, 1 runtime failure, "
-             "2 bad usage or input.");
+  app.footer("Run `vtb COMMAND --help` (or `vtb help COMMAND`) for a command's options. Exit status: 0 success, "
+             "1 runtime failure, 2 bad usage or input (including an output path that cannot be written).");
   vtb::app::add_run_command(app);
   vtb::app::add_validate_command(app);
   vtb::app::add_components_command(app);
@@ -28,6 +29,8 @@ int main(int argc, char** argv) {
   vtb::app::add_log_command(app);
   vtb::app::add_replay_command(app);
   vtb::app::add_sweep_command(app);
+  vtb::app::add_help_command(app);
+  if (const auto status = vtb::app::handle_help_and_unknown_commands(app, argc, argv)) return *status;
 
   try {
     app.parse(argc, argv);

@@ -14,11 +14,14 @@
 #include <string>
 #include <vector>
 
+#include "cli_options.hpp"
 #include "commands.hpp"
+#include "geodetic_mapping.hpp"
 #include "modules.hpp"
 #include "vtb/board/registry.hpp"
 #include "vtb/board/scenario.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/core/random.hpp"
 #include "vtb/localization/map_from_world.hpp"
 #include "vtb/localization/map_section.hpp"
@@ -100,6 +103,7 @@ void run_map_from_world(const MapFromWorldFlags& o) {
     }
   }
   Scenario scenario = load_scenario(o.scenario);
+  make_output_file_parents(output, "landmark map");
   if (o.world_seed) scenario.seed = *o.world_seed;
   if (!scenario.world.node.IsDefined() || scenario.world.node.IsNull()) {
     throw InputError("the scenario has no 'world' section to make a map of", SourceLocation{scenario.path});
@@ -178,7 +182,7 @@ void run_map_from_world(const MapFromWorldFlags& o) {
                                  classes),
                      SourceLocation{scenario.path}, "check classes, min_size_m and omission_rate");
   }
-  result.map.write(output);
+  result.map.write(output, geojson_mapping(scenario, *w));
   fmt::print("{}", summary_table(result.summary));
   fmt::print("{}: {} landmarks ({} false) over {:.0f} m^2, world seed {}, map seed {}, in {:.2f} s -> {}\n",
              scenario.path, result.summary.landmarks, result.summary.false_landmarks, result.summary.area_m2,
@@ -205,7 +209,7 @@ void add_map_command(CLI::App& app) {
       "Example: vtb map from-world scenarios/forest.yaml -o trees.csv --sigma-m 0.5 --omission 0.05 "
       "--commission 0.02");
   cmd->add_option("SCENARIO", o->scenario, "scenario file (YAML) with a 'world' section")->required();
-  cmd->add_option("-o,--output", o->output, "output map file: .csv, .geojson or .json")->required();
+  cmd->add_option("-o,--output", o->output, "output map file: .csv, .geojson or .json (folders created)")->required();
   cmd->add_option("--sigma-m", o->sigma_m,
                   "position noise, 1-sigma per axis [m]: VALUE for every class or CLASS=VALUE (repeatable)")
       ->allow_extra_args(false);
@@ -217,8 +221,8 @@ void add_map_command(CLI::App& app) {
       ->allow_extra_args(false);
   cmd->add_option("--confusion", o->confusion, "probability that a landmark is mapped as another class [0, 1]");
   cmd->add_option("--classes", o->classes, "classes in the map, comma-separated (e.g. tree,rock)");
-  cmd->add_option("--seed", o->seed, "seed of the map errors (default: derived from the scenario seed)");
-  cmd->add_option("--world-seed", o->world_seed, "override the scenario's seed (a different world)");
+  add_seed_option(*cmd, o->seed, "seed of the map errors (default: derived from the scenario seed)");
+  add_seed_option(*cmd, o->world_seed, "override the scenario's seed (a different world)", "--world-seed");
   cmd->add_option("--set", o->sets,
                   "override a field: map.<key>=value (see below) or world.<field>=value (repeatable)")
       ->allow_extra_args(false)

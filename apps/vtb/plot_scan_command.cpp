@@ -13,8 +13,8 @@
 
 #include "commands.hpp"
 #include "modules.hpp"
-#include "vtb/board/scenario.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/core/suggest.hpp"
 #include "vtb/record/recording.hpp"
 #include "vtb/sensors/types.hpp"
@@ -29,7 +29,7 @@ namespace {
 struct PlotOptions {
   std::string run_dir;
   std::string output;
-  std::string component;  // the error model whose output is the realistic scan ("" = the chain's end)
+  std::string component;  // a laser, or the error model whose output is the realistic scan ("" = the first laser)
   double time_s = -1.0;   // seconds after the recording's start (< 0: the middle)
 };
 
@@ -52,36 +52,91 @@ fs::path recording_of(const fs::path& run_dir) {
   return file;
 }
 
-/// The LaserScan topic feeding `component` through the scenario's connections, back to a sim.* source.
-std::string ideal_topic_for(const Scenario& scenario, std::string consumer) {
-  for (int guard = 0; guard < 64; ++guard) {
-    const ConnectionSpec* feed = nullptr;
-    for (const auto& c : scenario.connections) {
-      if (c.consumer == consumer) feed = &c;
-    }
-    if (feed == nullptr) return {};
-    const ComponentSpec* producer = scenario.find_component(feed->producer);
-    if (producer != nullptr && producer->type.rfind("sim.", 0) == 0) return feed->producer + "." + feed->output;
-    consumer = feed->producer;
+/// The laser scans of one sensor: the recorded LaserScan topics whose samples are in its frame.
+/// `ideal` is the scan its producer (a sensor) published; `chain` the error models' outputs, in
+/// recording (= board) order.
+struct SensorScans {
+  std::string frame;
+  std::string ideal;
+  std::vector<std::string> chain;
+};
+
+/// The recording's scans grouped by sensor (by the frame of each topic's first sample), sensors in
+/// recording order. A recording without producer kinds (an older vtb) counts each sensor's first
+/// scan as the ideal one.
+std::vector<SensorScans> scans_by_sensor(record::RecordingReader& reader) {
+  std::vector<SensorScans> sensors;
+  for (const record::RecordedTopic& t : reader.topics()) {
+    if (t.type != &payload_type<LaserScan>() || t.message_count == 0) continue;
+    auto cursor = reader.samples({t.topic});
+    const auto first = cursor.next();
+    if (!first) continue;
+    const std::string frame(first->sample.frame.name());
+    auto it = std::find_if(sensors.begin(), sensors.end(), [&](const auto& s) { return s.frame == frame; });
+    if (it == sensors.end()) it = sensors.insert(sensors.end(), SensorScans{frame, {}, {}});
+    const bool error_output = t.info.producer_kind ? *t.info.producer_kind == ComponentKind::kErrorModel : !it->ideal.empty();
+    if (!error_output && it->ideal.empty()) it->ideal = t.topic;
+    else it->chain.push_back(t.topic);
   }
-  return {};
+  return sensors;
 }
 
-/// The last component of the chain that starts at `topic` (following single LaserScan consumers).
-std::string chain_end(const Scenario& scenario, const std::vector<std::string>& recorded, std::string topic) {
-  std::string best = topic;
-  for (int guard = 0; guard < 64; ++guard) {
-    const ConnectionSpec* next = nullptr;
-    for (const auto& c : scenario.connections) {
-      if (c.producer + "." + c.output == topic) next = &c;
-    }
-    if (next == nullptr) break;
-    const ComponentSpec* consumer = scenario.find_component(next->consumer);
-    if (consumer == nullptr || consumer->type.rfind("error.", 0) != 0) break;
-    topic = next->consumer + ".out";
-    if (std::find(recorded.begin(), recorded.end(), topic) != recorded.end()) best = topic;
+/// The realistic end of a sensor's error chain: the last error-model output that feeds no other
+/// recorded error model of the sensor (vtb.source), else the last one recorded.
+std::string chain_end(const record::RecordingReader& reader, const SensorScans& sensor) {
+  auto feeds_another = [&](const std::string& topic) {
+    return std::any_of(sensor.chain.begin(), sensor.chain.end(),
+                       [&](const auto& other) { return reader.topics()[*reader.find_topic(other)].info.source == topic; });
+  };
+  for (auto it = sensor.chain.rbegin(); it != sensor.chain.rend(); ++it) {
+    if (!feeds_another(*it)) return *it;
   }
-  return best;
+  return sensor.chain.empty() ? sensor.ideal : sensor.chain.back();
+}
+
+/// The component that publishes a recorded topic ("component.port").
+std::string component_of(const std::string& topic) { return topic.substr(0, topic.find('.')); }
+
+struct ScanChoice {
+  std::string ideal;  // "" = not recorded
+  std::string real;
+  std::vector<std::string> other_sensors;
+};
+
+/// The scans to draw: of the sensor (or error model) named by `component`, else of the first sensor.
+ScanChoice choose_scans(record::RecordingReader& reader, const std::string& component, const fs::path& file) {
+  const std::vector<SensorScans> sensors = scans_by_sensor(reader);
+  if (sensors.empty()) throw InputError(fmt::format("{} holds no laser scans", file.string()));
+  const SensorScans* chosen = &sensors.front();
+  std::string real;
+  if (!component.empty()) {
+    chosen = nullptr;
+    std::vector<std::string> names;
+    for (const auto& s : sensors) {
+      for (const auto& t : s.chain) {
+        names.push_back(component_of(t));
+        if (component_of(t) == component) {
+          chosen = &s;
+          real = t;
+        }
+      }
+      if (!s.ideal.empty()) names.push_back(component_of(s.ideal));
+      if (!chosen && (s.frame == component || (!s.ideal.empty() && component_of(s.ideal) == component))) chosen = &s;
+    }
+    if (chosen == nullptr) {
+      throw InputError(fmt::format("{}: no recorded scan of a sensor or error model '{}'", file.string(), component),
+                       std::nullopt, suggestion_for(component, names));
+    }
+  }
+  ScanChoice choice;
+  choice.ideal = chosen->ideal;
+  choice.real = real.empty() ? chain_end(reader, *chosen) : real;
+  if (choice.real.empty()) choice.real = chosen->ideal;
+  if (choice.real == choice.ideal) choice.ideal.clear();  // no error model recorded: draw the scan alone
+  for (const auto& s : sensors) {
+    if (&s != chosen) choice.other_sensors.push_back(s.frame);
+  }
+  return choice;
 }
 
 std::optional<Sample<LaserScan>> scan_near(record::RecordingReader& reader, const std::string& topic, TimeNs t) {
@@ -101,38 +156,12 @@ std::optional<Sample<LaserScan>> scan_near(record::RecordingReader& reader, cons
 
 void plot(const PlotOptions& o) {
   const fs::path file = recording_of(o.run_dir);
+  check_output_file(o.output, "picture");
   const Registry registry = full_registry();
   record::RecordingReader reader(file, registry);
-  std::vector<std::string> scan_topics;
-  for (const auto& t : reader.topics()) {
-    if (t.type == &payload_type<LaserScan>()) scan_topics.push_back(t.topic);
-  }
-  if (scan_topics.empty()) throw InputError(fmt::format("{} holds no laser scans", file.string()));
-  const auto scenario_meta = reader.metadata("vtb.scenario");
-  const Scenario scenario = parse_scenario(scenario_meta.count("text") ? scenario_meta.at("text") : "duration: 1\ncomponents: []\n",
-                                           scenario_meta.count("path") ? scenario_meta.at("path") : file.string());
-  std::string ideal;
-  std::string real;
-  if (!o.component.empty()) {
-    for (const auto& t : scan_topics) {
-      if (t.rfind(o.component + ".", 0) == 0) real = t;
-    }
-    if (real.empty()) {
-      std::vector<std::string> names;
-      for (const auto& t : scan_topics) names.push_back(t.substr(0, t.find('.')));
-      throw InputError(fmt::format("no recorded scan of component '{}'", o.component), std::nullopt,
-                       suggestion_for(o.component, names));
-    }
-    ideal = ideal_topic_for(scenario, o.component);
-  } else {
-    for (const auto& t : scan_topics) {
-      const ComponentSpec* c = scenario.find_component(t.substr(0, t.find('.')));
-      if (c != nullptr && c->type.rfind("sim.", 0) == 0 && ideal.empty()) ideal = t;
-    }
-    if (ideal.empty()) ideal = scan_topics.front();
-    real = chain_end(scenario, scan_topics, ideal);
-  }
-  if (std::find(scan_topics.begin(), scan_topics.end(), ideal) == scan_topics.end()) ideal.clear();
+  const ScanChoice choice = choose_scans(reader, o.component, file);
+  const std::string& ideal = choice.ideal;
+  const std::string& real = choice.real;
   const TimeNs t = o.time_s >= 0.0 ? reader.start_time() + seconds_to_ns(o.time_s)
                                    : reader.start_time() + (reader.end_time() - reader.start_time()) / 2;
   const auto real_scan = scan_near(reader, real, t);
@@ -203,9 +232,13 @@ void plot(const PlotOptions& o) {
   cv::circle(image, cv::Point(20, y - 4), 3, kReal, cv::FILLED, cv::LINE_AA);
   cv::putText(image, fmt::format("with error models: {} ({} returns, {} lost)", real, real_returns, lost),
               cv::Point(32, y), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  make_output_file_parents(o.output, "picture");
   if (!cv::imwrite(o.output, image)) throw RuntimeError(fmt::format("cannot write {}", o.output));
-  fmt::print("{}: {} vs {} at t = {:.2f} s ({} / {} returns, {} lost)\n", o.output, ideal.empty() ? "-" : ideal, real, t_s,
-             ideal_returns, real_returns, lost);
+  std::string others;
+  for (const auto& s : choice.other_sensors) others += (others.empty() ? "" : ", ") + s;
+  fmt::print("{}: {} (ideal) vs {} (realistic) at t = {:.2f} s ({} / {} returns, {} lost){}\n", o.output,
+             ideal.empty() ? "-" : ideal, real, t_s, ideal_returns, real_returns, lost,
+             others.empty() ? std::string() : fmt::format("; other lasers: {} (--component)", others));
 }
 
 }  // namespace
@@ -215,7 +248,9 @@ void add_plot_scan_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("plot-scan", "draw the ideal and the realistic laser scan of one instant as a PNG");
   cmd->add_option("RUN_DIR", o->run_dir, "a run's output directory (its recording holds the scans)")->required();
   cmd->add_option("-o,--output", o->output, "the PNG to write")->required();
-  cmd->add_option("--component", o->component, "the error model whose output is the realistic scan (default: the chain's end)");
+  cmd->add_option("--component", o->component,
+                  "a laser (its scans and the end of its error chain) or an error model (its output is the realistic "
+                  "scan); default: the first laser");
   cmd->add_option("--time", o->time_s, "seconds after the recording's start (default: the middle)");
   cmd->callback([o] { plot(*o); });
 }

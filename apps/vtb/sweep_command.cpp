@@ -12,6 +12,7 @@
 #include "progress.hpp"
 #include "vtb/board/scenario.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/core/suggest.hpp"
 #include "vtb/experiment/sweep_html.hpp"
 #include "vtb/experiment/sweep_runner.hpp"
@@ -108,6 +109,7 @@ void run_sweep_command(const SweepArgs& args) {
     return;
   }
   if (args.out.empty()) throw InputError("vtb sweep needs --out DIR");
+  make_output_directory(args.out, "sweep directory");
 
   RunnerOptions options;
   options.executable = fs::read_symlink("/proc/self/exe");
@@ -122,18 +124,18 @@ void run_sweep_command(const SweepArgs& args) {
     for (const auto& r : expand_runs(spec)) n += options.shard.contains(r.index) ? 1 : 0;
     return n;
   }();
-  auto progress = std::make_shared<Progress>(fmt::format("sweep {}", fs::path(spec.path).stem().string()), 0.0, stderr, true);
+  auto progress = std::make_shared<Progress>(fmt::format("sweep {}", fs::path(spec.path).stem().string()), 0.0, "runs", stderr, true);
   bool started = false;
   options.on_progress = [&](const SweepProgress& p) {
     if (args.quiet) return;
     if (!started) {
       progress = std::make_shared<Progress>(fmt::format("sweep {}", fs::path(spec.path).stem().string()),
-                                            static_cast<double>(p.total), stderr, true);
+                                            static_cast<double>(p.total), "runs", stderr, true);
       started = true;
       if (p.resumed > 0) fmt::print(stderr, "resuming: {} of {} runs already finished\n", p.resumed, shard_runs);
     }
     progress->update(static_cast<double>(p.done), p.wall_s,
-                     fmt::format("runs, {} failed, {} running", p.failed, p.running));
+                     fmt::format("{} failed, {} running", p.failed, p.running));
   };
   options.on_run_finished = [&](const RunRecord& r) {
     if (args.quiet || r.status == RunStatus::kOk) return;
@@ -152,7 +154,7 @@ void run_sweep_command(const SweepArgs& args) {
   sigaction(SIGTERM, &old_term, nullptr);
   const auto& p = outcome.progress;
   if (!args.quiet) {
-    progress->finish(static_cast<double>(p.done), p.wall_s, fmt::format("runs, {} failed", p.failed));
+    progress->finish(static_cast<double>(p.done), p.wall_s, fmt::format("{} failed", p.failed));
   }
   if (outcome.interrupted) {
     fmt::print(stderr, "interrupted: {} finished runs are in {}; rerun the same command to resume\n", p.done + p.resumed,
@@ -173,7 +175,7 @@ void run_sweep_command(const SweepArgs& args) {
 void run_merge_command(const SweepArgs& args) {
   if (args.merge_out.empty()) throw InputError("vtb sweep merge needs --out DIR");
   const fs::path out = args.merge_out;
-  fs::create_directories(out);
+  make_output_directory(out, "merged sweep directory");
   std::vector<SweepResults> parts;
   for (const auto& dir : args.merge_dirs) {
     SweepResults part = load_results(fs::path(dir) / "sweep.json");
