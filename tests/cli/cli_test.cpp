@@ -55,11 +55,26 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"missing_param.yaml", 4, "needs the parameter 'threshold'"},
                       BadCase{"cycle.yaml", 10, "trigger cycle"},
                       BadCase{"unknown_port.yaml", 9, "did you mean 'in'?"},
-                      BadCase{"unknown_key.yaml", 3, "did you mean 'duration'?"}),
+                      BadCase{"unknown_key.yaml", 3, "did you mean 'duration'?"},
+                      BadCase{"record_unknown_topic.yaml", 12, "record.topics: no output 'g.bogus' on the board"}),
     [](const auto& param_info) {
       std::string name = param_info.param.file;
       return name.substr(0, name.find('.'));
     });
+
+TEST(Cli, AFailedStartLeavesNoOutput) {
+  // The recording's selection is checked with the rest of the scenario, before anything is
+  // written: no recording, no summary, not even the output directory.
+  const fs::path out = scratch("failed-start");
+  const Result r = vtb("run " + fixture("bad/record_unknown_topic.yaml") + " --quiet --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("record_unknown_topic.yaml:12:22: error: record.topics: no output 'g.bogus'"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(out)) << "no half-made output";
+  const Result v = vtb("validate " + fixture("bad/record_unknown_topic.yaml"));
+  EXPECT_EQ(v.status, 2) << v.output;
+  EXPECT_NE(v.output.find("record_unknown_topic.yaml:12:22:"), std::string::npos) << v.output;
+}
 
 TEST(Cli, MissingFileIsBadInput) {
   const Result r = vtb("run /nonexistent/scenario.yaml --quiet");
@@ -86,6 +101,99 @@ TEST(Cli, HelpAndVersion) {
     EXPECT_EQ(help.status, 0) << cmd;
     EXPECT_NE(help.output.find("Usage"), std::string::npos) << help.output;
   }
+}
+
+TEST(Cli, HelpAndUnknownCommandsSayWhatIsWrong) {
+  const Result help = vtb("help");
+  EXPECT_EQ(help.status, 0) << help.output;
+  EXPECT_NE(help.output.find("Usage"), std::string::npos) << help.output;
+  EXPECT_NE(help.output.find("replay"), std::string::npos) << help.output;
+  const Result help_run = vtb("help run");
+  EXPECT_EQ(help_run.status, 0) << help_run.output;
+  EXPECT_NE(help_run.output.find("--duration"), std::string::npos) << help_run.output;
+  EXPECT_EQ(vtb("help log cat").status, 0);
+  for (const char* args : {"help", "help run", "frobnicate", "--frob", "", "log", "log frob", "run x --frob", "help frob"}) {
+    const Result r = vtb(args);
+    EXPECT_EQ(r.output.find("A subcommand is required"), std::string::npos) << args << ":\n" << r.output;
+  }
+  const Result unknown = vtb("frobnicate");
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.output.find("unknown command 'frobnicate'"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("  validate"), std::string::npos) << "the commands are listed:\n" << unknown.output;
+  const Result typo = vtb("replya");
+  EXPECT_NE(typo.output.find("did you mean 'replay'?"), std::string::npos) << typo.output;
+  const Result flag = vtb("--frob");
+  EXPECT_EQ(flag.status, 2);
+  EXPECT_NE(flag.output.find("unknown option '--frob'"), std::string::npos) << flag.output;
+  const Result nested = vtb("log frob");
+  EXPECT_EQ(nested.status, 2);
+  EXPECT_NE(nested.output.find("vtb log: unknown command 'frob'"), std::string::npos) << nested.output;
+  EXPECT_NE(nested.output.find("recover"), std::string::npos) << nested.output;
+  const Result run_flag = vtb("run " + std::string(VTB_SOURCE_DIR) + "/scenarios/board-demo.yaml --frob");
+  EXPECT_EQ(run_flag.status, 2);
+  EXPECT_NE(run_flag.output.find("--frob"), std::string::npos) << run_flag.output;
+}
+
+TEST(Cli, ADirectoryIsNotAScenario) {
+  const Result r = vtb("run " + std::string(VTB_SOURCE_DIR) + "/scenarios --quiet");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("is a directory, not a scenario file"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("empty"), std::string::npos) << r.output;
+}
+
+TEST(Cli, SeedsOutside64BitsAndEndlessDurationsAreRejected) {
+  const std::string demo = "run " + std::string(VTB_SOURCE_DIR) + "/scenarios/board-demo.yaml --quiet --duration 1 --out " +
+                           scratch("seeds").string();
+  for (const char* seed : {"-1", "18446744073709551616", "99999999999999999999999", "1.5", "0x10"}) {
+    const Result r = vtb(demo + " --seed " + seed);
+    EXPECT_EQ(r.status, 2) << seed << ": " << r.output;
+    EXPECT_NE(r.output.find("--seed"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("18446744073709551615"), std::string::npos) << "the valid range:\n" << r.output;
+  }
+  EXPECT_EQ(vtb(demo + " --seed 18446744073709551615").status, 0);
+  const Result world = vtb("world export " + std::string(VTB_SOURCE_DIR) + "/scenarios/forest.yaml -o " +
+                           (scratch("seeds-world") / "x.csv").string() + " --seed -3");
+  EXPECT_EQ(world.status, 2) << world.output;
+  for (const char* duration : {"inf", "nan", "-2", "0"}) {
+    const Result r = vtb("run " + std::string(VTB_SOURCE_DIR) + "/scenarios/board-demo.yaml --quiet --duration " + duration);
+    EXPECT_EQ(r.status, 2) << duration << ": " << r.output;
+    EXPECT_NE(r.output.find("finite number of seconds greater than 0"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("negative"), std::string::npos) << r.output;
+  }
+}
+
+TEST(Cli, ProgressLinesNameTheirUnitOnce) {
+  const Result r = vtb("run " + std::string(VTB_SOURCE_DIR) + "/scenarios/board-demo.yaml --duration 5 --out " +
+                       scratch("progress").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("run board-demo: done (5.0 of 5.0 sim s) in "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("s sim s"), std::string::npos) << r.output;
+}
+
+TEST(Cli, OutputPathsFollowOneRule) {
+  // Parent folders are created; a path that cannot be used is bad input (exit status 2), for
+  // every command that writes.
+  const fs::path dir = scratch("output-paths", true);
+  const std::string demo = std::string(VTB_SOURCE_DIR) + "/scenarios/board-demo.yaml";
+  const std::string forest = std::string(VTB_SOURCE_DIR) + "/scenarios/forest.yaml";
+  std::ofstream(dir / "a-file") << "x";
+  const Result record_dir = vtb("run " + demo + " -q --duration 1 --out " + (dir / "o1").string() + " --record " + dir.string());
+  EXPECT_EQ(record_dir.status, 2) << record_dir.output;
+  EXPECT_NE(record_dir.output.find("is a directory"), std::string::npos) << record_dir.output;
+  const Result out_file = vtb("run " + demo + " -q --duration 1 --out " + (dir / "a-file").string());
+  EXPECT_EQ(out_file.status, 2) << out_file.output;
+  const Result below_file = vtb("world export " + forest + " -o " + (dir / "a-file" / "x.csv").string());
+  EXPECT_EQ(below_file.status, 2) << below_file.output;
+  const Result recover_dir = vtb("log recover " + (dir / "none.mcap").string() + " " + dir.string());
+  EXPECT_EQ(recover_dir.status, 2) << recover_dir.output;
+  // Missing folders are made.
+  const Result record_new = vtb("run " + demo + " -q --duration 1 --out " + (dir / "o2").string() + " --record " +
+                                (dir / "new" / "deeper" / "r.mcap").string());
+  EXPECT_EQ(record_new.status, 0) << record_new.output;
+  EXPECT_TRUE(fs::exists(dir / "new" / "deeper" / "r.mcap"));
+  const Result export_new = vtb("world export " + forest + " -o " + (dir / "made" / "for" / "x.csv").string());
+  EXPECT_EQ(export_new.status, 0) << export_new.output;
+  EXPECT_TRUE(fs::exists(dir / "made" / "for" / "x.csv"));
 }
 
 TEST(Cli, RunWritesSummaryWithOverrides) {
@@ -152,7 +260,7 @@ TEST(Cli, PlotScanDrawsIdealAndRealisticScansFromTheRecording) {
   const fs::path png = out / "scan.png";
   const Result plot = vtb("plot-scan " + out.string() + " -o " + png.string() + " --time 1");
   ASSERT_EQ(plot.status, 0) << plot.output;
-  EXPECT_NE(plot.output.find("laser_front.scan vs laser_limits.out"), std::string::npos) << plot.output;
+  EXPECT_NE(plot.output.find("laser_front.scan (ideal) vs laser_limits.out (realistic)"), std::string::npos) << plot.output;
   ASSERT_TRUE(fs::exists(png));
   EXPECT_GT(fs::file_size(png), 5000u);
   std::ifstream f(png, std::ios::binary);
@@ -165,6 +273,26 @@ TEST(Cli, PlotScanDrawsIdealAndRealisticScansFromTheRecording) {
   const Result none = vtb("plot-scan " + demo.string() + " -o " + (demo / "x.png").string());
   EXPECT_EQ(none.status, 2) << none.output;
   EXPECT_NE(none.output.find("made no recording"), std::string::npos) << none.output;
+}
+
+TEST(Cli, PlotScanFollowsTheErrorChainOfTheFirstLaserAndNamesTheOthers) {
+  // Two lasers; the front one feeds an error chain (noise -> limits) and a rock detector.
+  const fs::path out = scratch("plot-scan-two");
+  ASSERT_EQ(vtb("run " + fixture("two-lasers.yaml") + " --quiet --out " + out.string()).status, 0);
+  const Result first = vtb("plot-scan " + out.string() + " -o " + (out / "a.png").string());
+  ASSERT_EQ(first.status, 0) << first.output;
+  EXPECT_NE(first.output.find("laser_front.scan (ideal) vs front_limits.out (realistic)"), std::string::npos) << first.output;
+  EXPECT_NE(first.output.find("other lasers: laser_rear (--component)"), std::string::npos) << first.output;
+  const Result rear = vtb("plot-scan " + out.string() + " -o " + (out / "b.png").string() + " --component laser_rear");
+  ASSERT_EQ(rear.status, 0) << rear.output;
+  EXPECT_NE(rear.output.find("laser_rear.scan (ideal) vs rear_noise.out (realistic)"), std::string::npos) << rear.output;
+  EXPECT_NE(rear.output.find("other lasers: laser_front"), std::string::npos) << rear.output;
+  const Result middle = vtb("plot-scan " + out.string() + " -o " + (out / "c.png").string() + " --component front_noise");
+  ASSERT_EQ(middle.status, 0) << middle.output;
+  EXPECT_NE(middle.output.find("laser_front.scan (ideal) vs front_noise.out (realistic)"), std::string::npos) << middle.output;
+  const Result unknown = vtb("plot-scan " + out.string() + " -o " + (out / "d.png").string() + " --component rear_nosie");
+  EXPECT_EQ(unknown.status, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("did you mean 'rear_noise'?"), std::string::npos) << unknown.output;
 }
 
 TEST(Cli, IdealSwitchesEveryErrorModelOffBitIdentically) {

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -255,6 +256,112 @@ TEST(Recording, ReplayedSensorTopicsGiveBitIdenticalErrorModelOutputs) {
       ASSERT_EQ(a[i]["message"]["data"].dump(), b[i]["message"]["data"].dump()) << topic << " #" << i;
     }
   }
+}
+
+}  // namespace
+
+namespace {
+
+/// The non-view topics of a recording (`vtb log info --json`), with their message counts.
+std::map<std::string, int> data_topics(const fs::path& file) {
+  const Result info = sh(kVtb + " log info --json " + file.string());
+  EXPECT_EQ(info.status, 0) << info.output;
+  std::map<std::string, int> topics;
+  const json j = json::parse(info.output);
+  for (const auto& c : j["channels"]) {
+    const auto topic = c["topic"].get<std::string>();
+    if (topic.find("/foxglove") == std::string::npos) topics[topic] = c["message_count"].get<int>();
+  }
+  return topics;
+}
+
+struct ShippedCase {
+  const char* scenario;
+  const char* duration;
+  bool own_recording;  // the scenario has a record section (else: --record every output)
+};
+
+class ShippedScenario : public ::testing::TestWithParam<ShippedCase> {};
+
+TEST_P(ShippedScenario, ReplaysItsOwnRecording) {
+  const ShippedCase c = GetParam();
+  const fs::path dir = scratch(std::string("replay-shipped-") + c.scenario);
+  const std::string scenario = kSource + "/scenarios/" + c.scenario + ".yaml";
+  const fs::path recording = dir / "orig" / "recording.mcap";
+  const Result run = sh(kVtb + " run " + scenario + " -q --duration " + c.duration + " --out " + (dir / "orig").string() +
+                        (c.own_recording ? std::string() : " --record " + recording.string()));
+  ASSERT_EQ(run.status, 0) << run.output;
+  const Result replay = sh(kVtb + " replay " + recording.string() + " --scenario " + scenario + " -q --out " +
+                           (dir / "replay").string());
+  ASSERT_EQ(replay.status, 0) << replay.output;
+  const json summary = json::parse(std::ifstream(dir / "replay" / "summary.json"));
+  EXPECT_FALSE(summary["replaced_by_recording"].empty()) << "the recording stands in for the scenario's sources";
+  if (!c.own_recording) return;
+  // The scenario's record section selects the same topics on the replay board as in the run.
+  const auto original = data_topics(recording);
+  const auto replayed = data_topics(dir / "replay" / "recording.mcap");
+  ASSERT_FALSE(original.empty());
+  EXPECT_EQ(original.size(), replayed.size());
+  for (const auto& [topic, count] : original) {
+    ASSERT_TRUE(replayed.count(topic)) << topic;
+    EXPECT_GT(replayed.at(topic), 0) << topic;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Recording, ShippedScenario,
+                         ::testing::Values(ShippedCase{"board-demo", "3", false}, ShippedCase{"forest", "3", false},
+                                           ShippedCase{"mars-camera", "2", true}, ShippedCase{"mars-traverse", "3", true}),
+                         [](const auto& param_info) {
+                           std::string name = param_info.param.scenario;
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
+
+TEST(Recording, LogCatReadsWhatATruncatedRecordingHoldsAndRecoverKeepsEmptyChannels) {
+  const fs::path dir = scratch("rec-truncated");
+  const fs::path file = dir / "all.mcap";
+  // board-demo records every output; board.events gets its first message at t = 10 s (the
+  // schedule), so a file cut at a quarter has that channel without messages.
+  ASSERT_EQ(sh(kVtb + " run " + kSource + "/scenarios/board-demo.yaml -q --out " + (dir / "run").string() + " --record " +
+               file.string())
+                .status,
+            0);
+  const auto complete = data_topics(file);
+  ASSERT_TRUE(complete.count("board.events"));
+  fs::resize_file(file, fs::file_size(file) / 4);
+  const Result info = sh(kVtb + " log info --json " + file.string());
+  ASSERT_EQ(info.status, 0) << info.output;
+  EXPECT_TRUE(json::parse(info.output)["truncated"].get<bool>());
+
+  const Result cat = sh(kVtb + " log cat " + file.string() + " --topic walk.out");
+  EXPECT_EQ(cat.status, 0) << cat.output;
+  std::size_t lines = 0;
+  std::stringstream in(cat.output);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("{\"topic\":\"walk.out\"", 0) == 0) ++lines;
+  }
+  EXPECT_GT(lines, 100U) << cat.output.substr(0, 2000);
+  EXPECT_NE(cat.output.find("vtb log recover"), std::string::npos) << "the note names the repair";
+
+  const fs::path fixed = dir / "fixed.mcap";
+  const Result recover = sh(kVtb + " log recover " + file.string() + " " + fixed.string());
+  ASSERT_EQ(recover.status, 0) << recover.output;
+  const auto recovered = data_topics(fixed);
+  for (const auto& [topic, count] : complete) EXPECT_TRUE(recovered.count(topic)) << topic << " was dropped";
+  EXPECT_EQ(recovered.at("board.events"), 0);
+
+  // What cannot be read at all is refused with the command that repairs files, not a function.
+  const fs::path garbage = dir / "garbage.mcap";
+  std::ofstream(garbage) << "this is not an MCAP file at all";
+  const Result bad = sh(kVtb + " log cat " + garbage.string());
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("vtb log recover"), std::string::npos) << bad.output;
+  EXPECT_EQ(bad.output.find("vtb::mcap"), std::string::npos) << bad.output;
+  const Result replay = sh(kVtb + " replay " + file.string() + " --scenario " + kSource + "/scenarios/board-demo.yaml -q --out " +
+                           (dir / "replay").string());
+  EXPECT_EQ(replay.status, 2) << replay.output;
+  EXPECT_NE(replay.output.find("vtb log recover"), std::string::npos) << replay.output;
+  EXPECT_EQ(replay.output.find("vtb::mcap"), std::string::npos) << replay.output;
 }
 
 }  // namespace

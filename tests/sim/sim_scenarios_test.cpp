@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -182,6 +183,32 @@ TEST(SimScenarios, WorldExportWritesTheCatalogue) {
   EXPECT_LT(j["features"].size(), lines);
   const Result bad = vtb("world export " + source("scenarios/forest.yaml") + " -o " + (out / "x.txt").string());
   EXPECT_EQ(bad.status, 2) << bad.output;
+}
+
+TEST(SimScenarios, WorldExportGeoJsonHasLongitudeLatitudeAboutTheGeodeticOrigin) {
+  // The forest with a record section that places the map origin in Finland (on Earth's sphere).
+  const fs::path out = scratch("world-export-geo");
+  fs::create_directories(out);
+  std::ifstream in(source("scenarios/forest.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text += "\nrecord:\n  file: r.mcap\n  geodetic_origin: {latitude_deg: 60.2, longitude_deg: 24.9, radius_m: 6371000}\n";
+  std::ofstream(out / "forest-fi.yaml") << text;
+  const Result geo = vtb("world export " + (out / "forest-fi.yaml").string() + " -o " + (out / "trees.geojson").string() +
+                         " --set world.forest.size_x_m=60 --set world.forest.size_y_m=60");
+  ASSERT_EQ(geo.status, 0) << geo.output;
+  const auto j = nlohmann::json::parse(std::ifstream(out / "trees.geojson"));
+  ASSERT_GT(j["features"].size(), 100u);
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  const double cos_lat = std::cos(60.2 / kDeg);
+  for (const auto& f : j["features"]) {
+    const auto& p = f["properties"];
+    const auto& c = f["geometry"]["coordinates"];
+    const double x = p["x_m"].get<double>();
+    const double y = p["y_m"].get<double>();
+    ASSERT_NEAR(c[0].get<double>(), 24.9 + x / (6371000.0 * cos_lat) * kDeg, 1e-9) << f.dump();
+    ASSERT_NEAR(c[1].get<double>(), 60.2 + y / 6371000.0 * kDeg, 1e-9) << f.dump();
+    ASSERT_DOUBLE_EQ(c[2].get<double>(), p["z_m"].get<double>());
+  }
 }
 
 struct BadCase {

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -111,6 +112,15 @@ TEST(SweepEndToEnd, QuickSweepRunsEveryParameterSetAndSeed) {
   const std::string html = read_text(out / "sweep.html");
   EXPECT_NE(html.find("★ best"), std::string::npos);
   EXPECT_NE(r.output.find("best set"), std::string::npos) << r.output;
+  // What quick.yaml's comment says: the smaller step wins, with the offset 1.5 (the walk drifts
+  // below zero with these seeds).
+  EXPECT_NE(r.output.find("walk.sigma=0.05 offset.value=1.5"), std::string::npos) << r.output;
+  std::ifstream comment_in(source("sweeps/quick.yaml"));
+  const std::string quick((std::istreambuf_iterator<char>(comment_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(quick.find("with it the offset 1.5, not 0"), std::string::npos) << "the comment states the winner";
+  // The last progress line counts runs once: "done (8 of 8 runs) in 1.23 s, 0 failed".
+  EXPECT_NE(r.output.find("sweep quick: done (8 of 8 runs) in "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(" s runs"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(out / "runs" / rows[0].at("id") / "log.txt"));
 }
 
