@@ -10,7 +10,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(VTB_BUILD_TESTS "Build the unit and integration tests" ON)
 option(VTB_BUILD_INTEGRATION_TESTS "Build the vtb program and the integration tests in tests/ (with VTB_BUILD_TESTS)" ON)
 option(VTB_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(VTB_WERROR "Treat warnings as errors on vtb's own targets" ON)
+# Off in a plain configure, so that a user's or a packager's build does not break on a newer
+# compiler's warning; the CMake presets (developers) and CI switch it on.
+option(VTB_WERROR "Treat warnings as errors on vtb's own targets (the presets and CI set it)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(VtbTargets)
