@@ -1,8 +1,10 @@
 # A small example sweep (docs/sweeps.md): 2 parameters x 2 values x 2 seeds = 8 runs of the IO-board
 # demo (20 s of sim time each; the whole sweep takes seconds).
 #   vtb sweep sweeps/quick.yaml --out out/quick --jobs 2
-# The demo's counter reports the rms of the summed signal (count.rms): the set with the smaller
-# random-walk step and offset wins.
+# The demo's counter reports the rms of the summed signal (count.rms), ranked smallest first. The
+# smaller random-walk step wins, and with it the offset 1.5, not 0: with seeds 1 and 2 the walk
+# (times the gain) drifts below zero, so the constant +1.5 moves the sum towards zero (count.rms
+# 1.32 mean over the seeds, against 1.48 without the offset).
 description: IO-board demo — random-walk step size and constant offset against the rms of the summed signal
 scenario: ../scenarios/board-demo.yaml
 duration: 20            # seconds of sim time per run (the scenario's own duration is 20 too)
