@@ -185,7 +185,10 @@ TEST(FloatText, WriteUintWritesDecimal) {
       std::vector<std::uint32_t> array;
       for (std::size_t i = 0; i < n; ++i) array.push_back((*pool)[(i * 13 + n * 5) % pool->size()]);
       std::string expected = "[";
-      for (std::size_t i = 0; i < n; ++i) expected += (i > 0 ? "," : "") + std::to_string(array[i]);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (i > 0) expected += ',';
+        expected += std::to_string(array[i]);  // appended: `"," + std::to_string()` trips GCC 12's -Wrestrict at -O3
+      }
       expected += "]";
       for (Isa isa : {Isa::kScalar, Isa::kAvx2}) {
         if (!available(isa)) continue;

@@ -26,7 +26,9 @@ TEST(Ports, FanOutSharesOnePayloadWithoutCopies) {
   std::vector<std::unique_ptr<Host>> consumers;
   std::vector<Input<Scalar>*> inputs;
   for (int i = 0; i < 8; ++i) {
-    consumers.push_back(std::make_unique<Host>("c" + std::to_string(i)));
+    std::string name = "c";
+    name += std::to_string(i);  // not `"c" + std::to_string(i)`: a false -Wrestrict of GCC 12 at -O3
+    consumers.push_back(std::make_unique<Host>(name));
     inputs.push_back(&consumers.back()->in<Scalar>("in", InputKind::kTrigger, 4));
     out.connect(*inputs.back());
   }
