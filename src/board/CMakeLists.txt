@@ -1,9 +1,9 @@
 vtb_module(board
-  SOURCES board.cpp component.cpp float_text.cpp json_text.cpp param.cpp port.cpp registry.cpp scenario.cpp scheduler.cpp types.cpp
+  SOURCES board.cpp component.cpp frames.cpp float_text.cpp json_text.cpp param.cpp port.cpp registry.cpp scenario.cpp scheduler.cpp types.cpp
           util_components.cpp
   DEPS vtb::core nlohmann_json::nlohmann_json yaml-cpp fmt::fmt)
 
 vtb_unit_test(board_test
   SOURCES test/port_test.cpp test/param_test.cpp test/scenario_test.cpp test/board_test.cpp
-          test/scheduler_test.cpp test/json_text_test.cpp test/float_text_test.cpp
+          test/scheduler_test.cpp test/json_text_test.cpp test/float_text_test.cpp test/frames_test.cpp
   DEPS vtb::board)

@@ -27,6 +27,7 @@ void assign_param(ParamBase& param, const ScenarioValue& value) {
 Board::Board(const Scenario& scenario, const Registry& registry, const Resources* resources) : scenario_(scenario) {
   create_components(registry, resources);
   for (const auto& c : scenario_.connections) connect(c);
+  build_frames();
   compute_order();
   // Scheduled changes must name runtime parameters with valid values: check now, not mid-run.
   for (const auto& change : scenario_.schedule) {
@@ -162,6 +163,32 @@ void Board::connect(const ConnectionSpec& c) {
                      c.where, "an input takes one producer");
   }
   out->connect(*in);
+}
+
+void Board::build_frames() {
+  for (const auto& c : owned_) {
+    for (const FrameLink& link : c->declared_frames_) {
+      try {
+        frames_.add(link);
+      } catch (const InputError& e) {
+        const ComponentSpec* spec = scenario_.find_component(c->name());
+        throw spec != nullptr ? e.located(spec->where) : e;
+      }
+    }
+  }
+  for (const auto& c : owned_) {
+    for (const auto& d : c->declared_moving_frames_) {
+      const OutputBase* source = d.output != nullptr ? d.output : d.input->source();
+      if (source == nullptr) continue;
+      if (const FrameLink* fixed = frames_.link_to(d.child)) {
+        throw InputError(fmt::format("component '{}' declares frame '{}' as moving in '{}', but {} declared it fixed in '{}'",
+                                     c->name(), d.child, d.parent, fixed->declared_by, fixed->parent),
+                         std::nullopt, "a frame has one parent");
+      }
+      moving_frames_.push_back(MovingFrame{d.parent, d.child, source, c->name()});
+    }
+  }
+  for (const auto& c : owned_) c->frames_ = &frames_;
 }
 
 void Board::compute_order() {

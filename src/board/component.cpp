@@ -34,6 +34,23 @@ void Component::run_bypass() {
   for (auto& forward : bypasses_) forward();
 }
 
+void Component::declare_frame(std::string child, std::string_view parent, const Isometry3& T_parent_child) {
+  declared_frames_.push_back(FrameLink{std::string(parent), std::move(child), T_parent_child, name_});
+}
+
+void Component::declare_moving_frame(std::string_view child, std::string_view parent, const OutputBase& source) {
+  declared_moving_frames_.push_back(MovingDeclaration{std::string(parent), std::string(child), &source, nullptr});
+}
+
+void Component::declare_moving_frame(std::string_view child, std::string_view parent, const InputBase& source) {
+  declared_moving_frames_.push_back(MovingDeclaration{std::string(parent), std::string(child), nullptr, &source});
+}
+
+const FrameTree& Component::frames() const {
+  static const FrameTree kEmpty;
+  return frames_ != nullptr ? *frames_ : kEmpty;
+}
+
 void Component::request_stop(std::string reason) {
   stop_reason_ = reason.empty() ? std::string("stop requested") : std::move(reason);
 }

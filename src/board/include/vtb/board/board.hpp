@@ -1,13 +1,15 @@
 #pragma once
 // The board: all components of a scenario and their connections, checked. Building a board
 // creates every component, sets and validates its parameters, configures it, wires and
-// type-checks every connection, rejects trigger cycles, and fixes the execution order.
+// type-checks every connection, builds the frame tree from the frames the components declared,
+// rejects trigger cycles, and fixes the execution order.
 
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "vtb/board/component.hpp"
+#include "vtb/board/frames.hpp"
 #include "vtb/board/registry.hpp"
 #include "vtb/board/scenario.hpp"
 #include "vtb/board/types.hpp"
@@ -38,6 +40,11 @@ class Board {
   [[nodiscard]] Component* find(std::string_view name) const;
   [[nodiscard]] Component& get(std::string_view name) const;  // throws InputError
   [[nodiscard]] BoardEvents& events() const { return *events_; }
+  /// The fixed frames every component declared (sensor mounts, world -> map, ...).
+  [[nodiscard]] const FrameTree& frames() const { return frames_; }
+  /// The moving frames the components declared, in component order (those declared on an input
+  /// that is not connected are left out).
+  [[nodiscard]] const std::vector<MovingFrame>& moving_frames() const { return moving_frames_; }
 
   /// Changes a runtime-changeable parameter while running; publishes an Event stamped `now`.
   /// Throws InputError if the parameter does not exist, is not runtime-changeable, or the value is invalid.
@@ -49,6 +56,7 @@ class Board {
  private:
   void create_components(const Registry& registry, const Resources* resources);
   void connect(const ConnectionSpec& connection);
+  void build_frames();
   void compute_order();
   template <class IndexOf>
   void order_with_passive_edges(IndexOf index_of);
@@ -57,6 +65,8 @@ class Board {
   std::vector<std::unique_ptr<Component>> owned_;
   BoardEvents* events_ = nullptr;
   std::vector<Component*> order_;
+  FrameTree frames_;
+  std::vector<MovingFrame> moving_frames_;
 };
 
 /// Sets a parameter from a scenario value (the type decides how the YAML is read); errors are

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "vtb/board/frames.hpp"
 #include "vtb/board/param.hpp"
 #include "vtb/board/port.hpp"
 #include "vtb/board/resources.hpp"
@@ -148,6 +149,21 @@ class Component {
     });
   }
 
+  /// Declares a fixed frame this component defines: `child` sits at T_parent_child in `parent`
+  /// (a sensor's mount: declare_frame(name(), kBaseLinkFrame, T_base_sensor)). Call it in
+  /// configure(); the board builds its frame tree from every component's declarations.
+  void declare_frame(std::string child, std::string_view parent, const Isometry3& T_parent_child);
+  /// Declares that the samples of `source` (an output of this component) place `child` in
+  /// `parent` over time: their pose is T_parent_child at their stamp (the localization's map ->
+  /// odom). Only a recording's transform tree uses it.
+  void declare_moving_frame(std::string_view child, std::string_view parent, const OutputBase& source);
+  /// The same for the samples arriving on `source` (an input of this component): the output
+  /// connected to it carries the transform (the dead reckoning a localization uses: odom ->
+  /// base_link). Nothing is declared while the input is not connected.
+  void declare_moving_frame(std::string_view child, std::string_view parent, const InputBase& source);
+  /// The board's frame tree, from start() on (an empty tree for a component outside a board).
+  [[nodiscard]] const FrameTree& frames() const;
+
   /// Adopts an output port made at run time (Registry::make_output); returns it.
   OutputBase& adopt_output(std::unique_ptr<OutputBase> port) {
     OutputBase& ref = *port;
@@ -196,6 +212,15 @@ class Component {
   bool triggered_ = false;
   std::string stop_reason_;
   std::vector<TimeNs> wakeups_;
+  struct MovingDeclaration {
+    std::string parent;
+    std::string child;
+    const OutputBase* output = nullptr;  // one of output, input
+    const InputBase* input = nullptr;
+  };
+  std::vector<FrameLink> declared_frames_;
+  std::vector<MovingDeclaration> declared_moving_frames_;
+  const FrameTree* frames_ = nullptr;  // set by the board
 };
 
 }  // namespace vtb
