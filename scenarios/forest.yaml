@@ -82,23 +82,22 @@ components:
   - name: compass_error
     type: error.compass
     params: {sigma_rad: 0.02, bias_rad: 0.03}
-  # Tree detectors on both (realistic) scans, one local landmark map per instant.
+  # Tree detectors on both (realistic) scans, one local landmark map per instant. Each looks its
+  # laser's mount up in the frame tree by the scan's frame (laser_front, laser_rear).
   - name: trees_front
     type: perception.laser_tree_detector
-    params: {x_m: 2.4, z_m: 1.5}
   - name: trees_rear
     type: perception.laser_tree_detector
-    params: {x_m: -2.4, z_m: 1.5, yaw_rad: 3.14159265}
   - name: trees
     type: perception.merge_landmarks
   # Each detector scored against the truth catalogue: a trunk counts as in view when at least 4
-  # beams of the ideal scan hit it.
+  # beams of the ideal scan hit it; the detections lie at the height of the scan's laser.
   - name: score_trees_front
     type: experiment.detection_score
-    params: {classes: tree, gate_m: 1.0, min_beams: 4, detection_height_m: 1.5}
+    params: {classes: tree, gate_m: 1.0, min_beams: 4, detection_height: scan}
   - name: score_trees_rear
     type: experiment.detection_score
-    params: {classes: tree, gate_m: 1.0, min_beams: 4, detection_height_m: 1.5}
+    params: {classes: tree, gate_m: 1.0, min_beams: 4, detection_height: scan}
   # The Visual GPS: global initialization over the whole stand (position unknown; heading within
   # 3 sigma of the compass), then tracking on every local tree map.
   - name: visual_gps

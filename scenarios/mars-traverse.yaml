@@ -81,19 +81,20 @@ components:
   - name: inclinometer
     type: sim.inclinometer
     params: {rate_hz: 10, z_m: 0.4}
-  # Rock detector on the 3D lidar (mount = the lidar's), scored against the truth catalogue: a rock
-  # counts as in view when it is at least 0.3 m across, within 20 m and hit by 4 ideal beams at
-  # least 0.1 m above its base (hits at its foot cannot be told from the ground).
+  # Rock detector on the 3D lidar (its mount comes from the frame tree, by the scan's frame),
+  # scored against the truth catalogue: a rock counts as in view when it is at least 0.3 m across,
+  # within 20 m and hit by 4 ideal beams at least 0.1 m above its base (hits at its foot cannot be
+  # told from the ground).
   - name: lidar_noise
     type: error.range_noise
     params: {sigma_m: 0.02, sigma_per_m: 0.0005}
   - name: rocks_lidar
     type: perception.laser_rock_detector
-    params: {z_m: 1.6, max_range_m: 20}
+    params: {max_range_m: 20}
   - name: score_rocks_lidar
     type: experiment.detection_score
     params: {classes: rock, gate_m: 1.0, min_beams: 4, min_diameter_m: 0.3, max_range_m: 20,
-             min_hit_height_m: 0.1, sensor_z_m: 1.6}
+             min_hit_height_m: 0.1}
   # The Visual GPS on the detected rocks; odometry carries the pose between them.
   - name: visual_gps
     type: localization.visual_gps

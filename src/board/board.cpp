@@ -177,9 +177,14 @@ void Board::build_frames() {
     }
   }
   for (const auto& c : owned_) {
-    for (const auto& d : c->declared_moving_frames_) {
+    // A component's moving frames belong together (map -> odom is meaningful only with the
+    // odometry it was computed from): one without a source drops them all.
+    const auto& declared = c->declared_moving_frames_;
+    if (std::any_of(declared.begin(), declared.end(), [](const auto& d) { return d.output == nullptr && !d.input->connected(); })) {
+      continue;
+    }
+    for (const auto& d : declared) {
       const OutputBase* source = d.output != nullptr ? d.output : d.input->source();
-      if (source == nullptr) continue;
       if (const FrameLink* fixed = frames_.link_to(d.child)) {
         throw InputError(fmt::format("component '{}' declares frame '{}' as moving in '{}', but {} declared it fixed in '{}'",
                                      c->name(), d.child, d.parent, fixed->declared_by, fixed->parent),

@@ -8,8 +8,8 @@
 #include <tuple>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/suggest.hpp"
 #include "vtb/robot/rover_component.hpp"
-#include "vtb/sensors/sim/mounted.hpp"
 #include "vtb/world/world.hpp"
 
 namespace vtb::experiment {
@@ -47,6 +47,13 @@ std::vector<std::string> split_classes(const std::string& text) {
 }
 
 }  // namespace
+
+DetectionHeight parse_detection_height(const std::string& name) {
+  if (name == "base") return DetectionHeight::kBase;
+  if (name == "scan") return DetectionHeight::kScan;
+  throw InputError(fmt::format("detection_height '{}' is neither 'base' nor 'scan'", name), std::nullopt,
+                   suggestion_for(name, {"base", "scan"}));
+}
 
 void DetectionScoreOptions::validate() const {
   if (classes.empty()) throw InputError("detection_score needs at least one class in 'classes'");
@@ -112,10 +119,15 @@ std::vector<std::size_t> DetectionScorer::candidates_near(const Vec2& p, double 
   return out;
 }
 
-void DetectionScorer::add_frame(const LandmarkObservations& detections, const Isometry3& T_world_robot,
-                                const LaserScan* ideal_scan) {
+void DetectionScorer::add_frame(const LandmarkObservations& detections, const Isometry3& T_world_base,
+                                const IdealScan* ideal) {
+  if (config_.detection_height == DetectionHeight::kScan && ideal == nullptr) {
+    throw InputError("detection_height 'scan' needs the ideal scan (its sensor's height)", std::nullopt,
+                     "connect the ideal scan of the detector's laser to the score's input 'scan'");
+  }
   ++frames_;
-  const Vec2 robot = T_world_robot.translation().head<2>();
+  const Vec2 robot = T_world_base.translation().head<2>();
+  const LaserScan* ideal_scan = ideal != nullptr ? &ideal->scan : nullptr;
 
   // Visible landmarks (indices, ascending).
   std::vector<std::size_t> visible_list;
@@ -126,7 +138,7 @@ void DetectionScorer::add_frame(const LandmarkObservations& detections, const Is
   if (ideal_scan != nullptr) {
     ids_.clear();
     const bool by_height = config_.min_hit_height_m > 0.0;
-    const Isometry3 T_world_sensor = T_world_robot * config_.T_robot_sensor;
+    const Isometry3 T_world_sensor = T_world_base * ideal->T_base_sensor;
     const std::size_t n = std::min(ideal_scan->object_id.size(), ideal_scan->range_m.size());
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t id = ideal_scan->object_id[i];
@@ -168,6 +180,7 @@ void DetectionScorer::add_frame(const LandmarkObservations& detections, const Is
     std::uint32_t truth_id;
   };
   std::vector<Det> dets;
+  const double height_m = config_.detection_height == DetectionHeight::kScan ? ideal->T_base_sensor.translation().z() : 0.0;
   for (const auto& o : detections.landmarks) {
     if (!std::isfinite(o.x_m) || !std::isfinite(o.y_m)) {
       ++invalid_;
@@ -177,7 +190,7 @@ void DetectionScorer::add_frame(const LandmarkObservations& detections, const Is
       ++unscored_;
       continue;
     }
-    const Vec3 p = T_world_robot * Vec3(o.x_m, o.y_m, config_.detection_height_m);
+    const Vec3 p = T_world_base * Vec3(o.x_m, o.y_m, height_m);
     dets.push_back({p.head<2>(), o.landmark_class, o.diameter_m, o.truth_id});
   }
 
@@ -254,16 +267,11 @@ DetectionScore::DetectionScore(const ComponentContext& ctx)
       min_beams_(param<std::int64_t>("min_beams", 3).range(1, 1000000).doc("ideal-scan beams on a landmark that make it visible")),
       min_diameter_(param<double>("min_diameter_m", 0.0).unit("m").range(0.0, 1e4).doc("smaller landmarks are never counted as visible")),
       max_range_(param<double>("max_range_m", 30.0).unit("m").range(1e-6, 1e6).doc("farther landmarks are never counted as visible")),
-      detection_height_(param<double>("detection_height_m", 0.0).unit("m").range(-100.0, 100.0)
-                            .doc("robot-frame height of the detections (a 2D tree detector: the laser's z_m)")),
+      detection_height_(param<std::string>("detection_height", "base").one_of({"base", "scan"})
+                            .doc("base_link height of the detections: base (z 0, on the base plane) or scan (the z of "
+                                 "the scan sensor's mount, from the frame tree: a 2D tree detector's cut; needs `scan`)")),
       min_hit_height_(param<double>("min_hit_height_m", 0.0).unit("m").range(0.0, 100.0)
                           .doc("only ideal-scan hits this high above the landmark's base count for visibility (0: all)")),
-      sensor_x_(param<double>("sensor_x_m", 0.0).unit("m").range(-100.0, 100.0).doc("scan mount, forward (set to the laser's mounting; for min_hit_height_m)")),
-      sensor_y_(param<double>("sensor_y_m", 0.0).unit("m").range(-100.0, 100.0).doc("scan mount, left")),
-      sensor_z_(param<double>("sensor_z_m", 0.0).unit("m").range(-100.0, 100.0).doc("scan mount, up")),
-      sensor_roll_(param<double>("sensor_roll_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("scan mount roll")),
-      sensor_pitch_(param<double>("sensor_pitch_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("scan mount pitch")),
-      sensor_yaw_(param<double>("sensor_yaw_rad", 0.0).unit("rad").range(-6.3, 6.3).doc("scan mount yaw")),
       prefix_(param<std::string>("prefix", "").doc("metric name prefix (default: the component name)")) {}
 
 void DetectionScore::configure() {
@@ -273,10 +281,8 @@ void DetectionScore::configure() {
   config.min_beams = min_beams_.value();
   config.min_diameter_m = min_diameter_.value();
   config.max_range_m = max_range_.value();
-  config.detection_height_m = detection_height_.value();
+  config.detection_height = height_ = parse_detection_height(detection_height_.value());
   config.min_hit_height_m = min_hit_height_.value();
-  config.T_robot_sensor = sim::mount_transform(sensor_x_.value(), sensor_y_.value(), sensor_z_.value(),
-                                               sensor_roll_.value(), sensor_pitch_.value(), sensor_yaw_.value());
   const world::World* w = resources() != nullptr ? resources()->find<const world::World>() : nullptr;
   if (w == nullptr) {
     throw InputError(fmt::format("{} ({}) scores against the world's truth catalogue, but there is no world", name(), type()),
@@ -294,6 +300,10 @@ void DetectionScore::start(TimeNs) {
     throw InputError(fmt::format("'{}' ({}) has no truth: its input 'truth' is not connected", name(), type()),
                      std::nullopt, fmt::format("add 'rover.truth -> {}.truth' or a 'robot' section", name()));
   }
+  if (height_ == DetectionHeight::kScan && !scan_.connected()) {
+    throw InputError(fmt::format("'{}' ({}): detection_height 'scan' needs the ideal scan on input 'scan'", name(), type()),
+                     std::nullopt, fmt::format("connect the detector laser's ideal scan: 'LASER.scan -> {}.scan'", name()));
+  }
 }
 
 void DetectionScore::react(TimeNs) {
@@ -308,17 +318,20 @@ void DetectionScore::react(TimeNs) {
       return;
     }
     const Isometry3 pose = robot::to_isometry(truth->value());
-    const LaserScan* scan = nullptr;
-    if (scan_.connected()) {
-      for (const auto& s : scans_) {
-        if (s.stamp == d.stamp) scan = &s.value();
-      }
-      if (scan == nullptr) {
-        ++frames_without_scan_;
-        return;
-      }
+    if (!scan_.connected()) {
+      scorer_->add_frame(d.value(), pose, nullptr);
+      return;
     }
-    scorer_->add_frame(d.value(), pose, scan);
+    const Sample<LaserScan>* scan = nullptr;
+    for (const auto& s : scans_) {
+      if (s.stamp == d.stamp) scan = &s;
+    }
+    if (scan == nullptr) {
+      ++frames_without_scan_;
+      return;
+    }
+    const IdealScan ideal{scan->value(), mounts_.T_target(frames(), scan->frame)};
+    scorer_->add_frame(d.value(), pose, &ideal);
   });
   (void)truth_.latest();  // mark read (the newest is what counts)
 }

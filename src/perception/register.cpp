@@ -12,17 +12,18 @@ void register_perception_types(Registry& registry) {
       "perception.laser_tree_detector", ComponentKind::kPerception,
       "Tree trunks in a 2D laser scan: segments at range discontinuities (break distance growing with range), "
       "circle fit per segment (algebraic, then geometric Gauss-Newton), rejection by diameter, fit residual, point "
-      "count and arc; trunk centres with diameter and covariance in the robot frame (set the mount parameters to "
-      "the laser's mounting).");
+      "count and arc; trunk centres with diameter and covariance in base_link (the laser's mount comes from the "
+      "frame tree, by the scan's frame).");
   registry.add_component<perception::LaserRockDetector>(
       "perception.laser_rock_detector", ComponentKind::kPerception,
-      "Rocks in a 3D or tilted 2D laser scan: points into the robot frame by the full mount pose, a local ground "
+      "Rocks in a 3D or tilted 2D laser scan: points into base_link by the laser's mount (from the frame tree, by "
+      "the scan's frame), a local ground "
       "plane per cell from the lowest points (lower envelope), points above it clustered on a grid, PCA ellipse "
       "footprint, diameter, height and centre, rejection by size.");
   registry.add_component<perception::MergeLandmarks>(
       "perception.merge_landmarks", ComponentKind::kPerception,
       "One local landmark map from several detectors: all detections published on inputs a-d in one instant, "
-      "as one sample stamped with that instant (robot frame).");
+      "as one sample stamped with that instant (base_link).");
 }
 
 }  // namespace vtb

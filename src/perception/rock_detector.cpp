@@ -334,8 +334,8 @@ void LaserRockDetector::configure() {
   configure_detector(config_);
 }
 
-LandmarkObservations LaserRockDetector::detect(const LaserScan& scan) {
-  return detect_rocks(scan, T_robot_sensor(), config_, &stats_);
+LandmarkObservations LaserRockDetector::detect(const LaserScan& scan, const Isometry3& T_base_sensor) {
+  return detect_rocks(scan, T_base_sensor, config_, &stats_);
 }
 
 nlohmann::json LaserRockDetector::report() const {

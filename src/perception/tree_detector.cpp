@@ -210,8 +210,8 @@ void LaserTreeDetector::configure() {
   configure_detector(config_);
 }
 
-LandmarkObservations LaserTreeDetector::detect(const LaserScan& scan) {
-  return detect_trees(scan, T_robot_sensor(), config_, &stats_);
+LandmarkObservations LaserTreeDetector::detect(const LaserScan& scan, const Isometry3& T_base_sensor) {
+  return detect_trees(scan, T_base_sensor, config_, &stats_);
 }
 
 nlohmann::json LaserTreeDetector::report() const {

@@ -40,6 +40,7 @@ RoverComponent::RoverComponent(const ComponentContext& ctx) : Component(ctx) {
 }
 
 void RoverComponent::configure() {
+  declare_frame(std::string(kMapFrame), kWorldFrame, Isometry3::Identity());
   const auto* world = resources() != nullptr ? resources()->find<const world::World>() : nullptr;
   if (world == nullptr) {
     throw InputError("the rover needs a world to drive on", std::nullopt, "add a 'world' section to the scenario");

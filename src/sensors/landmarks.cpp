@@ -60,8 +60,8 @@ LandmarkObservations PayloadTraits<LandmarkObservations>::from_json(const json& 
 
 json PayloadTraits<LandmarkObservations>::schema() {
   const json item = json_schema::object({{"class", json_schema::string("landmark class")},
-                                         {"x_m", json_schema::number("robot frame, forward")},
-                                         {"y_m", json_schema::number("robot frame, left")},
+                                         {"x_m", json_schema::number("base_link, forward")},
+                                         {"y_m", json_schema::number("base_link, left")},
                                          {"range_m", json_schema::number()},
                                          {"bearing_rad", json_schema::number()},
                                          {"diameter_m", json_schema::number("0 = unknown")},

@@ -346,6 +346,8 @@ json PayloadTraits<Inclination>::schema() {
                              {"roll_rad", "pitch_rad"}, "vtb.Inclination");
 }
 
+std::string optical_frame(std::string_view camera_frame) { return std::string(camera_frame) + "_optical"; }
+
 std::uint32_t Image::bytes_per_pixel(std::string_view encoding) {
   if (encoding == "mono8") return 1;
   if (encoding == "rgb8") return 3;

@@ -157,16 +157,15 @@ TEST(BoardFrames, CollectsEveryDeclarationAfterConfigure) {
       "connections:\n  - c.out -> a.in\n");
   EXPECT_EQ(board->frames().frames(), (std::vector<std::string>{"a", "b", "base_link"}));
   EXPECT_EQ(board->frames().lookup("base_link", "b").translation(), Vec3(-1.0, 0.0, 1.0));
-  // a's input is connected (c.out carries odom -> base_link), b's is not.
-  ASSERT_EQ(board->moving_frames().size(), 3u);
+  // a's input is connected (c.out carries odom -> base_link); b's is not, so b declares neither
+  // of its moving frames.
+  ASSERT_EQ(board->moving_frames().size(), 2u);
   EXPECT_EQ(board->moving_frames()[0].child, "odom");
   EXPECT_EQ(board->moving_frames()[0].source, board->get("a").find_output("out"));
   EXPECT_EQ(board->moving_frames()[1].child, "base_link");
   EXPECT_EQ(board->moving_frames()[1].parent, "odom");
   EXPECT_EQ(board->moving_frames()[1].source, board->get("c").find_output("out"));
   EXPECT_EQ(board->moving_frames()[1].declared_by, "a");
-  EXPECT_EQ(board->moving_frames()[2].declared_by, "b");
-  EXPECT_EQ(board->moving_frames()[2].child, "odom");
 
   board->get("a").start(0);
   EXPECT_EQ(static_cast<Mounted&>(board->get("a")).T_base_self.translation(), Vec3(2.0, 0.0, 1.0));
@@ -176,7 +175,8 @@ TEST(BoardFrames, AFrameBothFixedAndMovingIsAnError) {
   // A sensor named "odom" mounts the frame "odom" on base_link, and its output also declares
   // "odom" as moving in the map: one frame, two parents.
   try {
-    (void)mounted_board("  - name: odom\n    type: test.mounted\n");
+    (void)mounted_board("  - name: odom\n    type: test.mounted\n  - name: c\n    type: util.constant\n",
+                        "connections:\n  - c.out -> odom.in\n");
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("frame 'odom'"), std::string::npos) << e.what();

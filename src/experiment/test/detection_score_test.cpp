@@ -100,7 +100,9 @@ TEST(DetectionScorer, IdealScanDecidesVisibility) {
   scan.object_id = {1, 1, 1, 2, 2, 0, 5, 5, 5, 5};  // tree 1: 3 beams, tree 2: 2 beams, rock 5: 4 beams
   LandmarkObservations obs;
   obs.landmarks = {det("tree", 5.0, 0.0, 0.3), det("tree", 8.0, 0.0, 0.4), det("rock", 5.0, -2.1, 0.9)};
-  scorer.add_frame(obs, planar(10.0, 0.0, M_PI / 2.0), &scan);
+  const Isometry3 T_base_sensor = Isometry3::Identity();
+  const IdealScan ideal{scan, T_base_sensor};
+  scorer.add_frame(obs, planar(10.0, 0.0, M_PI / 2.0), &ideal);
   const ClassScore& t = scorer.scores().at("tree");
   const ClassScore& r = scorer.scores().at("rock");
   EXPECT_EQ(t.true_positives, 1u);  // tree 1
@@ -111,7 +113,7 @@ TEST(DetectionScorer, IdealScanDecidesVisibility) {
   // A rock detection near a tree is not a tree: class matters.
   LandmarkObservations wrong;
   wrong.landmarks = {det("rock", 5.0, 0.0, 0.3)};
-  scorer.add_frame(wrong, planar(10.0, 0.0, M_PI / 2.0), &scan);
+  scorer.add_frame(wrong, planar(10.0, 0.0, M_PI / 2.0), &ideal);
   EXPECT_EQ(r.false_positives, 1u);
   EXPECT_EQ(r.false_negatives, 1u);
   EXPECT_EQ(t.false_negatives, 1u);
@@ -122,8 +124,9 @@ TEST(DetectionScorer, HitsAtTheFootOfARockDoNotMakeItVisible) {
   config.classes = {"rock"};
   config.min_beams = 3;
   config.min_hit_height_m = 0.1;
-  config.T_robot_sensor.translation() = Vec3(0.0, 0.0, 1.0);  // the laser 1 m above the base
   DetectionScorer scorer(catalogue(), config);
+  Isometry3 T_base_sensor = Isometry3::Identity();
+  T_base_sensor.translation() = Vec3(0.0, 0.0, 1.0);  // the laser 1 m above the base
   // Beams straight ahead, 5 m long: hit heights 1 + 5 sin(el) above the rock's base (z = 0).
   auto beam_scan = [](int high, int low) {
     LaserScan s;
@@ -137,11 +140,40 @@ TEST(DetectionScorer, HitsAtTheFootOfARockDoNotMakeItVisible) {
     return s;
   };
   const LaserScan foot = beam_scan(2, 6);  // 8 beams on rock 5, only 2 of them 0.1 m up
-  scorer.add_frame({}, planar(10.0, 0.0, M_PI / 2.0), &foot);
+  const IdealScan at_foot{foot, T_base_sensor};
+  scorer.add_frame({}, planar(10.0, 0.0, M_PI / 2.0), &at_foot);
   EXPECT_EQ(scorer.scores().at("rock").false_negatives, 0u);
   const LaserScan face = beam_scan(3, 0);
-  scorer.add_frame({}, planar(10.0, 0.0, M_PI / 2.0), &face);
+  const IdealScan on_face{face, T_base_sensor};
+  scorer.add_frame({}, planar(10.0, 0.0, M_PI / 2.0), &on_face);
   EXPECT_EQ(scorer.scores().at("rock").false_negatives, 1u);
+}
+
+TEST(DetectionScorer, ScanHeightPlacesDetectionsAtTheSensorsHeight) {
+  // The base at (10, 0) looking north, rolled by 0.2 rad (left side up): a point 1.5 m above the
+  // base is 1.5 sin(0.2) = 0.298 m to the robot's right (world +x) of the base-plane point.
+  Isometry3 T_world_base = planar(10.0, 0.0, M_PI / 2.0);
+  T_world_base.linear() = T_world_base.linear() * Eigen::AngleAxisd(0.2, Vec3::UnitX()).toRotationMatrix();
+  LandmarkObservations obs;
+  obs.landmarks = {det("tree", 5.0, 0.0, 0.3)};  // tree 1 lies at (10, 5): straight ahead
+  LaserScan scan;
+  scan.resize(3);
+  scan.object_id = {1, 1, 1};
+  Isometry3 T_base_sensor = Isometry3::Identity();
+  T_base_sensor.translation() = Vec3(0.0, 0.0, 1.5);
+  const IdealScan ideal{scan, T_base_sensor};
+  DetectionScoreOptions config;
+  DetectionScorer on_base(catalogue(), config);
+  on_base.add_frame(obs, T_world_base, &ideal);
+  EXPECT_NEAR(*on_base.scores().at("tree").position_rmse_m(), 0.0, 1e-12);
+  config.detection_height = DetectionHeight::kScan;
+  DetectionScorer at_scan(catalogue(), config);
+  at_scan.add_frame(obs, T_world_base, &ideal);
+  EXPECT_NEAR(*at_scan.scores().at("tree").position_rmse_m(), 1.5 * std::sin(0.2), 1e-12);
+  // Without the ideal scan there is no sensor height.
+  EXPECT_THROW(at_scan.add_frame(obs, T_world_base, nullptr), InputError);
+  EXPECT_EQ(parse_detection_height("scan"), DetectionHeight::kScan);
+  EXPECT_THROW((void)parse_detection_height("laser"), InputError);
 }
 
 TEST(DetectionScorer, UndefinedValuesAreNull) {

@@ -301,6 +301,7 @@ CameraShading Camera::shading() const {
 
 void Camera::configure() {
   MountedSensor::configure();
+  declare_frame(optical_frame(name()), name(), T_sensor_optical());
   if (!(far_.value() > near_.value())) {
     throw InputError(fmt::format("far_m ({}) must be larger than near_m ({})", far_.value(), near_.value()));
   }

@@ -40,6 +40,7 @@ const world::World& MountedSensor::require_world() const {
 
 void MountedSensor::configure() {
   T_base_sensor_ = mount_transform(x_.value(), y_.value(), z_.value(), roll_.value(), pitch_.value(), yaw_.value());
+  declare_frame(name(), kBaseLinkFrame, T_base_sensor_);
   const world::World* w = world();
   const auto* rover = resources() != nullptr ? resources()->find<const robot::RoverStart>() : nullptr;
   if (w == nullptr || rover == nullptr) return;

@@ -42,8 +42,8 @@ class Board {
   [[nodiscard]] BoardEvents& events() const { return *events_; }
   /// The fixed frames every component declared (sensor mounts, world -> map, ...).
   [[nodiscard]] const FrameTree& frames() const { return frames_; }
-  /// The moving frames the components declared, in component order (those declared on an input
-  /// that is not connected are left out).
+  /// The moving frames the components declared, in component order (none of a component one of
+  /// whose moving frames is declared on an input that is not connected).
   [[nodiscard]] const std::vector<MovingFrame>& moving_frames() const { return moving_frames_; }
 
   /// Changes a runtime-changeable parameter while running; publishes an Event stamped `now`.

@@ -159,7 +159,8 @@ class Component {
   void declare_moving_frame(std::string_view child, std::string_view parent, const OutputBase& source);
   /// The same for the samples arriving on `source` (an input of this component): the output
   /// connected to it carries the transform (the dead reckoning a localization uses: odom ->
-  /// base_link). Nothing is declared while the input is not connected.
+  /// base_link). A component's moving frames belong together: while such an input is not
+  /// connected, none of them is declared.
   void declare_moving_frame(std::string_view child, std::string_view parent, const InputBase& source);
   /// The board's frame tree, from start() on (an empty tree for a component outside a board).
   [[nodiscard]] const FrameTree& frames() const;

@@ -1,24 +1,27 @@
 #pragma once
 // experiment.detection_score: scores one detector's landmarks against the simulation truth.
 //
-// Inputs: `detections` (trigger; LandmarkObservations in the robot frame), `truth` (passive; the
+// Inputs: `detections` (trigger; LandmarkObservations in base_link), `truth` (passive; the
 // rover's true pose, rover.truth — wired automatically by the robot section), `scan` (passive,
-// optional; the IDEAL scan of the detector's laser). The catalogue is the world's.
+// optional; the IDEAL scan of the detector's laser). The catalogue is the world's. The scan's
+// sensor mount is looked up in the board's frame tree by the scan sample's frame (T_base_sensor),
+// never repeated as parameters.
 //
 // Definitions, per detections sample ("frame"), for every scored class k (param `classes`):
 //  - Detections are put into the world frame with the full true pose of the base:
-//    p = horizontal part of T_world_robot·(x_m, y_m, detection_height_m). detection_height_m is
-//    the height in the robot frame at which the detector saw the landmark (a 2D tree detector:
-//    the laser's z_m; a tilted base then moves the point sideways, as it moved the laser). 0 puts
-//    detections on the base plane. Detections of classes not scored are counted and ignored.
+//    p = horizontal part of T_world_base·(x_m, y_m, h). `detection_height` says where h is:
+//    "base": h = 0, on the base plane (a rock detector's ground-level centres); "scan": h = the
+//    z of the scan's sensor in base_link (a 2D tree detector cuts the trunks at the laser's
+//    height; a tilted base then moves the point sideways, as it moved the laser; needs `scan`).
+//    Detections of classes not scored are counted and ignored.
 //  - Candidates: catalogue landmarks of class k.
 //  - Visible set V_k: candidates with diameter >= min_diameter_m, horizontal distance to the
 //    robot <= max_range_m, and — when `scan` is connected — hit by at least min_beams beams of the
 //    ideal scan with the same stamp (object_id == the landmark's id). With min_hit_height_m > 0,
 //    only beams that hit the landmark at least that high above its catalogue position (rocks:
 //    the ground under the centre) count; the hit points are placed in the world with the truth
-//    pose and the sensor_* mount parameters (set them to the laser's mounting). A rock whose only
-//    hits are at its foot cannot be told from the ground, so it is not counted as in view.
+//    pose and the scan sensor's mount. A rock whose only hits are at its foot cannot be told from
+//    the ground, so it is not counted as in view.
 //  - Matching: all (detection, candidate) pairs of class k with distance <= gate_m, in increasing
 //    distance (ties: detection order, then id), assigned greedily one-to-one.
 //  - A detection matched to a visible landmark is a true positive (TP); matched to a candidate
@@ -43,6 +46,7 @@
 #include <vector>
 
 #include "vtb/board/component.hpp"
+#include "vtb/board/frames.hpp"
 #include "vtb/board/types.hpp"
 #include "vtb/core/geometry.hpp"
 #include "vtb/sensors/landmarks.hpp"
@@ -51,16 +55,29 @@
 
 namespace vtb::experiment {
 
+/// Where the detections lie in height in base_link (see above).
+enum class DetectionHeight {
+  kBase,  ///< "base": on the base plane, z = 0
+  kScan,  ///< "scan": at the z of the scan's sensor in base_link
+};
+/// "base" | "scan"; throws InputError otherwise.
+[[nodiscard]] DetectionHeight parse_detection_height(const std::string& name);
+
 struct DetectionScoreOptions {
   std::vector<std::string> classes{"tree"};  // scored landmark classes (world class names)
   double gate_m = 1.0;            // largest detection-to-landmark distance of a match
   std::int64_t min_beams = 3;     // ideal-scan beams that make a landmark visible
   double min_diameter_m = 0.0;    // smaller landmarks are never "visible"
   double max_range_m = 30.0;      // farther landmarks are never "visible"
-  double detection_height_m = 0.0;  // robot-frame z of the detections (see above)
-  double min_hit_height_m = 0.0;    // beams count for visibility only this high on the landmark
-  Isometry3 T_robot_sensor = Isometry3::Identity();  // the scan's mount (for min_hit_height_m)
+  DetectionHeight detection_height = DetectionHeight::kBase;  // base_link z of the detections
+  double min_hit_height_m = 0.0;  // beams count for visibility only this high on the landmark
   void validate() const;
+};
+
+/// The ideal scan of a frame and where its sensor sits on the base.
+struct IdealScan {
+  const LaserScan& scan;
+  const Isometry3& T_base_sensor;
 };
 
 /// Running counts of one class.
@@ -83,9 +100,9 @@ class DetectionScorer {
  public:
   DetectionScorer(const world::LandmarkCatalogue& catalogue, DetectionScoreOptions config);
 
-  /// Scores one frame. `T_world_robot`: the true pose of the base. `ideal_scan`: nullptr =
-  /// visibility by size and range only.
-  void add_frame(const LandmarkObservations& detections, const Isometry3& T_world_robot, const LaserScan* ideal_scan);
+  /// Scores one frame. `T_world_base`: the true pose of the base. `ideal`: nullptr = visibility
+  /// by size and range only (and then detection_height must be kBase: an InputError otherwise).
+  void add_frame(const LandmarkObservations& detections, const Isometry3& T_world_base, const IdealScan* ideal);
 
   [[nodiscard]] const std::map<std::string, ClassScore>& scores() const { return scores_; }
   [[nodiscard]] std::uint64_t frames() const { return frames_; }
@@ -119,7 +136,7 @@ class DetectionScore final : public Component {
 
  private:
   Input<LandmarkObservations>& detections_ =
-      input<LandmarkObservations>("detections", InputKind::kTrigger, "a detector's landmarks in the robot frame");
+      input<LandmarkObservations>("detections", InputKind::kTrigger, "a detector's landmarks in base_link");
   Input<Pose3DWithCovariance>& truth_ = input<Pose3DWithCovariance>(
       "truth", InputKind::kPassive, "true pose of the rover base (connect rover.truth; the robot section does it)", 1024);
   Input<LaserScan>& scan_ = input<LaserScan>(
@@ -129,16 +146,12 @@ class DetectionScore final : public Component {
   Param<std::int64_t>& min_beams_;
   Param<double>& min_diameter_;
   Param<double>& max_range_;
-  Param<double>& detection_height_;
+  Param<std::string>& detection_height_;
   Param<double>& min_hit_height_;
-  Param<double>& sensor_x_;
-  Param<double>& sensor_y_;
-  Param<double>& sensor_z_;
-  Param<double>& sensor_roll_;
-  Param<double>& sensor_pitch_;
-  Param<double>& sensor_yaw_;
   Param<std::string>& prefix_;
   std::optional<DetectionScorer> scorer_;
+  DetectionHeight height_ = DetectionHeight::kBase;
+  FrameLookup mounts_{std::string(kBaseLinkFrame)};
   std::deque<Sample<LaserScan>> scans_;
   std::uint64_t frames_without_truth_ = 0;
   std::uint64_t frames_without_scan_ = 0;

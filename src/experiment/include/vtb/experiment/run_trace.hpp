@@ -8,7 +8,7 @@
 //               or a replayed recording's truth topic, e.g. truth.pose);
 //   fixes       every vtb.GpsFix output;
 //   odometry    every vtb.Odometry output (its integrated pose, odometry frame);
-//   detections  every vtb.LandmarkObservations output (robot frame);
+//   detections  every vtb.LandmarkObservations output (base_link);
 //   statistics  every output of a type named vtb.FilterStatistics: its numeric JSON fields.
 // Series are thinned to at most one sample per `min_interval_s` (detections: one local map per
 // `detection_interval_s`, up to `max_detections` landmarks per output), so a long run stays a

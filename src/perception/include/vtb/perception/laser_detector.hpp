@@ -1,8 +1,10 @@
 #pragma once
 // The component frame shared by the laser landmark detectors (perception.laser_tree_detector,
-// perception.laser_rock_detector): the laser's mount pose on the base as the six mount parameters
-// of the simulated sensors (x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad), one input `scan`, one
-// output `landmarks` (robot frame "base") with one local landmark map per scan. A derived
+// perception.laser_rock_detector): one input `scan`, one output `landmarks` (frame base_link) with
+// one local landmark map per scan. The laser's mount is not a parameter: it is looked up in the
+// board's frame tree by the scan sample's frame (T_base_sensor, once per frame), so it is declared
+// once, by the sensor (or by playback, from the recording's "vtb.frames"). A scan in a frame the
+// tree does not have is an InputError naming the frame and the frames there are. A derived
 // detector declares its own parameters, fills and validates its configuration in configure()
 // through configure_detector(), and detects in detect().
 
@@ -12,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "vtb/board/component.hpp"
+#include "vtb/board/frames.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/geometry.hpp"
 #include "vtb/sensors/landmarks.hpp"
@@ -28,7 +31,7 @@ class LaserLandmarkDetector : public Component {
   LaserLandmarkDetector(const ComponentContext& ctx, const std::string& scan_doc, const std::string& landmarks_doc);
 
   /// Checks `config` (its validate() throws InputError naming the field), with this component's
-  /// name and type in the message, and builds T_robot_sensor from the mount parameters.
+  /// name and type in the message.
   template <class Options>
   void configure_detector(const Options& options) {
     try {
@@ -36,27 +39,15 @@ class LaserLandmarkDetector : public Component {
     } catch (const InputError& e) {
       throw InputError(fmt::format("{} ({}): {}", name(), type(), e.message()), std::nullopt, "fix the parameter");
     }
-    update_mount();
   }
 
-  /// The laser's mount pose on the base (valid after configure_detector()).
-  [[nodiscard]] const Isometry3& T_robot_sensor() const { return T_robot_sensor_; }
-
-  /// The local landmark map of one scan, in the robot frame.
-  [[nodiscard]] virtual LandmarkObservations detect(const LaserScan& scan) = 0;
+  /// The local landmark map of one scan, in base_link; `T_base_sensor` is the laser's mount.
+  [[nodiscard]] virtual LandmarkObservations detect(const LaserScan& scan, const Isometry3& T_base_sensor) = 0;
 
  private:
-  void update_mount();
-
   Input<LaserScan>& scan_;
   Output<LandmarkObservations>& landmarks_;
-  Param<double>& x_;
-  Param<double>& y_;
-  Param<double>& z_;
-  Param<double>& roll_;
-  Param<double>& pitch_;
-  Param<double>& yaw_;
-  Isometry3 T_robot_sensor_ = Isometry3::Identity();
+  FrameLookup mounts_{std::string(kBaseLinkFrame)};
 };
 
 }  // namespace vtb::perception

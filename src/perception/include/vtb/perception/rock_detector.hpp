@@ -1,8 +1,8 @@
 #pragma once
 // perception.laser_rock_detector: rocks in a 3D scan (a spinning lidar) or a tilted 2D scan.
 //
-//  1. Points: every beam with a return, into the robot (base) frame by the full mount pose
-//     (x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad — set to the laser's mounting). Rocks are
+//  1. Points: every beam with a return, into base_link by the laser's full mount pose (looked up
+//     in the frame tree by the scan's frame, laser_detector.hpp). Rocks are
 //     looked for within max_range_m (horizontally); points up to ground_radius_m farther still
 //     support the ground estimate, so a rock at the range limit has ground around it.
 //  2. Ground: the lowest point of every ground_cell_m cell; for each cell, a local plane
@@ -21,7 +21,7 @@
 //     diameter and the extent along the line of sight (the unseen back of the rock).
 //  7. Rejection: diameter outside [min_diameter_m, max_diameter_m], height outside
 //     [min_height_m, max_height_m].
-//  Output: class "rock", centre (x, y) in the robot frame, diameter, covariance = the PCA
+//  Output: class "rock", centre (x, y) in base_link, diameter, covariance = the PCA
 //  covariance of the points / n plus min_sigma_m² on the diagonal, truth_id = majority object_id
 //  of the cluster's beams (0 if none; scoring only).
 
@@ -74,7 +74,7 @@ class LaserRockDetector final : public LaserLandmarkDetector {
   [[nodiscard]] nlohmann::json report() const override;
 
  private:
-  [[nodiscard]] LandmarkObservations detect(const LaserScan& scan) override;
+  [[nodiscard]] LandmarkObservations detect(const LaserScan& scan, const Isometry3& T_base_sensor) override;
 
   Param<double>& max_range_;
   Param<double>& ground_cell_;

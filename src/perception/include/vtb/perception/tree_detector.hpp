@@ -12,9 +12,9 @@
 //     max_rms_residual_m, arc (the points' angular extent seen from the fitted centre) below
 //     min_arc_rad, a centre nearer the sensor than the points (concave), radius σ above
 //     max_radius_sigma_m.
-//  5. Output: the trunk centre in the robot (base) frame from the mount pose (x forward, y left,
+//  5. Output: the trunk centre in base_link from the laser's mount pose (x forward, y left,
 //     the z of the centre dropped), class "tree", diameter 2r, covariance = fit covariance of the
-//     centre (σ² from the residuals, floored by noise_floor_m) rotated into the robot frame, plus
+//     centre (σ² from the residuals, floored by noise_floor_m) rotated into base_link, plus
 //     min_sigma_m² on the diagonal. truth_id = the most frequent non-zero object_id among the
 //     segment's beams (0 if none) — for scoring only, never used to detect.
 // NaN, negative and infinite ranges are treated as beams without a return.
@@ -82,7 +82,7 @@ class LaserTreeDetector final : public LaserLandmarkDetector {
   [[nodiscard]] nlohmann::json report() const override;
 
  private:
-  [[nodiscard]] LandmarkObservations detect(const LaserScan& scan) override;
+  [[nodiscard]] LandmarkObservations detect(const LaserScan& scan, const Isometry3& T_base_sensor) override;
 
   Param<double>& jump_;
   Param<double>& jump_per_m_;

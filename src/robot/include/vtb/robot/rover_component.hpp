@@ -2,6 +2,9 @@
 // sim.rover: the rover on the IO-board. Periodic at the physics rate; publishes its true pose
 // (`truth`, world frame) and its wheel encoders (`wheels`, the commanded wheel motion that wheel
 // odometry integrates). Needs the world resource (std::shared_ptr<const world::World>).
+// Frames: the simulation's map is its world; the rover declares map as a child of world at the
+// identity (vtb/board/frames.hpp). Its truth places base_link_truth in world (the recording's
+// transform tree takes it by the output's role, ground truth).
 
 #include <memory>
 #include <optional>
@@ -42,7 +45,7 @@ class RoverComponent final : public Component {
 
  private:
   Output<Pose3DWithCovariance>& truth_ = output<Pose3DWithCovariance>(
-      "truth", "true pose of the base frame in the world frame, at the physics rate", "world");
+      "truth", "true pose of the base frame in the world frame, at the physics rate", std::string(kWorldFrame));
   Output<WheelEncoders>& wheels_ =
       output<WheelEncoders>("wheels", "cumulative commanded wheel travel (blind to slip), at the physics rate");
 

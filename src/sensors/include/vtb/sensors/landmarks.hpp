@@ -1,5 +1,5 @@
 #pragma once
-// The local landmark map: landmarks seen by the rover in one instant, in the robot frame. Tree and
+// The local landmark map: landmarks seen by the rover in one instant, in base_link. Tree and
 // rock detectors publish it; dataset importers (MRCLAM sightings, Victoria Park tree detections)
 // publish the same type, so the Visual GPS filter runs unchanged on simulated and real data.
 
@@ -14,12 +14,12 @@ namespace vtb {
 
 struct LandmarkObservation {
   std::string landmark_class;        ///< "tree", "rock", "landmark", ... (matched against the map's classes)
-  double x_m = 0.0;                  ///< position in the robot frame (x forward, y left)
+  double x_m = 0.0;                  ///< position in base_link (x forward, y left)
   double y_m = 0.0;
   double range_m = 0.0;              ///< the same position as range and bearing
   double bearing_rad = 0.0;
   double diameter_m = 0.0;           ///< estimated size; 0 = unknown
-  std::array<double, 4> covariance{};  ///< 2x2 row-major over x, y in the robot frame (m²)
+  std::array<double, 4> covariance{};  ///< 2x2 row-major over x, y in base_link (m²)
   std::int64_t identity = -1;        ///< known identity (e.g. a barcode's subject number), -1 = anonymous
   std::uint32_t truth_id = 0;        ///< the simulation's catalogue id of what was seen (scoring only); 0 = unknown
 

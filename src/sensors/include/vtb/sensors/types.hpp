@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "vtb/board/payload.hpp"
@@ -137,6 +138,10 @@ struct Image {
 
   friend bool operator==(const Image&, const Image&) = default;
 };
+
+/// The frame of an image's pixel axes (x right, y down, z forward) for a camera whose samples are
+/// in `camera_frame`: "<camera_frame>_optical". The camera declares it as a child of its own frame.
+[[nodiscard]] std::string optical_frame(std::string_view camera_frame);
 
 template <>
 struct PayloadTraits<LaserScan> {

@@ -15,6 +15,10 @@
 // image (32FC1) holds the depth along the optical axis in metres (NaN: no hit within far_m).
 // The sun direction comes from sun_azimuth_rad / sun_elevation_rad with the conventions of
 // sim.sun_sensor (set both to the same values to agree).
+//
+// Frames: the images are published in the camera's frame (its name, mounted on base_link); their
+// pixel axes are the optical frame "<name>_optical" (x right, y down, z forward), which the camera
+// declares as a child of its frame at T_sensor_optical().
 
 #include <optional>
 #include <vector>

@@ -4,6 +4,10 @@
 // as R = Rz(yaw) Ry(pitch) Rx(roll)) and a passive input `truth` carrying the base's true pose
 // (connect rover.truth; the `robot` section does it automatically). The sensor reads the newest
 // truth sample when it runs, so it works the same on a live rover and on a replayed truth stream.
+//
+// The mount is declared once, here: the sensor's samples are in the frame named after the
+// component, which it declares as a child of base_link at T_base_sensor (vtb/board/frames.hpp).
+// Consumers (detectors, scores, the recording's transform tree) look it up by the sample's frame.
 
 #include <optional>
 
