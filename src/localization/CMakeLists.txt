@@ -24,5 +24,5 @@ vtb_warnings(mrclam_eval)
 vtb_unit_test(localization_test
   SOURCES test/landmark_map_test.cpp test/landmark_index_test.cpp test/resampling_test.cpp
           test/particle_filter_test.cpp test/odometry_input_test.cpp test/mrclam_test.cpp test/map_from_world_test.cpp
-          test/visual_gps_component_test.cpp test/map_section_test.cpp
+          test/visual_gps_component_test.cpp test/map_section_test.cpp test/map_to_odom_test.cpp
   DEPS vtb::localization vtb_localization_mrclam vtb::record TBB::tbb)

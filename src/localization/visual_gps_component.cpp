@@ -12,6 +12,7 @@
 #include "vtb/core/error.hpp"
 #include "vtb/core/suggest.hpp"
 #include "vtb/localization/map_section.hpp"
+#include "vtb/localization/map_to_odom.hpp"
 
 
 namespace vtb::localization {
@@ -340,7 +341,10 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context)
       map_error_in_covariance_(
           param<bool>("map_error_in_covariance", true)
               .doc("add the map's own position error to the published covariance: every particle sees the same "
-                   "(wrong) map, so its spread misses it; mean map sigma^2 / matched landmarks per axis")) {}
+                   "(wrong) map, so its spread misses it; mean map sigma^2 / matched landmarks per axis")) {
+  declare_moving_frame(kOdomFrame, kMapFrame, map_odom_out_);
+  declare_moving_frame(kBaseLinkFrame, kOdomFrame, odometry_in_);
+}
 
 ParticleFilterOptions VisualGpsComponent::filter_options() const {
   ParticleFilterOptions o;
@@ -782,6 +786,10 @@ void VisualGpsComponent::publish_fix(TimeNs stamp, const Pose2* pending_incremen
   fix.has_heading = true;
   ++fixes_;
   fix_out_.publish(stamp, fix);
+  const auto odometry = odometry_in_.peek_latest();
+  if (fix.status == GpsFix::Status::kEstimate && odometry) {
+    map_odom_out_.publish(stamp, Pose2DWithCovariance{map_to_odom(e.pose, odometry->value().pose), {}});
+  }
 }
 
 void VisualGpsComponent::react(TimeNs now) {

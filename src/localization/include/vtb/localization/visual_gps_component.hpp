@@ -14,6 +14,10 @@
 //   fix        vtb.GpsFix, frame "map": kEstimate while tracking, kNoFix before; after every update
 //              (and at odometry rate with `publish_on_odometry`).
 //   statistics vtb.FilterStatistics after every update.
+//   map_odom   vtb.Pose2DWithCovariance, frame "map": with every estimate while tracking, the
+//              odom frame in the map it implies with the newest odometry pose, T_map_base ·
+//              T_odom_base⁻¹ (map_to_odom.hpp; zero covariance). The component declares it as the
+//              moving frame map -> odom, and its odometry input as odom -> base_link (REP 105).
 //
 // The global map is the run's shared LandmarkMap resource (the scenario's `map:` section).
 // With `use_identity` the observation's identity selects the map landmark of that id (each map
@@ -30,6 +34,7 @@
 
 #include "vtb/board/component.hpp"
 #include "vtb/board/payload.hpp"
+#include "vtb/board/types.hpp"
 #include "vtb/localization/landmark_map.hpp"
 #include "vtb/localization/particle_filter.hpp"
 #include "vtb/sensors/filter_statistics.hpp"
@@ -81,6 +86,8 @@ class VisualGpsComponent final : public Component {
       input<CompassHeading>("compass", InputKind::kPassive, "optional compass: prior heading and jump check");
   Output<GpsFix>& fix_out_ = output<GpsFix>("fix", "pose estimate as a virtual GPS fix (kEstimate while tracking)", "map");
   Output<::vtb::FilterStatistics>& stats_out_ = output<::vtb::FilterStatistics>("statistics", "filter statistics after each update");
+  Output<Pose2DWithCovariance>& map_odom_out_ = output<Pose2DWithCovariance>(
+      "map_odom", "T_map_odom: the odom frame in the map implied by the estimate and the newest odometry pose", "map");
 
   // --- parameters (defaults: ParticleFilterOptions{} unless stated)
   Param<std::int64_t>& global_particles_;
