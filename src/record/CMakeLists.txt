@@ -16,7 +16,7 @@ target_link_libraries(vtb_mcap PUBLIC vtb::core PRIVATE fmt::fmt PkgConfig::ZSTD
 vtb_warnings(vtb_mcap)
 
 vtb_module(record
-  SOURCES recording.cpp recorder.cpp playback.cpp foxglove.cpp
+  SOURCES recording.cpp recorder.cpp recording_frames.cpp playback.cpp foxglove.cpp
           importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp importers/victoria_park.cpp
   DEPS vtb::core vtb::mcap vtb::board vtb::sensors
   PRIVATE_DEPS fmt::fmt BZip2::BZip2 ${OpenCV_LIBS})

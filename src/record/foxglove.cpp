@@ -26,6 +26,7 @@ namespace {
 constexpr std::string_view kViewSuffix = "/foxglove";
 constexpr std::string_view kTransformsSuffix = "/foxglove/transforms";
 constexpr std::string_view kLocationSuffix = "/foxglove/location";
+constexpr std::string_view kCalibrationSuffix = "/foxglove/calibration";
 
 json timestamp(TimeNs t) {
   const TimeNs sec = t >= 0 ? t / kNsPerSecond : -((-t + kNsPerSecond - 1) / kNsPerSecond);
@@ -144,37 +145,70 @@ const json kFrameTransform = obj({{"timestamp", kTime},
                                   {"translation", kVec3},
                                   {"rotation", kQuat}});
 
-/// foxglove.FrameTransforms of a true pose: world -> base frame, plus the mounts when due.
-FoxgloveView transforms_view(const FoxgloveOptions& options) {
-  struct Schedule {
-    bool sent = false;
-    TimeNs last = 0;
+const json kFrameTransformsSchema =
+    titled("foxglove.FrameTransforms", {{"transforms", {{"type", "array"}, {"items", kFrameTransform}}}});
+
+json frame_transform(TimeNs t, const std::string& parent, const std::string& child, const Isometry3& T) {
+  return frame_transform(t, parent, child, T.translation(), Quaternion(T.rotation()));
+}
+
+/// The pose a sample carries as a transform (the child in the sample's frame); nullopt for
+/// payload types without a pose.
+std::optional<Isometry3> pose_of(const AnySample& s) {
+  auto planar = [](const Pose2& p) {
+    Isometry3 T = Isometry3::Identity();
+    T.linear() = Eigen::AngleAxisd(p.theta, Vec3::UnitZ()).toRotationMatrix();
+    T.translation() = Vec3(p.x, p.y, 0.0);
+    return T;
   };
-  auto schedule = std::make_shared<Schedule>();
-  return FoxgloveView{
-      std::string(kTransformsSuffix), "foxglove.FrameTransforms",
-      titled("foxglove.FrameTransforms", {{"transforms", {{"type", "array"}, {"items", kFrameTransform}}}}),
-      [options, schedule](const AnySample& s) {
-        const auto& p = *static_cast<const Pose3DWithCovariance*>(s.payload.get());
-        json transforms = json::array();
-        const Quaternion q(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3]);
-        transforms.push_back(frame_transform(s.stamp, s.frame.name(), options.base_frame,
-                                             Vec3(p.position[0], p.position[1], p.position[2]), q));
-        if (!schedule->sent || s.stamp < schedule->last || s.stamp - schedule->last >= options.mount_period_ns) {
-          schedule->sent = true;
-          schedule->last = s.stamp;
-          for (const auto& mount : options.mounts) {
-            transforms.push_back(frame_transform(s.stamp, options.base_frame, mount.child_frame,
-                                                 mount.T_base_sensor.translation(),
-                                                 Quaternion(mount.T_base_sensor.rotation())));
-          }
-        }
-        return json{{"transforms", transforms}};
-      }};
+  if (s.type == &payload_type<Pose3DWithCovariance>()) {
+    const auto& p = *static_cast<const Pose3DWithCovariance*>(s.payload.get());
+    Isometry3 T = Isometry3::Identity();
+    T.linear() = Quaternion(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3]).toRotationMatrix();
+    T.translation() = Vec3(p.position[0], p.position[1], p.position[2]);
+    return T;
+  }
+  if (s.type == &payload_type<Pose2DWithCovariance>()) return planar(static_cast<const Pose2DWithCovariance*>(s.payload.get())->pose);
+  if (s.type == &payload_type<Odometry>()) return planar(static_cast<const Odometry*>(s.payload.get())->pose);
+  return std::nullopt;
+}
+
+/// foxglove.FrameTransforms of the moving links a topic's samples carry. A link whose parent is
+/// not the samples' frame F gets the fixed T_parent_F in front (looked up at the first sample).
+FoxgloveView transforms_view(const AnySample& first, const TopicFrames& frames) {
+  struct Link {
+    std::string parent;
+    std::string child;
+    std::optional<Isometry3> T_parent_frame;  // nullopt: the parent is the sample's frame
+  };
+  std::vector<Link> links;
+  const std::string& frame = first.frame.name();
+  for (const auto& m : frames.moving) {
+    Link l{m.parent.empty() ? frame : m.parent, m.child, std::nullopt};
+    if (l.parent != frame && frames.fixed != nullptr && frames.fixed->contains(l.parent) && frames.fixed->contains(frame)) {
+      try {
+        l.T_parent_frame = frames.fixed->lookup(l.parent, frame);
+      } catch (const InputError&) {
+        // Unconnected fixed parts: the samples' frame is taken as the parent itself.
+      }
+    }
+    links.push_back(std::move(l));
+  }
+  return FoxgloveView{std::string(kTransformsSuffix), "foxglove.FrameTransforms", kFrameTransformsSchema,
+                      [links](const AnySample& s) {
+                        const auto pose = pose_of(s);
+                        if (!pose) return json();
+                        json transforms = json::array();
+                        for (const auto& l : links) {
+                          transforms.push_back(frame_transform(s.stamp, l.parent, l.child,
+                                                               l.T_parent_frame ? *l.T_parent_frame * *pose : *pose));
+                        }
+                        return json{{"transforms", transforms}};
+                      }};
 }
 
 /// foxglove.LocationFix of a GPS fix (none while there is no fix).
-FoxgloveView location_view(const FoxgloveOptions& options, const std::string& sensor_frame) {
+FoxgloveView location_view(const FoxgloveOptions& options, const std::string& antenna_frame) {
   const json schema = titled("foxglove.LocationFix", {{"timestamp", kTime},
                                                        {"frame_id", {{"type", "string"}}},
                                                        {"latitude", {{"type", "number"}}},
@@ -183,7 +217,7 @@ FoxgloveView location_view(const FoxgloveOptions& options, const std::string& se
                                                        {"position_covariance", kNumbers},
                                                        {"position_covariance_type", {{"type", "integer"}}}});
   const GeodeticOrigin origin = options.origin;
-  return FoxgloveView{std::string(kLocationSuffix), "foxglove.LocationFix", schema, [origin, sensor_frame](const AnySample& s) {
+  return FoxgloveView{std::string(kLocationSuffix), "foxglove.LocationFix", schema, [origin, antenna_frame](const AnySample& s) {
                         const auto& f = *static_cast<const GpsFix*>(s.payload.get());
                         if (f.status == GpsFix::Status::kNoFix) return json();
                         const GeodeticPosition g = to_geodetic(origin, f.position);
@@ -196,7 +230,7 @@ FoxgloveView location_view(const FoxgloveOptions& options, const std::string& se
                         }
                         const int type = !any ? 0 : off_diagonal ? 3 : 2;  // UNKNOWN, KNOWN, DIAGONAL_KNOWN
                         return json{{"timestamp", timestamp(s.stamp)},
-                                    {"frame_id", sensor_frame},
+                                    {"frame_id", antenna_frame},
                                     {"latitude", g.latitude_deg},
                                     {"longitude", g.longitude_deg},
                                     {"altitude", g.altitude_m},
@@ -255,6 +289,35 @@ FoxgloveView compressed_image_view(ImageViewFormat format, int jpeg_quality) {
       }};
 }
 
+/// foxglove.CameraCalibration of an image's ideal pinhole: no distortion ("plumb_bob", zero
+/// coefficients), K from its intrinsics, R = I, P = [K | 0].
+FoxgloveView calibration_view() {
+  return FoxgloveView{
+      std::string(kCalibrationSuffix), "foxglove.CameraCalibration",
+      titled("foxglove.CameraCalibration", {{"timestamp", kTime},
+                                            {"frame_id", {{"type", "string"}}},
+                                            {"width", {{"type", "integer"}}},
+                                            {"height", {{"type", "integer"}}},
+                                            {"distortion_model", {{"type", "string"}}},
+                                            {"D", kNumbers},
+                                            {"K", kNumbers},
+                                            {"R", kNumbers},
+                                            {"P", kNumbers}}),
+      [](const AnySample& s) {
+        const auto& image = *static_cast<const Image*>(s.payload.get());
+        const double fx = image.fx_px, fy = image.fy_px, cx = image.cx_px, cy = image.cy_px;
+        return json{{"timestamp", timestamp(s.stamp)},
+                    {"frame_id", optical_frame(s.frame.name())},
+                    {"width", image.width},
+                    {"height", image.height},
+                    {"distortion_model", "plumb_bob"},
+                    {"D", {0.0, 0.0, 0.0, 0.0, 0.0}},
+                    {"K", {fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0}},
+                    {"R", {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}},
+                    {"P", {fx, 0.0, cx, 0.0, 0.0, fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0}}};
+      }};
+}
+
 }  // namespace
 
 ImageViewFormat parse_image_view_format(const std::string& name) {
@@ -273,8 +336,6 @@ std::string_view to_string(ImageViewFormat format) {
   }
   return "raw";
 }
-
-std::string optical_frame(std::string_view sensor_frame) { return std::string(sensor_frame) + "_optical"; }
 
 void GeodeticOrigin::validate() const {
   if (!(latitude_deg > -90.0 && latitude_deg < 90.0)) {
@@ -301,19 +362,33 @@ GeodeticPosition to_geodetic(const GeodeticOrigin& origin, const std::array<doub
   return g;
 }
 
-std::vector<FoxgloveView> foxglove_views(const AnySample& first, std::string_view component, OutputRole role,
+std::vector<FoxgloveView> foxglove_views(const AnySample& first, const TopicFrames& frames,
                                          const FoxgloveOptions& options) {
   std::vector<FoxgloveView> views;
   if (auto view = foxglove_view(first)) views.push_back(std::move(*view));
-  if (first.type == &payload_type<Pose3DWithCovariance>() && role == OutputRole::kGroundTruth) views.push_back(transforms_view(options));
-  if (first.type == &payload_type<GpsFix>()) views.push_back(location_view(options, std::string(component)));
+  if (!frames.moving.empty() && pose_of(first)) views.push_back(transforms_view(first, frames));
+  if (first.type == &payload_type<GpsFix>()) views.push_back(location_view(options, frames.location_frame));
   if (first.type == &payload_type<Image>()) {
     const auto& image = *static_cast<const Image*>(first.payload.get());
     const bool compressible = image.encoding == "mono8" || image.encoding == "rgb8";
     if (options.images == ImageViewFormat::kRaw || !compressible) views.push_back(raw_image_view());
     else views.push_back(compressed_image_view(options.images, options.jpeg_quality));
+    views.push_back(calibration_view());
   }
   return views;
+}
+
+FixedTransforms::FixedTransforms(const FrameTree& tree, TimeNs period_ns) : links_(tree.links()), period_ns_(period_ns) {}
+
+json FixedTransforms::schema() { return kFrameTransformsSchema; }
+
+json FixedTransforms::due(TimeNs stamp) {
+  if (sent_ && stamp >= last_ && stamp - last_ < period_ns_) return json();
+  sent_ = true;
+  last_ = stamp;
+  json transforms = json::array();
+  for (const auto& l : links_) transforms.push_back(frame_transform(stamp, l.parent, l.child, l.T_parent_child));
+  return json{{"transforms", transforms}};
 }
 
 namespace {
@@ -345,7 +420,7 @@ std::optional<FoxgloveView> foxglove_view(const AnySample& first) {
   if (&type == &payload_type<Pose3DWithCovariance>()) {
     return FoxgloveView{std::string(kViewSuffix), "foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
                           const auto& p = *static_cast<const Pose3DWithCovariance*>(s.payload.get());
-                          return pose_in_frame(s.stamp, "world",
+                          return pose_in_frame(s.stamp, s.frame.name(),
                                                json{{"position", {{"x", p.position[0]}, {"y", p.position[1]}, {"z", p.position[2]}}},
                                                     {"orientation", {{"x", p.orientation[1]}, {"y", p.orientation[2]},
                                                                      {"z", p.orientation[3]}, {"w", p.orientation[0]}}}});
@@ -354,19 +429,19 @@ std::optional<FoxgloveView> foxglove_view(const AnySample& first) {
   if (&type == &payload_type<Pose2DWithCovariance>()) {
     return FoxgloveView{std::string(kViewSuffix), "foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
                           const auto& p = *static_cast<const Pose2DWithCovariance*>(s.payload.get());
-                          return pose_in_frame(s.stamp, "map", yaw_pose(p.pose.x, p.pose.y, 0.0, p.pose.theta));
+                          return pose_in_frame(s.stamp, s.frame.name(), yaw_pose(p.pose.x, p.pose.y, 0.0, p.pose.theta));
                         }};
   }
   if (&type == &payload_type<Odometry>()) {
     return FoxgloveView{std::string(kViewSuffix), "foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
                           const auto& o = *static_cast<const Odometry*>(s.payload.get());
-                          return pose_in_frame(s.stamp, "odom", yaw_pose(o.pose.x, o.pose.y, 0.0, o.pose.theta));
+                          return pose_in_frame(s.stamp, s.frame.name(), yaw_pose(o.pose.x, o.pose.y, 0.0, o.pose.theta));
                         }};
   }
   if (&type == &payload_type<GpsFix>()) {
     return FoxgloveView{std::string(kViewSuffix), "foxglove.PoseInFrame", pose_in_frame_schema, [](const AnySample& s) {
                           const auto& f = *static_cast<const GpsFix*>(s.payload.get());
-                          return pose_in_frame(s.stamp, "map",
+                          return pose_in_frame(s.stamp, s.frame.name(),
                                                yaw_pose(f.position[0], f.position[1], f.position[2],
                                                         f.has_heading ? f.heading_rad : 0.0));
                         }};

@@ -36,9 +36,15 @@ void Playback::configure() {
   if (!missing.empty()) {
     throw InputError(fmt::format("{}: the recording has no playable topic '{}'", file_.value(), *missing.begin()));
   }
+  declare_recorded_frames();
   rec_start_ = reader_->start_time() + seconds_to_ns(start_s_.value());
   rec_end_ = end_s_.value() > 0.0 ? reader_->start_time() + seconds_to_ns(end_s_.value()) : reader_->end_time();
   if (rec_end_ < rec_start_) throw InputError("playback: end_s lies before start_s");
+}
+
+void Playback::declare_recorded_frames() {
+  const FrameTree recorded = reader_->frames(name());
+  for (const FrameLink& l : recorded.links()) declare_frame(l.child, l.parent, l.T_parent_child);
 }
 
 TimeNs Playback::sim_time_of(TimeNs recorded) const {

@@ -10,8 +10,7 @@
 #include "vtb/core/suggest.hpp"
 #include "vtb/core/version.hpp"
 #include "vtb/record/foxglove.hpp"
-#include "vtb/sensors/sim/camera.hpp"
-#include "vtb/sensors/sim/mounted.hpp"
+#include "vtb/record/recording_frames.hpp"
 
 namespace vtb::record {
 
@@ -123,7 +122,20 @@ struct Recorder::State {
   bool closed = false;
   std::uint64_t messages = 0;
   std::uint64_t topics = 0;
+  // The fixed transforms' channel, added with the first view message (a recording without views
+  // has no transform tree to show).
+  std::optional<FixedTransforms> fixed_transforms;
+  std::optional<std::size_t> fixed_topic;
   State(const std::filesystem::path& path, mcap::WriterOptions options) : writer(path, std::move(options)) {}
+
+  void write_fixed_transforms(TimeNs stamp) {
+    if (!fixed_topic) {
+      fixed_topic = writer.add_view_topic(std::string(FixedTransforms::kTopic), std::string(FixedTransforms::schema_name()),
+                                          FixedTransforms::schema());
+    }
+    const json message = fixed_transforms->due(stamp);
+    if (!message.is_null()) writer.write_view(*fixed_topic, stamp, message);
+  }
 };
 
 namespace {
@@ -164,21 +176,19 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
   for (const auto& [key, value] : run_metadata.items()) run[key] = value.is_string() ? value.get<std::string>() : value.dump();
   state_->writer.write_metadata("vtb.run", run);
 
-  // Foxglove: the sensors' mounts on the rover base (for foxglove.FrameTransforms) and where the
-  // map lies on the planet (for foxglove.LocationFix).
+  // The board's fixed frames, for playback (the same tree in a replay).
+  state_->writer.write_frames(board.frames());
+
+  // Foxglove: the recording's transform tree (recording_frames.hpp) and where the map lies on the
+  // planet (for foxglove.LocationFix).
   auto foxglove_options = std::make_shared<FoxgloveOptions>();
   foxglove_options->origin = options.geodetic_origin;
   foxglove_options->images = options.images;
   foxglove_options->jpeg_quality = options.jpeg_quality;
-  for (const Component* c : board.order()) {
-    if (const auto* mounted = dynamic_cast<const sim::MountedSensor*>(c)) {
-      foxglove_options->mounts.push_back({c->name(), mounted->T_base_sensor()});
-      // A camera's images are in its optical frame (x right, y down, z forward).
-      if (dynamic_cast<const sim::Camera*>(c) != nullptr) {
-        foxglove_options->mounts.push_back({optical_frame(c->name()), mounted->T_base_sensor() * sim::Camera::T_sensor_optical()});
-      }
-    }
-  }
+  const RecordingFrames frames = plan_recording_frames(board, [&](const OutputBase& out) {
+    return selected(options.topics, out.owner().name() + "." + out.name(), out.owner().name());
+  });
+  state_->fixed_transforms.emplace(*frames.fixed, foxglove_options->fixed_period_ns);
 
   std::vector<std::string> known;
   for (const Component* c : board.order()) {
@@ -196,11 +206,15 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
       };
       auto views = std::make_shared<Views>();
       const bool foxglove = options.foxglove;
-      const std::string component = c->name();
-      const OutputRole role = out->role();
+      // A GPS fix's LocationFix is at the receiver's antenna when the producer is a mounted
+      // receiver (its name is a frame), else at base_link (error models, the Visual GPS, data sets).
+      TopicFrames topic_frames;
+      if (frames.fixed->contains(c->name())) topic_frames.location_frame = c->name();
+      topic_frames.moving = frames.moving_of(*out);
+      topic_frames.fixed = frames.fixed;
       const TimeNs min_interval = options.max_rate_hz > 0.0 ? seconds_to_ns(1.0 / options.max_rate_hz) : 0;
       auto last = std::make_shared<TimeNs>(std::numeric_limits<TimeNs>::min());
-      out->add_tap([weak, id, topic, views, foxglove, foxglove_options, component, role, min_interval, last](
+      out->add_tap([weak, id, topic, views, foxglove, foxglove_options, topic_frames, min_interval, last](
                        const OutputBase&, const AnySample& sample) {
         auto s = weak.lock();
         if (!s || s->closed) return;
@@ -213,11 +227,12 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
         if (!foxglove) return;
         if (!views->tried) {
           views->tried = true;
-          views->views = foxglove_views(sample, component, role, *foxglove_options);
+          views->views = foxglove_views(sample, topic_frames, *foxglove_options);
           for (const auto& v : views->views) {
             views->topics.push_back(s->writer.add_view_topic(topic + v.topic_suffix, v.schema_name, v.schema));
           }
         }
+        if (!views->views.empty() || s->fixed_topic) s->write_fixed_transforms(sample.stamp);
         for (std::size_t k = 0; k < views->views.size(); ++k) {
           const json message = views->views[k].convert(sample);
           if (!message.is_null()) s->writer.write_view(views->topics[k], sample.stamp, message);

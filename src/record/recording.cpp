@@ -73,6 +73,8 @@ void RecordingWriter::write_metadata(const std::string& name, const std::map<std
   writer_.write_metadata(name, values);
 }
 
+void RecordingWriter::write_frames(const FrameTree& frames) { write_metadata("vtb.frames", {{"links", frames.to_json().dump()}}); }
+
 void RecordingWriter::write_attachment(const std::string& name, const std::string& media_type, std::string_view data) {
   writer_.write_attachment(name, media_type, 0, 0,
                            std::span<const std::byte>(reinterpret_cast<const std::byte*>(data.data()), data.size()));
@@ -142,6 +144,17 @@ std::map<std::string, std::string> RecordingReader::metadata(const std::string& 
     if (index.name == name) return reader_.read_metadata(index).metadata;
   }
   return {};
+}
+
+FrameTree RecordingReader::frames(const std::string& declared_by) {
+  const auto meta = metadata("vtb.frames");
+  const auto links = meta.find("links");
+  if (links == meta.end()) return {};  // a recording made before frames were recorded
+  try {
+    return FrameTree::from_json(nlohmann::json::parse(links->second), declared_by);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("{}: the metadata vtb.frames is not JSON: {}", path_.string(), e.what()));
+  }
 }
 
 RecordingReader::Cursor RecordingReader::samples(const std::vector<std::string>& topics, TimeNs start, TimeNs end) {

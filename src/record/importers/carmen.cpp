@@ -31,6 +31,7 @@ ImportSummary import_carmen(const CarmenOptions& options) {
   const std::size_t odom_topic = sink.add_topic<Odometry>("odometry.odom", "odom");
 
   std::map<std::string, std::string> params;
+  std::map<std::string, SourceLocation> param_where;
   std::string line;
   std::uint64_t data_lines = 0;
   std::size_t azimuth_beams = 0;
@@ -102,12 +103,23 @@ ImportSummary import_carmen(const CarmenOptions& options) {
     } else if (kind == "PARAM") {
       if (f.size() < 3) throw InputError("PARAM line needs a name and a value", in.where());
       params[std::string(f[1])] = std::string(f[2]);
+      param_where[std::string(f[1])] = in.where();
       sink.skip("PARAM (kept in the metadata record carmen.params)");
     } else {
       sink.skip(fmt::format("{} messages are not imported", kind));
     }
   }
   if (!params.empty()) sink.metadata("carmen.params", params);
+  // The front laser's mount on the robot (PARAM robot_frontlaser_offset forward, _side_offset
+  // left, _angular_offset yaw; 0 when the log does not give them).
+  auto mount = [&](const std::string& name) {
+    const auto it = params.find(name);
+    return it == params.end() ? 0.0 : detail::parse_number(it->second, param_where.at(name), name);
+  };
+  Isometry3 T_base_laser = Isometry3::Identity();
+  T_base_laser.translation() = Vec3(mount("robot_frontlaser_offset"), mount("robot_frontlaser_side_offset"), 0.0);
+  T_base_laser.linear() = Eigen::AngleAxisd(mount("robot_frontlaser_angular_offset"), Vec3::UnitZ()).toRotationMatrix();
+  sink.frames({FrameLink{std::string(kBaseLinkFrame), "laser", T_base_laser, {}}});
   const json details{{"range_max_m", options.range_max_m},
                      {"fov_deg", options.fov_deg},
                      {"max_lines", options.common.max_lines},

@@ -349,6 +349,15 @@ void ImportSink::metadata(const std::string& name, const std::map<std::string, s
   writer_->write_metadata(name, values);
 }
 
+void ImportSink::frames(const std::vector<FrameLink>& links) {
+  FrameTree tree;
+  for (FrameLink l : links) {
+    l.declared_by = "import";
+    tree.add(std::move(l));
+  }
+  writer_->write_frames(tree);
+}
+
 ImportSummary ImportSink::finish(const json& details) {
   summary_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   std::map<std::string, std::string> meta;

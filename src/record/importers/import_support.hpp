@@ -107,6 +107,8 @@ class ImportSink {
 
   void attach(const std::string& name, const std::string& media_type, std::string_view data);
   void metadata(const std::string& name, const std::map<std::string, std::string>& values);
+  /// The fixed frames of the data (metadata "vtb.frames"); each link declared by "import".
+  void frames(const std::vector<FrameLink>& links);
 
   /// Writes "vtb.import" (format, sources, `details`, counts) and closes the file.
   ImportSummary finish(const nlohmann::json& details);

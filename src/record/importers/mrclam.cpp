@@ -124,7 +124,7 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
   detail::ImportSink sink(options.common, "mrclam");
   for (const auto& p : {barcodes_path, landmarks_path, odometry_path, measurement_path, truth_path}) sink.add_source(p);
   const std::size_t odom_topic = sink.add_topic<Odometry>("odometry.odom", "odom");
-  const std::size_t sight_topic = sink.add_topic<LandmarkObservations>("sightings.landmarks", "robot");
+  const std::size_t sight_topic = sink.add_topic<LandmarkObservations>("sightings.landmarks", std::string(kBaseLinkFrame));
   const std::size_t truth_topic = sink.add_topic<Pose3DWithCovariance>("truth.pose", "map", OutputRole::kGroundTruth);
   std::string line;
 
@@ -237,6 +237,7 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
                      {"tube_diameter_m", options.tube_diameter_m},
                      {"odometry_origin", options.odometry_from_truth ? "truth" : "zero"},
                      {"odometry_model", "commanded v, w held until the next line; pose integrated along arcs"}};
+  sink.frames({});  // the sightings are in base_link already: no fixed frames
   return sink.finish(details);
 }
 

@@ -38,7 +38,8 @@ ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
   for (const auto& p : {odometry_path, gps_path, laser_times_path, trees_path}) sink.add_source(p);
   const std::size_t odom_topic = sink.add_topic<Odometry>("odometry.odom", "odom");
   const std::size_t gps_topic = sink.add_topic<GpsFix>("gps.fix", "map");
-  const std::size_t trees_topic = sink.add_topic<LandmarkObservations>("trees.landmarks", "robot");
+  const std::size_t trees_topic = sink.add_topic<LandmarkObservations>(
+      "trees.landmarks", options.trees_in_laser_frame ? std::string("laser") : std::string(kBaseLinkFrame));
   std::string line;
 
   // Odometry: rear-left encoder speed -> rear-axle-centre speed; bicycle model; zero-order hold.
@@ -172,13 +173,16 @@ ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
   const json details{{"wheelbase_m", options.wheelbase_m},
                      {"encoder_offset_m", options.encoder_offset_m},
                      {"laser_offset_m", {options.laser_x_m, options.laser_y_m}},
-                     {"trees_frame", options.trees_in_laser_frame ? "laser" : "robot (rear-axle centre)"},
+                     {"trees_frame", options.trees_in_laser_frame ? "laser" : "base_link (rear-axle centre)"},
                      {"tree_range_sigma_m", options.tree_range_sigma_m},
                      {"tree_bearing_sigma_rad", options.tree_bearing_sigma_rad},
                      {"gps_sigma_m", options.gps_sigma_m},
                      {"odometry_model",
                       "v = v_encoder / (1 - tan(steer) H / L) at the rear-axle centre, w = v tan(steer) / L, "
                       "previous command held until the next line"}};
+  Isometry3 T_base_laser = Isometry3::Identity();
+  T_base_laser.translation() = Vec3(options.laser_x_m, options.laser_y_m, 0.0);
+  sink.frames({FrameLink{std::string(kBaseLinkFrame), "laser", T_base_laser, {}}});
   return sink.finish(details);
 }
 

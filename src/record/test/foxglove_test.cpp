@@ -49,22 +49,26 @@ void expect_transform(const json& t, const std::string& parent, const std::strin
   EXPECT_NEAR(t["rotation"]["w"].get<double>(), sign * rotation.w(), 1e-12);
 }
 
-TEST(FoxgloveViews, TruePoseGivesFrameTransformsWithTheSensorMounts) {
-  FoxgloveOptions options;
-  Isometry3 T_base_laser = Isometry3::Identity();
-  T_base_laser.translation() = Vec3(0.4, 0.0, 0.9);
-  T_base_laser.linear() = Eigen::AngleAxisd(0.2, Vec3::UnitY()).toRotationMatrix();  // pitched down 0.2 rad
-  options.mounts = {{"laser_front", T_base_laser}, {"gps", Isometry3(Eigen::Translation3d(0.0, 0.1, 1.5))}};
-
+TEST(FoxgloveViews, MovingLinksGiveFrameTransformsOfTheSamplesPose) {
   Pose3DWithCovariance truth;
   truth.position = {10.0, -20.0, 3.0};
   const Quaternion yaw_90(Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitZ()));
   truth.orientation = {yaw_90.w(), yaw_90.x(), yaw_90.y(), yaw_90.z()};
-
   const auto first = sample(1'500'000'000, "world", truth);
-  const auto views = foxglove_views(first, "rover", OutputRole::kGroundTruth, options);
+
+  // The truth: base_link_truth in the sample's own frame, and (rule 4 of recording_frames.hpp)
+  // odom -> base_link through the fixed world -> map -> odom (here odom is 1 m east of world).
+  auto fixed = std::make_shared<FrameTree>();
+  fixed->add(FrameLink{"world", "map", Isometry3::Identity(), "rover"});
+  fixed->add(FrameLink{"map", "odom", Isometry3(Eigen::Translation3d(1.0, 0.0, 0.0)), "test"});
+  TopicFrames frames;
+  frames.moving = {{"", "base_link_truth"}, {"odom", "base_link"}};
+  frames.fixed = fixed;
+  const auto views = foxglove_views(first, frames, FoxgloveOptions{});
   ASSERT_EQ(views.size(), 2U);
-  ASSERT_NE(find_view(views, "foxglove.PoseInFrame"), nullptr);
+  const FoxgloveView* pose = find_view(views, "foxglove.PoseInFrame");
+  ASSERT_NE(pose, nullptr);
+  EXPECT_EQ(pose->convert(first)["frame_id"], "world") << "a view names the sample's frame";
   const FoxgloveView* tf = find_view(views, "foxglove.FrameTransforms");
   ASSERT_NE(tf, nullptr);
   EXPECT_EQ(tf->topic_suffix, "/foxglove/transforms");
@@ -73,26 +77,51 @@ TEST(FoxgloveViews, TruePoseGivesFrameTransformsWithTheSensorMounts) {
   for (const char* field : {"timestamp", "parent_frame_id", "child_frame_id", "translation", "rotation"}) {
     EXPECT_TRUE(item.contains(field)) << field;
   }
-
-  // First message: the pose and both mounts.
   const json m0 = tf->convert(first);
-  ASSERT_EQ(m0["transforms"].size(), 3U);
-  expect_transform(m0["transforms"][0], "world", "base_link", Vec3(10.0, -20.0, 3.0), yaw_90);
+  ASSERT_EQ(m0["transforms"].size(), 2U);
+  expect_transform(m0["transforms"][0], "world", "base_link_truth", Vec3(10.0, -20.0, 3.0), yaw_90);
   EXPECT_EQ(m0["transforms"][0]["timestamp"]["sec"], 1);
   EXPECT_EQ(m0["transforms"][0]["timestamp"]["nsec"], 500'000'000);
-  expect_transform(m0["transforms"][1], "base_link", "laser_front", Vec3(0.4, 0.0, 0.9),
-                   Quaternion(Eigen::AngleAxisd(0.2, Vec3::UnitY())));
-  expect_transform(m0["transforms"][2], "base_link", "gps", Vec3(0.0, 0.1, 1.5), Quaternion::Identity());
-  // 0.1 s later: only the pose; a second after the mounts were sent: the mounts again.
-  EXPECT_EQ(tf->convert(sample(1'600'000'000, "world", truth))["transforms"].size(), 1U);
-  EXPECT_EQ(tf->convert(sample(2'400'000'000, "world", truth))["transforms"].size(), 1U);
-  EXPECT_EQ(tf->convert(sample(2'500'000'000, "world", truth))["transforms"].size(), 3U);
+  expect_transform(m0["transforms"][1], "odom", "base_link", Vec3(9.0, -20.0, 3.0), yaw_90);
 
-  // A pose on another port (an estimate) is a PoseInFrame only, not a transform.
-  const auto estimate_views = foxglove_views(first, "localizer", OutputRole::kData, options);
+  // Odometry: odom -> base_link in the plane.
+  Odometry odometry;
+  odometry.pose = Pose2{2.0, 3.0, std::numbers::pi / 2};
+  const auto odo = sample(0, "odom", odometry);
+  TopicFrames dead_reckoning;
+  dead_reckoning.moving = {{"odom", "base_link"}};
+  const auto odo_views = foxglove_views(odo, dead_reckoning, FoxgloveOptions{});
+  ASSERT_EQ(odo_views.size(), 2U);
+  EXPECT_EQ(odo_views[0].convert(odo)["frame_id"], "odom");
+  expect_transform(odo_views[1].convert(odo)["transforms"][0], "odom", "base_link", Vec3(2.0, 3.0, 0.0), yaw_90);
+
+  // Without moving links a pose is a PoseInFrame only.
+  const auto estimate_views = foxglove_views(first, TopicFrames{}, FoxgloveOptions{});
   ASSERT_EQ(estimate_views.size(), 1U);
   EXPECT_EQ(estimate_views[0].schema_name, "foxglove.PoseInFrame");
   EXPECT_EQ(estimate_views[0].topic_suffix, "/foxglove");
+}
+
+TEST(FoxgloveViews, FixedTransformsAreRepeatedSoThatASeekFindsThem) {
+  FrameTree tree;
+  Isometry3 T_base_laser = Isometry3::Identity();
+  T_base_laser.translation() = Vec3(0.4, 0.0, 0.9);
+  T_base_laser.linear() = Eigen::AngleAxisd(0.2, Vec3::UnitY()).toRotationMatrix();  // pitched down 0.2 rad
+  tree.add(FrameLink{"base_link", "laser_front", T_base_laser, "laser_front"});
+  tree.add(FrameLink{"base_link", "gps", Isometry3(Eigen::Translation3d(0.0, 0.1, 1.5)), "gps"});
+  FixedTransforms fixed(tree, kNsPerSecond);
+  EXPECT_EQ(FixedTransforms::kTopic, "frames/foxglove/transforms");
+  EXPECT_EQ(FixedTransforms::schema()["title"], "foxglove.FrameTransforms");
+  const json m0 = fixed.due(1'500'000'000);
+  ASSERT_EQ(m0["transforms"].size(), 2U);
+  expect_transform(m0["transforms"][0], "base_link", "laser_front", Vec3(0.4, 0.0, 0.9),
+                   Quaternion(Eigen::AngleAxisd(0.2, Vec3::UnitY())));
+  expect_transform(m0["transforms"][1], "base_link", "gps", Vec3(0.0, 0.1, 1.5), Quaternion::Identity());
+  // 0.1 s later: nothing; a second after the last: again; time going back: again.
+  EXPECT_TRUE(fixed.due(1'600'000'000).is_null());
+  EXPECT_TRUE(fixed.due(2'400'000'000).is_null());
+  EXPECT_EQ(fixed.due(2'500'000'000)["transforms"].size(), 2U);
+  EXPECT_EQ(fixed.due(2'000'000'000)["transforms"].size(), 2U);
 }
 
 TEST(FoxgloveViews, GpsFixGivesLocationFixAboutTheGeodeticOrigin) {
@@ -107,7 +136,9 @@ TEST(FoxgloveViews, GpsFixGivesLocationFixAboutTheGeodeticOrigin) {
   fix.covariance = {4.0, 0, 0, 0, 9.0, 0, 0, 0, 16.0};
 
   const auto first = sample(2'000'000'000, "world", fix);
-  const auto views = foxglove_views(first, "gps", OutputRole::kData, options);
+  TopicFrames antenna;
+  antenna.location_frame = "gps";
+  const auto views = foxglove_views(first, antenna, options);
   ASSERT_EQ(views.size(), 2U);
   ASSERT_NE(find_view(views, "foxglove.PoseInFrame"), nullptr);
   const FoxgloveView* location = find_view(views, "foxglove.LocationFix");
@@ -196,8 +227,8 @@ std::vector<std::uint8_t> decode_base64_json(const nlohmann::json& j) { return b
 TEST(FoxgloveViews, ImageGivesRawImageInTheOpticalFrame) {
   const Image image = test_image("rgb8");
   const auto first = AnySample::from(make_sample(2'250'000'000, Frame("cam"), image));
-  const auto views = foxglove_views(first, "cam", OutputRole::kData, FoxgloveOptions{});
-  ASSERT_EQ(views.size(), 1U);
+  const auto views = foxglove_views(first, TopicFrames{}, FoxgloveOptions{});
+  ASSERT_EQ(views.size(), 2U);
   EXPECT_EQ(views[0].topic_suffix, "/foxglove");
   EXPECT_EQ(views[0].schema_name, "foxglove.RawImage");
   EXPECT_EQ(views[0].schema["title"], "foxglove.RawImage");
@@ -213,6 +244,23 @@ TEST(FoxgloveViews, ImageGivesRawImageInTheOpticalFrame) {
   EXPECT_EQ(m["encoding"], "rgb8");
   EXPECT_EQ(m["step"], 24);
   EXPECT_EQ(decode_base64_json(m["data"]), image.data);
+
+  // Beside it, the ideal pinhole's calibration in the same optical frame.
+  EXPECT_EQ(views[1].topic_suffix, "/foxglove/calibration");
+  EXPECT_EQ(views[1].schema_name, "foxglove.CameraCalibration");
+  for (const char* field : {"timestamp", "frame_id", "width", "height", "distortion_model", "D", "K", "R", "P"}) {
+    EXPECT_TRUE(views[1].schema["properties"].contains(field)) << field;
+  }
+  const nlohmann::json c = views[1].convert(first);
+  EXPECT_EQ(c["frame_id"], "cam_optical");
+  EXPECT_EQ(c["timestamp"], m["timestamp"]);
+  EXPECT_EQ(c["width"], 8);
+  EXPECT_EQ(c["height"], 4);
+  EXPECT_EQ(c["distortion_model"], "plumb_bob");
+  EXPECT_EQ(c["D"], json::array({0.0, 0.0, 0.0, 0.0, 0.0}));
+  EXPECT_EQ(c["K"], json::array({6.0, 0.0, 3.5, 0.0, 6.0, 1.5, 0.0, 0.0, 1.0}));
+  EXPECT_EQ(c["R"], json::array({1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}));
+  EXPECT_EQ(c["P"], json::array({6.0, 0.0, 3.5, 0.0, 0.0, 6.0, 1.5, 0.0, 0.0, 0.0, 1.0, 0.0}));
 }
 
 TEST(FoxgloveViews, ImageGivesCompressedImageWhenAskedFor) {
@@ -221,8 +269,8 @@ TEST(FoxgloveViews, ImageGivesCompressedImageWhenAskedFor) {
   for (const char* encoding : {"rgb8", "mono8"}) {
     const Image image = test_image(encoding);
     const auto first = AnySample::from(make_sample(0, Frame("cam"), image));
-    const auto views = foxglove_views(first, "cam", OutputRole::kData, png);
-    ASSERT_EQ(views.size(), 1U);
+    const auto views = foxglove_views(first, TopicFrames{}, png);
+    ASSERT_EQ(views.size(), 2U);
     EXPECT_EQ(views[0].schema_name, "foxglove.CompressedImage");
     const nlohmann::json m = views[0].convert(first);
     EXPECT_EQ(m["format"], "png");
@@ -248,7 +296,7 @@ TEST(FoxgloveViews, ImageGivesCompressedImageWhenAskedFor) {
   FoxgloveOptions jpeg;
   jpeg.images = ImageViewFormat::kJpeg;
   const auto first = AnySample::from(make_sample(0, Frame("cam"), test_image("rgb8")));
-  const nlohmann::json m = foxglove_views(first, "cam", OutputRole::kData, jpeg)[0].convert(first);
+  const nlohmann::json m = foxglove_views(first, TopicFrames{}, jpeg)[0].convert(first);
   EXPECT_EQ(m["format"], "jpeg");
   const auto bytes = decode_base64_json(m["data"]);
   ASSERT_GT(bytes.size(), 2U);
@@ -256,8 +304,8 @@ TEST(FoxgloveViews, ImageGivesCompressedImageWhenAskedFor) {
   EXPECT_EQ(bytes[1], 0xD8);
   // A depth image cannot be a PNG or JPEG view here: it stays a RawImage (32FC1).
   const auto depth = AnySample::from(make_sample(0, Frame("cam"), test_image("32FC1")));
-  const auto depth_views = foxglove_views(depth, "cam", OutputRole::kData, png);
-  ASSERT_EQ(depth_views.size(), 1U);
+  const auto depth_views = foxglove_views(depth, TopicFrames{}, png);
+  ASSERT_EQ(depth_views.size(), 2U);
   EXPECT_EQ(depth_views[0].schema_name, "foxglove.RawImage");
   EXPECT_EQ(depth_views[0].convert(depth)["encoding"], "32FC1");
 }

@@ -55,6 +55,22 @@ std::vector<std::pair<TimeNs, T>> read_topic(const fs::path& path, const std::st
   return out;
 }
 
+/// The frame of a topic's first sample.
+std::string first_frame(const fs::path& path, const std::string& topic) {
+  const Registry reg = registry();
+  RecordingReader reader(path, reg);
+  auto cursor = reader.samples({topic});
+  const auto s = cursor.next();
+  return s ? s->sample.frame.name() : std::string("<no sample>");
+}
+
+/// The recording's fixed frames (metadata vtb.frames).
+FrameTree recorded_frames(const fs::path& path) {
+  const Registry reg = registry();
+  RecordingReader reader(path, reg);
+  return reader.frames("replay");
+}
+
 /// Runs `f`, expects an InputError whose message contains every needle.
 template <class F>
 void expect_input_error(F&& f, const std::vector<std::string>& needles) {
@@ -211,6 +227,11 @@ TEST(MrclamImport, WritesOdometrySightingsTruthAndMap) {
   EXPECT_EQ(meta.at("robot"), "1");
   EXPECT_NE(meta.at("source_files").find("Robot1_Measurement.dat"), std::string::npos);
   EXPECT_NE(meta.at("messages").find("\"truth.pose\":3"), std::string::npos) << meta.at("messages");
+  // The sightings are in base_link already: no fixed frames.
+  EXPECT_EQ(first_frame(f.options().common.output, "sightings.landmarks"), "base_link");
+  EXPECT_EQ(first_frame(f.options().common.output, "truth.pose"), "map");
+  EXPECT_EQ(reader.metadata("vtb.frames").count("links"), 1u);
+  EXPECT_TRUE(reader.frames("replay").empty());
 }
 
 TEST(MrclamImport, OdometryCanStartAtTheTruePose) {
@@ -323,6 +344,25 @@ TEST(CarmenImport, WritesScansAndOdometry) {
   RecordingReader reader(o.common.output, reg);
   EXPECT_EQ(reader.metadata("carmen.params").at("robot_front_laser_max"), "80.99");
   EXPECT_EQ(reader.metadata("vtb.import").at("format"), "carmen");
+  // Without the mount parameters the laser sits at base_link.
+  EXPECT_EQ(first_frame(o.common.output, "laser.scan"), "laser");
+  EXPECT_EQ(reader.frames("replay").lookup("base_link", "laser").matrix(), Isometry3::Identity().matrix());
+}
+
+TEST(CarmenImport, TheLaserSitsAtItsMountParameters) {
+  const fs::path dir = scratch("carmen-mount");
+  write_file(dir / "log.clf", "PARAM robot_frontlaser_offset 0.25 1.0 host 0.0\n"
+                              "PARAM robot_frontlaser_angular_offset 0.1 1.0 host 0.0\n" + kCarmen);
+  CarmenOptions o;
+  o.log = dir / "log.clf";
+  o.common.output = dir / "out.mcap";
+  (void)import_carmen(o);
+  const Isometry3 T = recorded_frames(o.common.output).lookup("base_link", "laser");
+  EXPECT_EQ(T.translation(), Vec3(0.25, 0.0, 0.0));
+  EXPECT_NEAR(std::atan2(T.linear()(1, 0), T.linear()(0, 0)), 0.1, 1e-15);
+  write_file(dir / "bad.clf", "PARAM robot_frontlaser_offset ahead 1.0 host 0.0\n" + kCarmen);
+  o.log = dir / "bad.clf";
+  expect_input_error([&] { (void)import_carmen(o); }, {"bad.clf:1", "robot_frontlaser_offset"});
 }
 
 TEST(CarmenImport, ReadsBz2AndStopsAtMaxLines) {
@@ -429,12 +469,17 @@ TEST(VictoriaParkImport, WritesOdometryGpsAndTreesPerScan) {
   EXPECT_NEAR(right.x_m, 3.78, 1e-9);
   EXPECT_NEAR(right.y_m, 0.5 - 5.0, 1e-9);
 
+  EXPECT_EQ(first_frame(f.options().common.output, "trees.landmarks"), "base_link");
   VictoriaParkOptions laser = f.options();
   laser.trees_in_laser_frame = true;
   (void)import_victoria_park(laser);
   const auto in_laser = read_topic<LandmarkObservations>(laser.common.output, "trees.landmarks");
   EXPECT_NEAR(in_laser[0].second.landmarks[1].bearing_rad, -std::numbers::pi / 2, 1e-12);
   EXPECT_NEAR(in_laser[0].second.landmarks[1].range_m, 5.0, 1e-12);
+  // The trees stay in the laser's frame when asked; it sits at its mount.
+  EXPECT_EQ(first_frame(laser.common.output, "trees.landmarks"), "laser");
+  EXPECT_EQ(recorded_frames(laser.common.output).lookup("base_link", "laser").translation(),
+            Vec3(2.83 + 0.95, 0.5, 0.0));
 }
 
 struct VpBad {

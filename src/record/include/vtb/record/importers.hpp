@@ -90,13 +90,14 @@ struct ImportOptions {
 ///    held (zero-order hold) until the next line, also across the up-to-1-s gaps of the log: the
 ///    pose at line k is the pose at line k-1 moved along the arc of command k-1 for t_k - t_{k-1}.
 ///    distance_m accumulates |v|·dt.
-///  - "sightings.landmarks" (vtb.LandmarkObservations, frame "robot"): the range-bearing lines of
+///  - "sightings.landmarks" (vtb.LandmarkObservations, frame "base_link"): the range-bearing lines of
 ///    one timestamp grouped into one message; barcode -> subject via Barcodes.dat; identity =
 ///    subject; class "tube" for subjects 6..20 (the landmark tubes), "robot" for 1..5; covariance
 ///    from `range_sigma_m` / `bearing_sigma_rad`. Lines with barcodes Barcodes.dat does not list
 ///    are skipped (Dataset6 has three: 34, 43, 50).
 ///  - "truth.pose" (vtb.Pose3DWithCovariance, frame "map", one per ground-truth line): Vicon pose
 ///    x, y, z = 0, yaw quaternion (w, x, y, z) = (cos θ/2, 0, 0, sin θ/2), zero covariance.
+/// No fixed frames ("vtb.frames" is empty: the sightings are in base_link already).
 /// Attachment "map.csv" (text/csv): the surveyed landmark tubes in the landmark-map CSV format
 /// `id,class,x,y,z,diameter,height,sigma_xy` (id = subject, class "tube", z = 0, diameter =
 /// `tube_diameter_m`, height 0 = unknown, sigma_xy = sqrt((σx² + σy²)/2) of the file's std columns).
@@ -150,7 +151,9 @@ struct MrclamLandmark {
 ///  - "odometry.odom" (vtb.Odometry, frame "odom", one per ODOM line): tv, rv, the logged pose
 ///    (x, y, theta); distance_m accumulates the distance between consecutive logged poses.
 /// PARAM lines go into the metadata record "carmen.params"; other messages (RLASER, TRUEPOS,
-/// SYNC, NMEA-...) are skipped and counted.
+/// SYNC, NMEA-...) are skipped and counted. Fixed frames ("vtb.frames"): base_link -> laser at the
+/// front laser's mount, PARAM robot_frontlaser_offset (forward), robot_frontlaser_side_offset
+/// (left) and robot_frontlaser_angular_offset (yaw), each 0 when the log does not give it.
 struct CarmenOptions {
   std::filesystem::path log;  ///< the .clf or .clf.bz2 file (required)
   /// Readings at or above this are no-return codes [m]; also the scan's range_max_m. Default: the
@@ -171,8 +174,8 @@ struct CarmenOptions {
 ///
 /// Vehicle model (Guivant & Nebot 2001; info.txt): wheelbase L = 2.83 m, the encoder on the rear
 /// left wheel H = 0.76 m left of the rear-axle centre, the laser a = 0.95 m ahead of the front axle
-/// (L + a = 3.78 m ahead of the rear axle) and b = 0.5 m to the left. The robot frame of vtb is the
-/// rear-axle centre (x forward, y left).
+/// (L + a = 3.78 m ahead of the rear axle) and b = 0.5 m to the left. base_link is the rear-axle
+/// centre (x forward, y left).
 ///
 /// Topics:
 ///  - "odometry.odom" (vtb.Odometry, frame "odom", one per line): v = v_e / (1 - tan(α)·H/L), the
@@ -181,14 +184,16 @@ struct CarmenOptions {
 ///  - "gps.fix" (vtb.GpsFix, frame "map", status fix, one per line): position (x, y, 0) in the
 ///    data set's local metres; covariance diag(σ², σ², (100 m)²) with σ = `gps_sigma_m` (z is not
 ///    measured). The receiver had dropouts and jumps (info.txt); they are imported as they are.
-///  - "trees.landmarks" (vtb.LandmarkObservations, frame "robot", one per laser scan of
+///  - "trees.landmarks" (vtb.LandmarkObservations, frame "base_link", one per laser scan of
 ///    vp_laser_times.txt, empty when detectTreesI16 found nothing): class "tree", identity -1,
 ///    diameter from the detection. The laser's bearing runs 0..π counter-clockwise from the
 ///    vehicle's right with π/2 = forward (info.txt: beam k at (k-1)/2 degrees; the file header:
 ///    "pi/2=forward; subtract pi/2"), so the laser-frame bearing is bearing - π/2 (left positive).
-///    With `trees_in_laser_frame` false (default) the position is then moved into the robot frame
-///    by the laser offset (3.78, 0.5) m and range/bearing recomputed from it; the covariance is
-///    that of the laser-frame range/bearing (a translation does not change it).
+///    With `trees_in_laser_frame` false (default) the position is then moved into base_link by the
+///    laser offset (3.78, 0.5) m and range/bearing recomputed from it; the covariance is that of
+///    the laser-frame range/bearing (a translation does not change it). With it true the trees
+///    stay in frame "laser".
+/// Fixed frames ("vtb.frames"): base_link -> laser at (laser_x_m, laser_y_m, 0).
 struct VictoriaParkOptions {
   std::filesystem::path dataset_dir;  ///< the folder with the vp_*.txt files (required)
   double wheelbase_m = 2.83;          ///< L

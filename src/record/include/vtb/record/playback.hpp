@@ -1,7 +1,9 @@
 #pragma once
 // Playback: a recording as a virtual sensor. `playback.mcap` publishes recorded samples on one
 // output port per recorded topic (port name = topic, e.g. "laser.scan") at their recorded times,
-// so every downstream component runs unchanged on recorded or real data.
+// in their recorded frames, so every downstream component runs unchanged on recorded or real
+// data. It declares the recording's fixed frames again (the metadata "vtb.frames": the sensor
+// mounts, world -> map), so a detector finds its laser's mount in a replay as in the run.
 //
 // `vtb replay FILE --scenario S.yaml` reruns the downstream chain of S on a recording: the
 // simulated sources of S (components of type sim.*) whose outputs were recorded are replaced by
@@ -27,6 +29,7 @@ class Playback final : public Component {
 
  private:
   void schedule_next();
+  void declare_recorded_frames();
 
   Param<std::string>& file_ = param<std::string>("file").doc("the recording (MCAP) to play");
   Param<std::string>& topics_ = param("topics", "").doc("comma-separated topics to play; empty = every vtb topic");

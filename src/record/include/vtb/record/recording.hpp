@@ -10,8 +10,10 @@
 //    log time = publish time = the sample's stamp (ns, must not be negative);
 //  - Foxglove view channels (topic + "/foxglove", a foxglove.* schema) are for viewers only and
 //    are never read back;
-//  - metadata "vtb.run" (seed, versions, resolved parameters, stream seeds, start wall time) and
-//    "vtb.scenario" (path and text); importers add "vtb.import" (format, source files).
+//  - metadata "vtb.run" (seed, versions, resolved parameters, stream seeds, start wall time),
+//    "vtb.scenario" (path and text) and "vtb.frames" (the fixed frame tree: key "links", the JSON
+//    of FrameTree::to_json; playback declares these frames again); importers add "vtb.import"
+//    (format, source files) and "vtb.frames" (the fixed frames of their data).
 //
 // Importers write through RecordingWriter too, so an imported data set and a simulated run read
 // back the same way.
@@ -23,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "vtb/board/frames.hpp"
 #include "vtb/board/registry.hpp"
 #include "vtb/board/resources.hpp"
 #include "vtb/board/sample.hpp"
@@ -57,6 +60,8 @@ class RecordingWriter {
   }
 
   void write_metadata(const std::string& name, const std::map<std::string, std::string>& values);
+  /// Writes the fixed frames as the metadata "vtb.frames".
+  void write_frames(const FrameTree& frames);
   void write_attachment(const std::string& name, const std::string& media_type, std::string_view data);
 
   /// Bytes of JSON payload written so far (for throughput figures).
@@ -103,6 +108,9 @@ class RecordingReader {
   [[nodiscard]] TimeNs end_time() const;
   /// A metadata record by name, or empty.
   [[nodiscard]] std::map<std::string, std::string> metadata(const std::string& name);
+  /// The fixed frames of the metadata "vtb.frames", each declared by `declared_by`; an empty tree
+  /// for a recording without it. Throws InputError when it does not parse.
+  [[nodiscard]] FrameTree frames(const std::string& declared_by);
   [[nodiscard]] const mcap::FileSummary& summary() const { return reader_.summary(); }
 
   /// Decoded samples of the given topics (all decodable topics when empty) in log-time order,
