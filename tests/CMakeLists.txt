@@ -67,3 +67,9 @@ if(TARGET mrclam_replay_test)
   target_compile_definitions(mrclam_replay_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
   add_dependencies(mrclam_replay_test vtb)
 endif()
+
+# The recording's transform tree: every Foxglove view's frame_id in it, for every shipped scenario
+# and an MRCLAM replay (skipped without the data); a replay's detectors use the recorded mounts.
+vtb_unit_test(frame_tree_test SOURCES record/frame_tree_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
+target_compile_definitions(frame_tree_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(frame_tree_test vtb)

@@ -117,12 +117,17 @@ TEST(Recording, CameraImagesAreRecordedWithTheirViewsAndCatDeterministically) {
   ASSERT_EQ(depth.size(), images.size());
   EXPECT_EQ(depth[0]["message"]["encoding"], "32FC1");
   EXPECT_EQ(depth[0]["message"]["step"], 256);
-  // The optical frame hangs below the camera's mount in the transforms.
+  // The optical frame hangs below the camera's mount in the fixed transforms, and the camera's
+  // calibration comes beside its images.
   bool optical = false;
-  for (const auto& t : by_topic.at("rover.truth/foxglove/transforms")[0]["message"]["transforms"]) {
-    optical = optical || (t["parent_frame_id"] == "base_link" && t["child_frame_id"] == "camera_optical");
+  for (const auto& t : by_topic.at("frames/foxglove/transforms")[0]["message"]["transforms"]) {
+    optical = optical || (t["parent_frame_id"] == "camera" && t["child_frame_id"] == "camera_optical");
   }
   EXPECT_TRUE(optical);
+  const auto& calibration = by_topic.at("camera.image/foxglove/calibration");
+  ASSERT_EQ(calibration.size(), images.size());
+  EXPECT_EQ(calibration[0]["message"]["frame_id"], "camera_optical");
+  EXPECT_EQ(calibration[0]["message"]["K"][0], first["fx_px"]);
   // A different seed (another world) gives other pictures.
   ASSERT_EQ(sh(kVtb + " run " + scenario + " -q --seed 6 --out " + (dir / "c").string()).status, 0);
   EXPECT_NE(sh(kVtb + " log cat " + (dir / "c/recording.mcap").string() + " --topic camera.image").output, a.output);
@@ -135,7 +140,7 @@ TEST(Recording, MetadataMakesTheRunReproducible) {
   ASSERT_EQ(info.status, 0) << info.output;
   const json j = json::parse(info.output);
   EXPECT_EQ(j["profile"], "vtb");
-  EXPECT_EQ(j["metadata"], json::array({"vtb.scenario", "vtb.run"}));
+  EXPECT_EQ(j["metadata"], json::array({"vtb.scenario", "vtb.run", "vtb.frames"}));
   EXPECT_TRUE(j["indexed"].get<bool>());
   // Foxglove views exist for pose/scan types only; this scenario has scalars: no views.
   for (const auto& c : j["channels"]) EXPECT_EQ(c["topic"].get<std::string>().find("/foxglove"), std::string::npos);
