@@ -152,21 +152,20 @@ json frame_transform(TimeNs t, const std::string& parent, const std::string& chi
   return frame_transform(t, parent, child, T.translation(), Quaternion(T.rotation()));
 }
 
-/// The pose a sample carries as a transform (the child in the sample's frame); nullopt for
-/// payload types without a pose.
-std::optional<Isometry3> pose_of(const AnySample& s) {
+/// The pose a sample carries (the child in the sample's frame), as it is in the payload: its
+/// quaternion, or the yaw's for planar poses; nullopt for payload types without a pose.
+struct CarriedPose {
+  Vec3 translation;
+  Quaternion rotation;
+};
+std::optional<CarriedPose> pose_of(const AnySample& s) {
   auto planar = [](const Pose2& p) {
-    Isometry3 T = Isometry3::Identity();
-    T.linear() = Eigen::AngleAxisd(p.theta, Vec3::UnitZ()).toRotationMatrix();
-    T.translation() = Vec3(p.x, p.y, 0.0);
-    return T;
+    return CarriedPose{Vec3(p.x, p.y, 0.0), Quaternion(std::cos(p.theta / 2), 0.0, 0.0, std::sin(p.theta / 2))};
   };
   if (s.type == &payload_type<Pose3DWithCovariance>()) {
     const auto& p = *static_cast<const Pose3DWithCovariance*>(s.payload.get());
-    Isometry3 T = Isometry3::Identity();
-    T.linear() = Quaternion(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3]).toRotationMatrix();
-    T.translation() = Vec3(p.position[0], p.position[1], p.position[2]);
-    return T;
+    return CarriedPose{Vec3(p.position[0], p.position[1], p.position[2]),
+                       Quaternion(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3])};
   }
   if (s.type == &payload_type<Pose2DWithCovariance>()) return planar(static_cast<const Pose2DWithCovariance*>(s.payload.get())->pose);
   if (s.type == &payload_type<Odometry>()) return planar(static_cast<const Odometry*>(s.payload.get())->pose);
@@ -200,8 +199,14 @@ FoxgloveView transforms_view(const AnySample& first, const TopicFrames& frames) 
                         if (!pose) return json();
                         json transforms = json::array();
                         for (const auto& l : links) {
-                          transforms.push_back(frame_transform(s.stamp, l.parent, l.child,
-                                                               l.T_parent_frame ? *l.T_parent_frame * *pose : *pose));
+                          if (!l.T_parent_frame) {
+                            transforms.push_back(frame_transform(s.stamp, l.parent, l.child, pose->translation, pose->rotation));
+                            continue;
+                          }
+                          Isometry3 T_frame_child = Isometry3::Identity();
+                          T_frame_child.linear() = pose->rotation.normalized().toRotationMatrix();
+                          T_frame_child.translation() = pose->translation;
+                          transforms.push_back(frame_transform(s.stamp, l.parent, l.child, *l.T_parent_frame * T_frame_child));
                         }
                         return json{{"transforms", transforms}};
                       }};
@@ -383,7 +388,7 @@ FixedTransforms::FixedTransforms(const FrameTree& tree, TimeNs period_ns) : link
 json FixedTransforms::schema() { return kFrameTransformsSchema; }
 
 json FixedTransforms::due(TimeNs stamp) {
-  if (sent_ && stamp >= last_ && stamp - last_ < period_ns_) return json();
+  if (links_.empty() || (sent_ && stamp >= last_ && stamp - last_ < period_ns_)) return json();
   sent_ = true;
   last_ = stamp;
   json transforms = json::array();

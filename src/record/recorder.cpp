@@ -129,12 +129,13 @@ struct Recorder::State {
   State(const std::filesystem::path& path, mcap::WriterOptions options) : writer(path, std::move(options)) {}
 
   void write_fixed_transforms(TimeNs stamp) {
+    const json message = fixed_transforms->due(stamp);
+    if (message.is_null()) return;
     if (!fixed_topic) {
       fixed_topic = writer.add_view_topic(std::string(FixedTransforms::kTopic), std::string(FixedTransforms::schema_name()),
                                           FixedTransforms::schema());
     }
-    const json message = fixed_transforms->due(stamp);
-    if (!message.is_null()) writer.write_view(*fixed_topic, stamp, message);
+    writer.write_view(*fixed_topic, stamp, message);
   }
 };
 

@@ -7,9 +7,12 @@
 #include <limits>
 #include <optional>
 
+#include "vtb/board/board.hpp"
+#include "vtb/board/scheduler.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/random.hpp"
 #include "vtb/perception/circle_fit.hpp"
+#include "vtb/perception/register.hpp"
 #include "vtb/perception/rock_detector.hpp"
 #include "vtb/perception/tree_detector.hpp"
 #include "vtb/sensors/sim/mounted.hpp"
@@ -198,6 +201,72 @@ TEST(TreeDetector, MountPoseMovesDetectionsIntoTheRobotFrame) {
   ASSERT_EQ(obs.landmarks.size(), 1u);
   EXPECT_NEAR(obs.landmarks[0].x_m, -7.4, 0.003);
   EXPECT_NEAR(obs.landmarks[0].y_m, -1.0, 0.003);
+}
+
+// ---- the component: the mount comes from the frame tree, by the scan's frame ----
+
+/// Publishes one fixed scan of a trunk at 1 Hz in frame "rear_laser"; declares that frame's mount
+/// (the forest's rear laser) unless `declare` is false.
+class ScanSource final : public Component {
+ public:
+  explicit ScanSource(const ComponentContext& ctx) : Component(ctx) { periodic(1.0); }
+  void configure() override {
+    if (declare.value()) declare_frame("rear_laser", kBaseLinkFrame, sim::mount_transform(-2.4, 0.0, 1.5, 0.0, 0.0, kPi));
+  }
+  void tick(TimeNs now) override { scan.publish(now, planar_scan({{{5.0, 1.0}, 0.2, 3}}, {})); }
+  Output<LaserScan>& scan = output<LaserScan>("scan", "a trunk", "rear_laser");
+  Param<bool>& declare = param<bool>("declare", true).doc("declare the mount");
+};
+
+std::unique_ptr<Board> detector_board(bool declare) {
+  static const Registry registry = [] {
+    Registry r;
+    register_board_types(r);
+    r.add_payload<LaserScan>();
+    r.add_payload<LandmarkObservations>();
+    register_perception_types(r);
+    r.add_component<ScanSource>("test.scan_source", ComponentKind::kSimulatedSensor, "one scan");
+    return r;
+  }();
+  Scenario s = parse_scenario(std::string("seed: 1\nduration: 1\ncomponents:\n  - name: laser\n    type: test.scan_source\n") +
+                                  "    params: {declare: " + (declare ? "true" : "false") + "}\n" +
+                                  "  - name: trees\n    type: perception.laser_tree_detector\n" +
+                                  "connections:\n  - laser.scan -> trees.scan\n",
+                              "test.yaml");
+  return std::make_unique<Board>(s, registry);
+}
+
+TEST(LaserTreeDetectorComponent, LooksTheMountUpByTheScansFrame) {
+  auto board = detector_board(true);
+  std::vector<Sample<LandmarkObservations>> seen;
+  board->get("trees").find_output("landmarks")->add_tap([&](const OutputBase&, const AnySample& a) {
+    seen.push_back(Sample<LandmarkObservations>{a.stamp, a.frame, std::static_pointer_cast<const LandmarkObservations>(a.payload)});
+  });
+  SchedulerOptions options;
+  options.duration = seconds_to_ns(1.0);
+  (void)Scheduler(*board, options).run();
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_EQ(seen[0].frame.name(), "base_link");
+  // Exactly what the detector gives with the mount the source declared.
+  const auto expected = detect_trees(planar_scan({{{5.0, 1.0}, 0.2, 3}}, {}),
+                                     sim::mount_transform(-2.4, 0.0, 1.5, 0.0, 0.0, kPi), TreeDetectorOptions{});
+  EXPECT_EQ(seen[0].value(), expected);
+  ASSERT_EQ(expected.landmarks.size(), 1u);
+  EXPECT_NEAR(seen[1]->landmarks[0].x_m, -7.4, 0.003);
+}
+
+TEST(LaserTreeDetectorComponent, AScanInAnUnknownFrameNamesTheFramesThereAre) {
+  auto board = detector_board(false);
+  SchedulerOptions options;
+  options.duration = seconds_to_ns(1.0);
+  try {
+    (void)Scheduler(*board, options).run();
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("trees"), std::string::npos) << m;
+    EXPECT_NE(m.find("frame 'rear_laser' is not in the frame tree (frames: none)"), std::string::npos) << m;
+  }
 }
 
 TEST(TreeDetector, BadRangesNeverCrash) {

@@ -119,7 +119,8 @@ class FixedTransforms {
   [[nodiscard]] static std::string_view schema_name() { return "foxglove.FrameTransforms"; }
   [[nodiscard]] static nlohmann::json schema();
   /// The message due with a sample stamped `stamp`: every fixed link at the first call, again once
-  /// `period_ns` has passed since the last one or time went back; null otherwise.
+  /// `period_ns` has passed since the last one or time went back; null otherwise (always without
+  /// fixed links).
   [[nodiscard]] nlohmann::json due(TimeNs stamp);
 
  private:
