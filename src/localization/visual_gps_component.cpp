@@ -10,6 +10,7 @@
 #include "vtb/board/registry.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/localization/map_section.hpp"
+#include "vtb/localization/map_to_odom.hpp"
 
 namespace vtb::localization {
 
@@ -357,6 +358,8 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context) : Compon
   bind("map_error_in_covariance", options_.map_error_in_covariance)
       .doc("add the map's own position error to the published covariance: every particle sees the same "
            "(wrong) map, so its spread misses it; mean map sigma^2 / matched landmarks per axis");
+  declare_moving_frame(kOdomFrame, kMapFrame, map_odom_out_);
+  declare_moving_frame(kBaseLinkFrame, kOdomFrame, odometry_in_);
 }
 
 std::string VisualGpsComponent::who() const { return fmt::format("{} '{}'", type(), name()); }
@@ -470,7 +473,12 @@ void VisualGpsComponent::publish_fix(TimeNs stamp, const Pose2* pending_incremen
     ++nonfinite_estimates_;
   }
   ++fixes_;
-  fix_out_.publish(stamp, fix_from_estimate(e, map_var));
+  const GpsFix fix = fix_from_estimate(e, map_var);
+  fix_out_.publish(stamp, fix);
+  const auto odometry = odometry_in_.peek_latest();
+  if (fix.status == GpsFix::Status::kEstimate && odometry) {
+    map_odom_out_.publish(stamp, Pose2DWithCovariance{map_to_odom(e.pose, odometry->value().pose), {}});
+  }
 }
 
 void VisualGpsComponent::publish_statistics(TimeNs stamp, const UpdateReport& r, std::uint64_t skipped) {

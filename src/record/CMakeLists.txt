@@ -5,7 +5,7 @@ find_package(BZip2 REQUIRED)  # Debian libbz2-dev: .clf.bz2 logs for the CARMEN 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # PNG / JPEG image views
 
 vtb_module(record
-  SOURCES float_text.cpp json_text.cpp payload_text.cpp recording.cpp recorder.cpp playback.cpp foxglove.cpp
+  SOURCES float_text.cpp json_text.cpp payload_text.cpp recording.cpp recorder.cpp recording_frames.cpp playback.cpp foxglove.cpp
           importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp importers/victoria_park.cpp
   DEPS vtb::core vtb::mcap vtb::board vtb::sensors
   PRIVATE_DEPS fmt::fmt BZip2::BZip2 ${OpenCV_LIBS})

@@ -1,7 +1,8 @@
 #pragma once
 // The board: all components of a scenario and their connections, checked. Building a board
 // creates every component, sets and validates its parameters, configures it, wires and
-// type-checks every connection, rejects trigger cycles, and fixes the execution order.
+// type-checks every connection, builds the frame tree from the frames the components declared,
+// rejects trigger cycles, and fixes the execution order.
 
 #include <map>
 #include <memory>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "vtb/board/component.hpp"
+#include "vtb/board/frames.hpp"
 #include "vtb/board/registry.hpp"
 #include "vtb/board/scenario.hpp"
 #include "vtb/board/types.hpp"
@@ -43,6 +45,11 @@ class Board {
   /// The registered kind of a component's type (the registry's, kept from building the board);
   /// nullopt for the board's own event component.
   [[nodiscard]] std::optional<ComponentKind> kind_of(const Component& component) const;
+  /// The fixed frames every component declared (sensor mounts, world -> map, ...).
+  [[nodiscard]] const FrameTree& frames() const { return frames_; }
+  /// The moving frames the components declared, in component order (none of a component one of
+  /// whose moving frames is declared on an input that is not connected).
+  [[nodiscard]] const std::vector<MovingFrame>& moving_frames() const { return moving_frames_; }
 
   /// Changes a runtime-changeable parameter while running; publishes an Event stamped `now`.
   /// Throws InputError if the parameter does not exist, is not runtime-changeable, or the value is invalid.
@@ -54,6 +61,7 @@ class Board {
  private:
   void create_components(const Registry& registry, const Resources* resources);
   void connect(const ConnectionSpec& connection);
+  void build_frames();
   void compute_order();
   template <class IndexOf>
   void order_with_passive_edges(IndexOf index_of);
@@ -63,6 +71,8 @@ class Board {
   BoardEvents* events_ = nullptr;
   std::vector<Component*> order_;
   std::map<const Component*, ComponentKind> kinds_;
+  FrameTree frames_;
+  std::vector<MovingFrame> moving_frames_;
 };
 
 /// Sets a parameter from a scenario value (the type decides how the YAML is read); errors are
