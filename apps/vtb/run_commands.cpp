@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 namespace {
 
 /// The drawing format of `vtb validate --graph FILE`, from FILE's extension.
-enum class GraphFormat { kSvg, kDot };
+enum class GraphFormat { kNone, kSvg, kDot };  // kNone: no --graph
 GraphFormat graph_format(const fs::path& file) {
   const std::string ext = file.extension().string();
   if (ext == ".svg") return GraphFormat::kSvg;
@@ -132,20 +132,19 @@ void add_validate_command(CLI::App& app) {
   cmd->add_option("--graph", *graph_file,
                   "draw the validated component network to FILE.svg (laid out) or FILE.dot (Graphviz text)");
   cmd->callback([flags, graph_file] {
-    const std::optional<GraphFormat> format =
-        graph_file->empty() ? std::nullopt : std::optional(graph_format(*graph_file));
+    const GraphFormat format = graph_file->empty() ? GraphFormat::kNone : graph_format(*graph_file);
     const Registry registry = full_registry();
     const experiment::PreparedRun prepared(flags->run, registry);
     const Scenario& scenario = prepared.scenario();
-    if (format) {
+    if (format != GraphFormat::kNone) {
       make_output_file_parents(*graph_file, "--graph");
       const BoardGraph graph = board_graph(prepared.board(), registry);
       experiment::write_file_atomic(*graph_file,
-                                    *format == GraphFormat::kSvg ? experiment::network_svg(graph) : to_dot(graph));
+                                    format == GraphFormat::kSvg ? experiment::network_svg(graph) : to_dot(graph));
     }
     fmt::print("{}: ok ({} components, {} connections, {} scheduled changes, {:.1f} s){}\n", scenario.path,
                scenario.components.size(), scenario.connections.size(), scenario.schedule.size(), scenario.duration_s,
-               format ? "; network drawn in " + *graph_file : std::string());
+               format != GraphFormat::kNone ? "; network drawn in " + *graph_file : std::string());
   });
 }
 

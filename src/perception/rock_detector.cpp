@@ -381,38 +381,25 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
 // ---- component ----
 
 LaserRockDetector::LaserRockDetector(const ComponentContext& ctx)
-    : LaserLandmarkDetector(ctx, "3D or tilted 2D laser scan in the sensor frame", "detected rocks in the robot frame (class rock)"),
-      max_range_(param<double>("max_range_m", 25.0).unit("m").range(1e-3, 1e5).doc("points farther (horizontally) are ignored")),
-      ground_cell_(param<double>("ground_cell_m", 0.5).unit("m").range(1e-3, 100.0).doc("cell of the lowest-point ground grid")),
-      ground_radius_(param<double>("ground_radius_m", 2.0).unit("m").range(1e-3, 1000.0).doc("neighbourhood of the local ground plane fit")),
-      ground_iterations_(param<std::int64_t>("ground_iterations", 3).range(0, 100).doc("lower-envelope refits of the ground plane")),
-      above_ground_(param<double>("above_ground_m", 0.08).unit("m").range(1e-4, 100.0).doc("obstacle points are higher than this over the ground")),
-      cluster_cell_(param<double>("cluster_cell_m", 0.25).unit("m").range(1e-3, 100.0).doc("clustering grid; 8-connected cells join")),
-      min_points_(param<std::int64_t>("min_points", 4).range(1, 1000000).doc("fewest points of a rock")),
-      min_diameter_(param<double>("min_diameter_m", 0.25).unit("m").range(0.0, 100.0).doc("smallest accepted rock diameter")),
-      max_diameter_(param<double>("max_diameter_m", 4.0).unit("m").range(1e-3, 1000.0).doc("largest accepted rock diameter")),
-      min_height_(param<double>("min_height_m", 0.1).unit("m").range(0.0, 100.0).doc("smallest accepted height above the ground")),
-      max_height_(param<double>("max_height_m", 3.0).unit("m").range(1e-3, 1000.0).doc("largest accepted height above the ground")),
-      min_sigma_(param<double>("min_sigma_m", 0.05).unit("m").range(0.0, 10.0).doc("added in quadrature to the position σ")) {}
-
-void LaserRockDetector::configure() {
-  config_.max_range_m = max_range_.value();
-  config_.ground_cell_m = ground_cell_.value();
-  config_.ground_radius_m = ground_radius_.value();
-  config_.ground_iterations = ground_iterations_.value();
-  config_.above_ground_m = above_ground_.value();
-  config_.cluster_cell_m = cluster_cell_.value();
-  config_.min_points = min_points_.value();
-  config_.min_diameter_m = min_diameter_.value();
-  config_.max_diameter_m = max_diameter_.value();
-  config_.min_height_m = min_height_.value();
-  config_.max_height_m = max_height_.value();
-  config_.min_sigma_m = min_sigma_.value();
-  configure_detector(config_);
+    : LaserLandmarkDetector(ctx, "3D or tilted 2D laser scan in the sensor frame", "detected rocks in the robot frame (class rock)") {
+  bind("max_range_m", options_.max_range_m).unit("m").range(1e-3, 1e5).doc("points farther (horizontally) are ignored");
+  bind("ground_cell_m", options_.ground_cell_m).unit("m").range(1e-3, 100.0).doc("cell of the lowest-point ground grid");
+  bind("ground_radius_m", options_.ground_radius_m).unit("m").range(1e-3, 1000.0).doc("neighbourhood of the local ground plane fit");
+  bind("ground_iterations", options_.ground_iterations).range(0, 100).doc("lower-envelope refits of the ground plane");
+  bind("above_ground_m", options_.above_ground_m).unit("m").range(1e-4, 100.0).doc("obstacle points are higher than this over the ground");
+  bind("cluster_cell_m", options_.cluster_cell_m).unit("m").range(1e-3, 100.0).doc("clustering grid; 8-connected cells join");
+  bind("min_points", options_.min_points).range(1, 1000000).doc("fewest points of a rock");
+  bind("min_diameter_m", options_.min_diameter_m).unit("m").range(0.0, 100.0).doc("smallest accepted rock diameter");
+  bind("max_diameter_m", options_.max_diameter_m).unit("m").range(1e-3, 1000.0).doc("largest accepted rock diameter");
+  bind("min_height_m", options_.min_height_m).unit("m").range(0.0, 100.0).doc("smallest accepted height above the ground");
+  bind("max_height_m", options_.max_height_m).unit("m").range(1e-3, 1000.0).doc("largest accepted height above the ground");
+  bind("min_sigma_m", options_.min_sigma_m).unit("m").range(0.0, 10.0).doc("added in quadrature to the position σ");
 }
 
+void LaserRockDetector::configure() { configure_detector(options_); }
+
 LandmarkObservations LaserRockDetector::detect(const LaserScan& scan, const Isometry3& T_base_sensor) {
-  return detect_rocks(scan, T_base_sensor, config_, &stats_);
+  return detect_rocks(scan, T_base_sensor, options_, &stats_);
 }
 
 nlohmann::json LaserRockDetector::report() const {

@@ -180,38 +180,25 @@ LandmarkObservations detect_trees(const LaserScan& scan, const Isometry3& T_robo
 // ---- component ----
 
 LaserTreeDetector::LaserTreeDetector(const ComponentContext& ctx)
-    : LaserLandmarkDetector(ctx, "2D laser scan in the sensor frame", "detected trunks in the robot frame (class tree)"),
-      jump_(param<double>("jump_m", 0.10).unit("m").range(1e-4, 100.0).doc("segment break: fixed part of the point distance")),
-      jump_per_m_(param<double>("jump_per_m", 0.03).range(0.0, 10.0).doc("segment break: growth of the break distance per metre of range")),
-      max_gap_(param<std::int64_t>("max_gap_beams", 1).range(0, 1000).doc("beams without return tolerated inside a segment")),
-      min_points_(param<std::int64_t>("min_points", 4).range(3, 100000).doc("fewest points of a trunk segment")),
-      max_range_(param<double>("max_range_m", 30.0).unit("m").range(1e-3, 1e5).doc("segments farther than this are ignored")),
-      min_diameter_(param<double>("min_diameter_m", 0.08).unit("m").range(1e-3, 100.0).doc("smallest accepted trunk diameter")),
-      max_diameter_(param<double>("max_diameter_m", 1.0).unit("m").range(1e-3, 100.0).doc("largest accepted trunk diameter")),
-      max_residual_(param<double>("max_rms_residual_m", 0.02).unit("m").range(1e-6, 10.0).doc("largest RMS circle fit residual")),
-      min_arc_(param<double>("min_arc_rad", 0.6).unit("rad").range(0.0, 6.28).doc("smallest arc of the points seen from the fitted centre")),
-      max_radius_sigma_(param<double>("max_radius_sigma_m", 0.1).unit("m").range(1e-6, 100.0).doc("largest 1σ uncertainty of the fitted radius")),
-      noise_floor_(param<double>("noise_floor_m", 0.01).unit("m").range(0.0, 10.0).doc("lower bound of the residual σ in the covariance")),
-      min_sigma_(param<double>("min_sigma_m", 0.02).unit("m").range(0.0, 10.0).doc("added in quadrature to the position σ")) {}
-
-void LaserTreeDetector::configure() {
-  config_.jump_m = jump_.value();
-  config_.jump_per_m = jump_per_m_.value();
-  config_.max_gap_beams = max_gap_.value();
-  config_.min_points = min_points_.value();
-  config_.max_range_m = max_range_.value();
-  config_.min_diameter_m = min_diameter_.value();
-  config_.max_diameter_m = max_diameter_.value();
-  config_.max_rms_residual_m = max_residual_.value();
-  config_.min_arc_rad = min_arc_.value();
-  config_.max_radius_sigma_m = max_radius_sigma_.value();
-  config_.noise_floor_m = noise_floor_.value();
-  config_.min_sigma_m = min_sigma_.value();
-  configure_detector(config_);
+    : LaserLandmarkDetector(ctx, "2D laser scan in the sensor frame", "detected trunks in the robot frame (class tree)") {
+  bind("jump_m", options_.jump_m).unit("m").range(1e-4, 100.0).doc("segment break: fixed part of the point distance");
+  bind("jump_per_m", options_.jump_per_m).range(0.0, 10.0).doc("segment break: growth of the break distance per metre of range");
+  bind("max_gap_beams", options_.max_gap_beams).range(0, 1000).doc("beams without return tolerated inside a segment");
+  bind("min_points", options_.min_points).range(3, 100000).doc("fewest points of a trunk segment");
+  bind("max_range_m", options_.max_range_m).unit("m").range(1e-3, 1e5).doc("segments farther than this are ignored");
+  bind("min_diameter_m", options_.min_diameter_m).unit("m").range(1e-3, 100.0).doc("smallest accepted trunk diameter");
+  bind("max_diameter_m", options_.max_diameter_m).unit("m").range(1e-3, 100.0).doc("largest accepted trunk diameter");
+  bind("max_rms_residual_m", options_.max_rms_residual_m).unit("m").range(1e-6, 10.0).doc("largest RMS circle fit residual");
+  bind("min_arc_rad", options_.min_arc_rad).unit("rad").range(0.0, 6.28).doc("smallest arc of the points seen from the fitted centre");
+  bind("max_radius_sigma_m", options_.max_radius_sigma_m).unit("m").range(1e-6, 100.0).doc("largest 1σ uncertainty of the fitted radius");
+  bind("noise_floor_m", options_.noise_floor_m).unit("m").range(0.0, 10.0).doc("lower bound of the residual σ in the covariance");
+  bind("min_sigma_m", options_.min_sigma_m).unit("m").range(0.0, 10.0).doc("added in quadrature to the position σ");
 }
 
+void LaserTreeDetector::configure() { configure_detector(options_); }
+
 LandmarkObservations LaserTreeDetector::detect(const LaserScan& scan, const Isometry3& T_base_sensor) {
-  return detect_trees(scan, T_base_sensor, config_, &stats_);
+  return detect_trees(scan, T_base_sensor, options_, &stats_);
 }
 
 nlohmann::json LaserTreeDetector::report() const {

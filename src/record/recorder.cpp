@@ -229,7 +229,7 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
   foxglove_options->images = options.images;
   foxglove_options->jpeg_quality = options.jpeg_quality;
   const RecordingFrames frames = plan_recording_frames(board, [&](const OutputBase& out) {
-    return selected(options.topics, out.owner().name() + "." + out.name(), out.owner().name());
+    return selected(options.topics, out.topic());
   });
   state_->fixed_transforms.emplace(*frames.fixed, foxglove_options->fixed_period_ns);
 

@@ -181,7 +181,7 @@ TEST(FrameTree, MrclamReplayViewsAreInTheTransformTree) {
   EXPECT_EQ(parent_of(t, "base_link_truth"), "map");
   EXPECT_EQ(t.frame_ids.count("base_link"), 1u) << "the sightings are in base_link";
   EXPECT_EQ(t.placed_by.at("odom"), std::set<std::string>{"vgps.map_odom/foxglove/transforms"});
-  EXPECT_EQ(t.placed_by.at("base_link"), std::set<std::string>{"replay.odometry.odom/foxglove/transforms"});
+  EXPECT_EQ(t.placed_by.at("base_link"), std::set<std::string>{"odometry.odom/foxglove/transforms"});
 }
 
 TEST(FrameTree, AReplayRunsTheDetectorsWithTheRecordedMounts) {

@@ -5,8 +5,9 @@
 // board's frame tree by the scan sample's frame (T_base_sensor, once per frame), so it is declared
 // once, by the sensor (or by playback, from the recording's "vtb.frames"). A scan in a frame the
 // tree does not have is an InputError naming the frame and the frames there are. A derived
-// detector declares its own parameters, fills and validates its configuration in configure()
-// through configure_detector(), and detects in detect().
+// detector binds its parameters to the fields of its Options struct (Component::bind: the
+// struct's defaults, one declaration each), validates them in configure() through
+// configure_detector(), and detects in detect().
 
 #include <string>
 #include <utility>

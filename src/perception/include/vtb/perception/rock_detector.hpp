@@ -76,19 +76,7 @@ class LaserRockDetector final : public LaserLandmarkDetector {
  private:
   [[nodiscard]] LandmarkObservations detect(const LaserScan& scan, const Isometry3& T_base_sensor) override;
 
-  Param<double>& max_range_;
-  Param<double>& ground_cell_;
-  Param<double>& ground_radius_;
-  Param<std::int64_t>& ground_iterations_;
-  Param<double>& above_ground_;
-  Param<double>& cluster_cell_;
-  Param<std::int64_t>& min_points_;
-  Param<double>& min_diameter_;
-  Param<double>& max_diameter_;
-  Param<double>& min_height_;
-  Param<double>& max_height_;
-  Param<double>& min_sigma_;
-  RockDetectorOptions config_;
+  RockDetectorOptions options_;  // the parameters write into it (bind)
   RockDetectorStats stats_;
 };
 

@@ -84,19 +84,7 @@ class LaserTreeDetector final : public LaserLandmarkDetector {
  private:
   [[nodiscard]] LandmarkObservations detect(const LaserScan& scan, const Isometry3& T_base_sensor) override;
 
-  Param<double>& jump_;
-  Param<double>& jump_per_m_;
-  Param<std::int64_t>& max_gap_;
-  Param<std::int64_t>& min_points_;
-  Param<double>& max_range_;
-  Param<double>& min_diameter_;
-  Param<double>& max_diameter_;
-  Param<double>& max_residual_;
-  Param<double>& min_arc_;
-  Param<double>& max_radius_sigma_;
-  Param<double>& noise_floor_;
-  Param<double>& min_sigma_;
-  TreeDetectorOptions config_;
+  TreeDetectorOptions options_;  // the parameters write into it (bind)
   TreeDetectorStats stats_;
 };
 
