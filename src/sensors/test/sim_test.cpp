@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -37,12 +38,34 @@ class PoseSource final : public Component {
   Param<double>& yaw_rate_ = param<double>("yaw_rate_radps", 0.0);
 };
 
+/// Takes the true pose on an input with an unusual name, declared by its role.
+class TruthTaker final : public Component {
+ public:
+  explicit TruthTaker(const ComponentContext& ctx) : Component(ctx) { pose_.set_source_role(OutputRole::kGroundTruth); }
+  void react(TimeNs) override {}
+
+ private:
+  Input<Pose3DWithCovariance>& pose_ = input<Pose3DWithCovariance>("true_pose", InputKind::kPassive, "the true pose");
+};
+
+/// An input named "truth" that does not declare the ground-truth role (an estimate, say).
+class PlainTaker final : public Component {
+ public:
+  explicit PlainTaker(const ComponentContext& ctx) : Component(ctx) {}
+  void react(TimeNs) override {}
+
+ private:
+  Input<Pose3DWithCovariance>& pose_ = input<Pose3DWithCovariance>("truth", InputKind::kPassive, "a pose");
+};
+
 Registry sim_registry() {
   Registry r;
   register_board_types(r);
   register_robot_types(r);
   register_sensor_types(r);
   r.add_component<PoseSource>("test.pose", ComponentKind::kUtility, "a fixed pose");
+  r.add_component<TruthTaker>("test.truth_taker", ComponentKind::kExperiment, "takes the true pose");
+  r.add_component<PlainTaker>("test.plain_taker", ComponentKind::kExperiment, "takes a pose named truth");
   return r;
 }
 
@@ -303,6 +326,28 @@ std::unique_ptr<Rig> rover_rig(const std::string& slip, const std::string& world
   apply_sections(registry(), s, r->resources);
   r->board = std::make_unique<Board>(s, registry(), &r->resources);
   return r;
+}
+
+// The robot section wires rover.truth to every unconnected input that declares the ground-truth
+// role (whatever its name or its component's type), rover.wheels to wheel-encoder inputs, and
+// leaves alone inputs without the role and inputs the scenario connects itself.
+TEST(RobotSection, WiresTheRoverByTheInputsRole) {
+  const std::string yaml =
+      "seed: 2\nduration: 1\nworld:\n  generator: flat\n  flat: {size_x_m: 60, size_y_m: 60, resolution_m: 0.5}\n"
+      "robot:\n  speed_mps: 0.5\n  path: {waypoints: [[0, 0], [10, 0]]}\n"
+      "components:\n  - name: odo\n    type: sim.odometry\n  - name: taker\n    type: test.truth_taker\n"
+      "  - name: plain\n    type: test.plain_taker\n  - name: pose\n    type: test.pose\n"
+      "  - name: taker2\n    type: test.truth_taker\n"
+      "connections:\n  - pose.truth -> taker2.true_pose\n";
+  Scenario s = parse_scenario(yaml, "wire.yaml");
+  Resources resources;
+  apply_sections(registry(), s, resources);
+  std::vector<std::string> wired;
+  for (const auto& c : s.connections) wired.push_back(c.to_string());
+  std::sort(wired.begin(), wired.end());
+  EXPECT_EQ(wired, (std::vector<std::string>{"pose.truth -> taker2.true_pose", "rover.truth -> odo.truth",
+                                             "rover.truth -> taker.true_pose", "rover.wheels -> odo.wheels"}));
+  EXPECT_NO_THROW(Board(s, registry(), &resources));
 }
 
 TEST(Odometry, EqualsTruthOnFlatGroundWithoutSlipAndDriftsOnSlopes) {
