@@ -159,7 +159,12 @@ std::string results_csv(const SweepResults& results) {
   header.emplace_back("reason");
   header.emplace_back("log");
   std::string csv;
-  for (std::size_t i = 0; i < header.size(); ++i) csv += (i ? "," : "") + csv_field(header[i]);
+  // Appended piece by piece: `(i ? "," : "") + csv_field(...)` trips GCC 12's -Wrestrict false
+  // positive at -O3 (GCC bug 105329).
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (i > 0) csv += ',';
+    csv += csv_field(header[i]);
+  }
   csv += "\n";
   for (const auto& run : results.runs) {
     std::vector<std::string> row{run.run.id, run.run.set_id, std::to_string(run.run.seed)};
@@ -177,7 +182,10 @@ std::string results_csv(const SweepResults& results) {
     }
     row.push_back(run.reason);
     row.push_back(run.log);
-    for (std::size_t i = 0; i < row.size(); ++i) csv += (i ? "," : "") + csv_field(row[i]);
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i > 0) csv += ',';
+      csv += csv_field(row[i]);
+    }
     csv += "\n";
   }
   return csv;

@@ -31,7 +31,8 @@ std::string chain(const std::vector<std::pair<std::string, std::string>>& models
   std::string from = "src";
   for (std::size_t k = 0; k < models.size(); ++k) {
     y += "  - " + from + ".out -> m" + std::to_string(k) + ".in\n";
-    from = "m" + std::to_string(k);
+    from = "m";
+    from += std::to_string(k);  // not `"m" + std::to_string(k)`: GCC 12 -O3 -Wrestrict false positive (GCC bug 105329)
   }
   y += "  - " + from + ".out -> sink.in\n";
   return y;

@@ -74,7 +74,9 @@ TEST(FindSelfSimilarities, AnAsymmetricMapGivesNone) {
   LandmarkMap distinct;
   std::uint32_t id = 1;
   for (auto [x, y] : kSymmetric) {
-    distinct.add(Landmark{id, distinct.intern_class("l" + std::to_string(id)), x, y, 0.0, 0.0, 0.0, 0.02});
+    std::string name = "l";
+    name += std::to_string(id);  // not `"l" + std::to_string(id)`: GCC 12 -O3 -Wrestrict false positive (GCC bug 105329)
+    distinct.add(Landmark{id, distinct.intern_class(name), x, y, 0.0, 0.0, 0.0, 0.02});
     ++id;
   }
   EXPECT_TRUE(find_self_similarities(distinct, AmbiguityOptions{}).empty());
