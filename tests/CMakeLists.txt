@@ -4,6 +4,11 @@ vtb_unit_test(cli_test SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_jso
 target_compile_definitions(cli_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(cli_test vtb)
 
+# Outputs that are inputs are refused; killed runs leave partial files, never half-written names.
+vtb_unit_test(outputs_test SOURCES cli/outputs_test.cpp DEPS vtb::experiment LABEL integration)
+target_compile_definitions(outputs_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(outputs_test vtb)
+
 # `vtb validate --graph` for every shipped scenario, and docs/networks.md against scripts/draw-networks.
 vtb_unit_test(validate_graph_test SOURCES cli/validate_graph_test.cpp LABEL integration)
 target_compile_definitions(validate_graph_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")

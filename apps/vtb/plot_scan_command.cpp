@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "modules.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/core/output_path.hpp"
 #include "vtb/core/suggest.hpp"
 #include "vtb/record/recording.hpp"
@@ -36,6 +37,7 @@ struct PlotOptions {
 fs::path recording_of(const fs::path& run_dir) {
   const fs::path summary_path = run_dir / "summary.json";
   if (!fs::exists(summary_path)) throw InputError(fmt::format("{} is not a run directory (no summary.json)", run_dir.string()));
+  note_input_file(summary_path);
   std::ifstream in(summary_path);
   json summary;
   try {
@@ -47,9 +49,15 @@ fs::path recording_of(const fs::path& run_dir) {
     throw InputError(fmt::format("the run in {} made no recording", run_dir.string()),
                      std::nullopt, "record the scans: a `record` section in the scenario, or `vtb run --record FILE`");
   }
-  fs::path file = summary["recording"]["file"].get<std::string>();
-  if (!fs::exists(file) && fs::exists(run_dir / file.filename())) file = run_dir / file.filename();
-  return file;
+  // Paths in a run directory are relative to it (a copied run directory plots its own
+  // recording); an absolute path is a recording written outside the run directory. Older
+  // summaries named the recording relative to the working directory of the run: the file of that
+  // name in the run directory is taken then.
+  const fs::path named = summary["recording"]["file"].get<std::string>();
+  if (named.is_absolute()) return named;
+  const fs::path inside = run_dir / named;
+  if (!fs::exists(inside) && fs::exists(run_dir / named.filename())) return run_dir / named.filename();
+  return inside;
 }
 
 /// The laser scans of one sensor: the recorded LaserScan topics whose samples are in its frame.
@@ -232,8 +240,9 @@ void plot(const PlotOptions& o) {
   cv::circle(image, cv::Point(20, y - 4), 3, kReal, cv::FILLED, cv::LINE_AA);
   cv::putText(image, fmt::format("with error models: {} ({} returns, {} lost)", real, real_returns, lost),
               cv::Point(32, y), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  make_output_file_parents(o.output, "picture");
-  if (!cv::imwrite(o.output, image)) throw RuntimeError(fmt::format("cannot write {}", o.output));
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", image, png)) throw RuntimeError("encoding the picture as PNG failed");
+  write_output_file(o.output, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), "picture");
   std::string others;
   for (const auto& s : choice.other_sensors) others += (others.empty() ? "" : ", ") + s;
   fmt::print("{}: {} (ideal) vs {} (realistic) at t = {:.2f} s ({} / {} returns, {} lost){}\n", o.output,

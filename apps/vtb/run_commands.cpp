@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
@@ -71,6 +72,7 @@ json run_with_progress(experiment::RunOptions options, const std::string& label,
       else progress->update(p.sim_s, p.wall_s, detail);
     };
   }
+  options.on_note = [](const std::string& note) { std::fprintf(stderr, "note: %s\n", note.c_str()); };
   return experiment::run(options, full_registry());
 }
 

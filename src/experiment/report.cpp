@@ -14,6 +14,7 @@
 #include "vtb/core/base64.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/geometry.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/experiment/network_svg.hpp"
 #include "vtb/experiment/svg_plot.hpp"
 #include "vtb/world/world.hpp"
@@ -307,10 +308,32 @@ TerrainImage render_terrain(const world::World& world, int max_px) {
   return {"data:image/png;base64," + base64_encode(png), ext.min_x, ext.min_y, ext.max_x, ext.max_y};
 }
 
+std::optional<std::size_t> estimate_series_index(const std::vector<std::string>& fix_component_types) {
+  for (std::size_t k = 0; k < fix_component_types.size(); ++k)
+    if (is_localization(fix_component_types[k])) return k;
+  if (fix_component_types.empty()) return std::nullopt;
+  return 0;
+}
+
 const TraceSeries<TraceFix>* estimate_series(const RunTrace& trace) {
-  for (const auto& s : trace.fixes)
-    if (is_localization(s.component_type)) return &s;
-  return trace.fixes.empty() ? nullptr : &trace.fixes.front();
+  std::vector<std::string> types;
+  for (const auto& s : trace.fixes) types.push_back(s.component_type);
+  const auto k = estimate_series_index(types);
+  return k ? &trace.fixes[*k] : nullptr;
+}
+
+std::optional<ErrorRow> error_row(const TraceFix& f, std::span<const TruthPose2> truth) {
+  const auto at = interpolate(truth, f.t_s);
+  if (!at) return std::nullopt;
+  ErrorRow r;
+  r.truth = *at;
+  r.t_s = f.t_s;
+  r.estimate = f;
+  const double dx = f.x - r.truth.x_m, dy = f.y - r.truth.y_m;
+  r.error_m = std::hypot(dx, dy);
+  r.heading_error_rad = f.has_heading ? wrap_angle(f.heading - r.truth.heading_rad) : kNaN;
+  r.nees = nees_2d(dx, dy, f.cov_xx, f.cov_xy, f.cov_yy).value_or(kNaN);
+  return r;
 }
 
 std::vector<ErrorRow> error_rows(const RunTrace& trace) {
@@ -318,35 +341,28 @@ std::vector<ErrorRow> error_rows(const RunTrace& trace) {
   const auto* est = estimate_series(trace);
   if (!est) return rows;
   for (const auto& f : est->samples) {
-    ErrorRow r;
-    const auto truth = interpolate(trace.truth, f.t_s);
-    if (!truth) continue;
-    r.truth = *truth;
-    r.t_s = f.t_s;
-    r.estimate = f;
-    const double dx = f.x - r.truth.x_m, dy = f.y - r.truth.y_m;
-    r.error_m = std::hypot(dx, dy);
-    r.heading_error_rad = f.has_heading ? wrap_angle(f.heading - r.truth.heading_rad) : kNaN;
-    r.nees = nees_2d(dx, dy, f.cov_xx, f.cov_xy, f.cov_yy).value_or(kNaN);
-    rows.push_back(r);
+    if (auto r = error_row(f, trace.truth)) rows.push_back(*r);
   }
   return rows;
 }
 
-void write_metrics_csv(const std::filesystem::path& path, const RunTrace& trace) {
-  std::ofstream out(path);
-  if (!out) throw RuntimeError(fmt::format("cannot write {}", path.string()));
-  out << "t_s,truth_x_m,truth_y_m,truth_heading_rad,estimate_x_m,estimate_y_m,estimate_heading_rad,status,"
+std::string metrics_csv_header() {
+  return "t_s,truth_x_m,truth_y_m,truth_heading_rad,estimate_x_m,estimate_y_m,estimate_heading_rad,status,"
          "error_m,heading_error_rad,sigma_x_m,sigma_y_m,nees\n";
+}
+
+std::string metrics_csv_line(const ErrorRow& r) {
   const auto num = [](double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); };
-  for (const auto& r : error_rows(trace)) {
-    out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.t_s, r.truth.x_m, r.truth.y_m, r.truth.heading_rad,
-                       r.estimate.x, r.estimate.y, r.estimate.has_heading ? num(r.estimate.heading) : "",
-                       r.estimate.status, r.error_m, num(r.heading_error_rad),
-                       num(std::sqrt(std::max(r.estimate.cov_xx, 0.0))), num(std::sqrt(std::max(r.estimate.cov_yy, 0.0))),
-                       num(r.nees));
-  }
-  if (!out.flush()) throw RuntimeError(fmt::format("writing {} failed", path.string()));
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.t_s, r.truth.x_m, r.truth.y_m, r.truth.heading_rad,
+                     r.estimate.x, r.estimate.y, r.estimate.has_heading ? num(r.estimate.heading) : "", r.estimate.status,
+                     r.error_m, num(r.heading_error_rad), num(std::sqrt(std::max(r.estimate.cov_xx, 0.0))),
+                     num(std::sqrt(std::max(r.estimate.cov_yy, 0.0))), num(r.nees));
+}
+
+void write_metrics_csv(const std::filesystem::path& path, const RunTrace& trace) {
+  std::string text = metrics_csv_header();
+  for (const auto& r : error_rows(trace)) text += metrics_csv_line(r);
+  write_output_file(path, text, "metrics table");
 }
 
 std::string render_report(const ReportInputs& in) {
@@ -420,15 +436,7 @@ std::string render_report(const ReportInputs& in) {
 }
 
 void write_report(const std::filesystem::path& path, const ReportInputs& inputs) {
-  const std::string html = render_report(inputs);
-  const auto tmp = std::filesystem::path(path.string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw RuntimeError(fmt::format("cannot write {}", tmp.string()));
-    out << html;
-    if (!out.flush()) throw RuntimeError(fmt::format("writing {} failed", tmp.string()));
-  }
-  std::filesystem::rename(tmp, path);
+  write_output_file(path, render_report(inputs), "report");
 }
 
 }  // namespace vtb::experiment

@@ -14,6 +14,7 @@
 #include "vtb/board/graph.hpp"
 #include "vtb/board/scheduler.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/core/output_path.hpp"
 #include "vtb/core/version.hpp"
 #include "vtb/errors/register.hpp"
@@ -94,17 +95,23 @@ json component_summary(const Component& c) {
 }
 
 void write_json(const fs::path& path, const json& j) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw RuntimeError(fmt::format("cannot write {}", tmp));
-    out << j.dump(2) << "\n";
-    if (!out) throw RuntimeError(fmt::format("writing {} failed", tmp));
-  }
-  fs::rename(tmp, path);
+  std::string text = j.dump(2);
+  text += '\n';
+  write_output_file(path, text, "summary");
 }
 
-/// report.html and metrics.csv beside summary.json.
+/// How summary.json names a file the run wrote: relative to the run directory when it is inside
+/// (a copied or moved run directory stays whole), else absolute.
+fs::path path_in_run_dir(const fs::path& file, const fs::path& run_dir) {
+  std::error_code ec;
+  const fs::path abs_file = fs::weakly_canonical(fs::absolute(file), ec);
+  const fs::path abs_dir = fs::weakly_canonical(fs::absolute(run_dir), ec);
+  const fs::path rel = abs_file.lexically_relative(abs_dir);
+  if (!rel.empty() && *rel.begin() != "..") return rel;
+  return abs_file;
+}
+
+/// report.html beside summary.json (from the trace the run streamed to trace.tsv).
 void write_report_files(const fs::path& dir, const json& summary, const RunTrace& trace, const Resources& resources,
                         BoardGraph network) {
   ReportInputs in;
@@ -132,7 +139,6 @@ void write_report_files(const fs::path& dir, const json& summary, const RunTrace
     in.map_source = "world truth";
   }
   if (world) in.terrain = render_terrain(*world);
-  write_metrics_csv(dir / "metrics.csv", trace);
   write_report(dir / "report.html", in);
 }
 
@@ -156,6 +162,10 @@ PreparedRun::PreparedRun(const RunOptions& options, const Registry& registry) : 
   options.validate();
   s.options = options;
   if (options.threads > 0) s.thread_limit.emplace(tbb::global_control::max_allowed_parallelism, options.threads);
+  // The run's inputs, so that no output of the run can replace them (output_path.hpp); files the
+  // sections read (maps, DEMs, recordings) note themselves as they are opened.
+  note_input_file(options.scenario_path);
+  if (!options.replay_path.empty()) note_input_file(options.replay_path);
   s.scenario = load_with_overrides(options, registry);
   s.resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));  // for playback
   const bool replay = !options.replay_path.empty();
@@ -178,7 +188,10 @@ PreparedRun::PreparedRun(const RunOptions& options, const Registry& registry) : 
   s.sched.validate();
   s.board = std::make_unique<Board>(s.scenario, registry, &s.resources);
 
-  if (!options.out_dir.empty()) check_output_directory(options.out_dir);
+  if (!options.out_dir.empty()) {
+    check_output_directory(options.out_dir);
+    for (const char* name : {"summary.json", "report.html", TraceCollector::kMetricsFile, TraceCollector::kTraceFile}) check_output_file(options.out_dir / name);
+  }
   if (const auto* from_section = s.resources.find<record::RecordOptions>()) s.record_options = *from_section;
   if (!options.record_path.empty()) {
     // --record FILE records every output at full rate (the record section's selection is for
@@ -204,7 +217,7 @@ double PreparedRun::duration_s() const { return ns_to_seconds(state_->sched.dura
 
 namespace {
 
-/// Removes, on destruction unless kept, the recording and the output directory that a run made.
+/// Removes, on destruction unless kept, the output directory that a run made when it is empty.
 class MadeOutputs {
  public:
   MadeOutputs(fs::path out_dir, bool dir_existed) : out_dir_(std::move(out_dir)), dir_existed_(dir_existed) {}
@@ -213,16 +226,13 @@ class MadeOutputs {
   ~MadeOutputs() {
     if (keep_) return;
     std::error_code ec;
-    if (!recording_.empty()) fs::remove(recording_, ec);
     if (!dir_existed_ && fs::is_empty(out_dir_, ec)) fs::remove(out_dir_, ec);
   }
-  void recording(fs::path file) { recording_ = std::move(file); }
   void keep() { keep_ = true; }
 
  private:
   fs::path out_dir_;
   bool dir_existed_;
-  fs::path recording_;
   bool keep_ = false;
 };
 
@@ -241,8 +251,6 @@ json PreparedRun::execute() {
   make_output_directory(options.out_dir);
   std::unique_ptr<record::Recorder> recorder;
   if (s.record_options) {
-    make_output_file_parents(s.record_options->file, "recording");
-    made.recording(s.record_options->file);
     recorder = std::make_unique<record::Recorder>(
         board, *s.record_options,
         json{{"sim_start_ns", std::to_string(s.sched.start_time)},
@@ -255,17 +263,28 @@ json PreparedRun::execute() {
   if (options.on_progress) {
     sched.progress = [&](TimeNs sim, double wall) { options.on_progress(RunProgress{ns_to_seconds(sim), total_s, wall, false}); };
   }
-  const TraceCollector trace(board, sched.start_time);
+  TraceCollector trace(board, sched.start_time, options.out_dir);
   Scheduler scheduler(board, sched);
   RunSummary run;
   try {
     run = scheduler.run();
   } catch (...) {
-    // Keep a partial recording of a run that got going (for `vtb log info`); a run that failed
-    // before anything was recorded leaves nothing behind.
+    for (const auto& kept : trace.abandon()) {
+      made.keep();
+      if (options.on_note) options.on_note(fmt::format("the failed run's {} up to the failure is kept as {}", kept.what, kept.file.string()));
+    }
+    // Keep a partial recording of a run that got going (for `vtb log info`) under its temporary
+    // name: the destination keeps what it held. A run that failed before anything was recorded
+    // leaves nothing behind.
     if (recorder) {
-      const auto r = recorder->close();
-      if (r.messages > 0) made.keep();
+      if (const auto kept = recorder->close_partial()) {
+        made.keep();
+        if (options.on_note) {
+          options.on_note(fmt::format("the partial recording of the failed run is kept as {} (`vtb log info` reads it; "
+                                      "{} was left as it was)",
+                                      kept->string(), s.record_options->file.string()));
+        }
+      }
     }
     throw;
   }
@@ -273,12 +292,13 @@ json PreparedRun::execute() {
   json recording = nullptr;
   if (recorder) {
     const auto r = recorder->close();
-    recording = json{{"file", s.record_options->file.string()},
+    recording = json{{"file", path_in_run_dir(s.record_options->file, options.out_dir).string()},
                      {"messages", r.messages},
                      {"topics", r.topics},
                      {"payload_bytes", r.payload_bytes},
                      {"file_bytes", r.file_bytes}};
   }
+  trace.finish();
   made.keep();
 
   json components = json::object();
@@ -313,7 +333,8 @@ json PreparedRun::execute() {
                {"components", components},
                {"metrics", metrics}};
   write_json(options.out_dir / "summary.json", summary);
-  write_report_files(options.out_dir, summary, trace.trace(), s.resources, board_graph(*s.board, *s.resources.find<Registry>()));
+  const RunTrace report_trace = read_trace(options.out_dir / TraceCollector::kTraceFile);
+  write_report_files(options.out_dir, summary, report_trace, s.resources, board_graph(*s.board, *s.resources.find<Registry>()));
   return summary;
 }
 

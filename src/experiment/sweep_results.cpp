@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 
 namespace vtb::experiment {
 
@@ -311,15 +312,7 @@ SweepResults merge_results(const std::vector<SweepResults>& parts) {
 }
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw RuntimeError(fmt::format("cannot write {}", tmp));
-    out << text;
-    out.flush();
-    if (!out) throw RuntimeError(fmt::format("writing {} failed", tmp));
-  }
-  std::filesystem::rename(tmp, path);
+  write_output_file(path, text, "sweep results");
 }
 
 }  // namespace vtb::experiment

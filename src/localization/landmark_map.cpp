@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 
 namespace vtb::localization {
 namespace {
@@ -309,10 +310,7 @@ void LandmarkMap::write(const std::filesystem::path& path, const world::Geodetic
     throw InputError(fmt::format("unknown landmark map extension '{}'", ext), SourceLocation{path.string()},
                      "use .csv, .geojson or .json");
   }
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw RuntimeError(fmt::format("cannot write landmark map '{}'", path.string()));
-  out << (ext == ".csv" ? to_csv() : to_geojson(mapping));
-  if (!out) throw RuntimeError(fmt::format("error while writing landmark map '{}'", path.string()));
+  write_output_file(path, ext == ".csv" ? to_csv() : to_geojson(mapping), "landmark map");
 }
 
 }  // namespace vtb::localization

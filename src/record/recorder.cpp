@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/core/suggest.hpp"
 #include "vtb/core/version.hpp"
 #include "vtb/record/foxglove.hpp"
@@ -127,6 +128,7 @@ json board_parameters(const Board& board) {
 }
 
 struct Recorder::State {
+  OutputFile output;  // the recording is written beside its destination and renamed by close()
   RecordingWriter writer;
   bool closed = false;
   std::uint64_t messages = 0;
@@ -135,7 +137,8 @@ struct Recorder::State {
   // has no transform tree to show).
   std::optional<FixedTransforms> fixed_transforms;
   std::optional<std::size_t> fixed_topic;
-  State(const std::filesystem::path& path, mcap::WriterOptions options) : writer(path, std::move(options)) {}
+  State(const std::filesystem::path& path, mcap::WriterOptions options)
+      : output(path, "recording"), writer(output.temp_path(), std::move(options)) {}
 
   void write_fixed_transforms(TimeNs stamp) {
     const json message = fixed_transforms->due(stamp);
@@ -205,8 +208,6 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
   mcap::WriterOptions writer_options;
   writer_options.compression = options.compression;
   writer_options.max_chunk_duration_ns = static_cast<mcap::Timestamp>(seconds_to_ns(options.chunk_s));
-  std::error_code ec;
-  if (options.file.has_parent_path()) std::filesystem::create_directories(options.file.parent_path(), ec);
   state_ = std::make_shared<State>(options.file, writer_options);
 
   // Metadata first: a recording that is cut short still says what it is.
@@ -286,7 +287,7 @@ Recorder::Recorder(Board& board, const RecordOptions& options, const json& run_m
 Recorder::~Recorder() {
   if (state_ && !state_->closed) {
     try {
-      close();
+      (void)close_partial();
     } catch (...) {
       // Destructors must not throw; close() reports errors to callers that call it.
     }
@@ -298,7 +299,16 @@ RecorderSummary Recorder::close() {
   state_->closed = true;
   const std::uint64_t payload = state_->writer.payload_bytes();
   const auto summary = state_->writer.close();
+  state_->output.commit();
   return RecorderSummary{state_->messages, state_->topics, payload, summary.file_bytes};
+}
+
+std::optional<std::filesystem::path> Recorder::close_partial() {
+  if (state_->closed) return std::nullopt;
+  state_->closed = true;
+  (void)state_->writer.close();
+  if (state_->messages == 0) return std::nullopt;  // nothing worth keeping: the temporary file goes
+  return state_->output.keep_partial();
 }
 
 }  // namespace vtb::record

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/core/suggest.hpp"
 
 namespace vtb::world {
@@ -226,10 +227,7 @@ LandmarkCatalogue catalogue_from_geojson(std::string_view text, const std::strin
 void write_catalogue(const std::filesystem::path& path, const LandmarkCatalogue& catalogue, const GeodeticMapping& mapping) {
   const Format format = format_of(path);
   const std::string text = format == Format::csv ? catalogue_to_csv(catalogue) : catalogue_to_geojson(catalogue, mapping);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) throw RuntimeError(fmt::format("cannot write landmark catalogue '{}'", path.string()));
+  write_output_file(path, text, "landmark catalogue");
 }
 
 LandmarkCatalogue read_catalogue(const std::filesystem::path& path) {

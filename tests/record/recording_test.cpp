@@ -193,7 +193,10 @@ TEST(Recording, KilledRecorderLosesAtMostTheOpenChunkAndRecovers) {
   const double alive_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   ASSERT_TRUE(WIFSIGNALED(status));
 
-  const fs::path broken = dir / "run/recording.mcap";
+  // The recording is written under a temporary name and renamed only when complete: a killed
+  // run leaves it as recording.mcap.partial-PID, never a damaged file under the output's name.
+  EXPECT_FALSE(fs::exists(dir / "run/recording.mcap"));
+  const fs::path broken = dir / ("run/recording.mcap.partial-" + std::to_string(pid));
   ASSERT_TRUE(fs::exists(broken));
   EXPECT_NE(sh(kVtb + " log info --json " + broken.string()).output.find("\"truncated\": true"), std::string::npos);
   const fs::path fixed = dir / "recovered.mcap";

@@ -1,5 +1,6 @@
 #include "vtb/experiment/report.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,9 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+
+#include "vtb/core/error.hpp"
+#include "vtb/experiment/run_trace.hpp"
 
 namespace vtb::experiment {
 namespace {
@@ -133,6 +137,71 @@ TEST(Report, DrawsTheComponentNetwork) {
   EXPECT_NE(html.find("background:" + std::string(disabled_fill_colour()) + "\"></span>disabled", legend), std::string::npos);
   EXPECT_EQ(html.find("<?xml"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vtb::experiment
+
+namespace vtb::experiment {
+namespace {
+
+std::filesystem::path trace_file(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "vtb_read_trace";
+  std::filesystem::create_directories(dir);
+  const auto p = dir / name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+TEST(ReadTrace, ReadsEverySeriesAndThinsLongOnesEvenly) {
+  std::string text = "vtb-trace\t1\t0.5\ntruth\trover.truth\nseries\tfix\t0\tvgps.fix\tlocalization.visual_gps\n"
+                     "series\todometry\t0\todo.odom\tsim.odometry\nseries\tdetections\t0\ttrees.landmarks\tperception.x\n"
+                     "series\tstatistics\t0\tvgps.statistics\tlocalization.visual_gps\n";
+  for (int i = 0; i < 25; ++i) {
+    text += fmt::format("T\t{}\t{}\t0\t0\n", 0.1 * i, 0.1 * i);
+    text += fmt::format("S\t0\t{}\tess\t{}\n", 0.1 * i, 100 + i);
+    text += fmt::format("S\t0\t{}\tspread\t{}\n", 0.1 * i, 0.5);
+  }
+  text += "F\t0\t1\t1.5\t0.25\t1\t0.1\t0.09\t0\t0.09\t3\nO\t0\t1\t1\t0\tnan\nD\t0\t1\t2\t1\t0.3\ttree\nD\t0\t1\t3\t1\t0.3\trock\n";
+  RunTrace full = read_trace(trace_file("full.tsv", text));
+  EXPECT_DOUBLE_EQ(full.start_s, 0.5);
+  EXPECT_EQ(full.truth_topic, "rover.truth");
+  ASSERT_EQ(full.truth.size(), 25U);
+  EXPECT_DOUBLE_EQ(full.truth[24].x_m, 0.1 * 24);  // the shortest text reads back to the same double
+  ASSERT_EQ(full.fixes.size(), 1U);
+  EXPECT_EQ(full.fixes[0].component_type, "localization.visual_gps");
+  ASSERT_EQ(full.fixes[0].samples.size(), 1U);
+  EXPECT_TRUE(full.fixes[0].samples[0].has_heading);
+  EXPECT_EQ(full.fixes[0].samples[0].status, 3);
+  EXPECT_TRUE(std::isnan(full.odometry[0].samples[0].heading));
+  EXPECT_EQ(full.detections[0].samples[1].landmark_class, "rock");
+  EXPECT_EQ(full.statistics[0].fields.at("ess").size(), 25U);
+
+  // 25 samples into at most 10: every third one (ceil(25 / 10)), the first included; each
+  // statistics field on its own; detections cut after the first max_detections.
+  const RunTrace thin = read_trace(trace_file("full.tsv", text), TraceReadOptions{10, 1});
+  ASSERT_EQ(thin.truth.size(), 9U);
+  EXPECT_DOUBLE_EQ(thin.truth[1].t_s, 0.1 * 3);
+  EXPECT_EQ(thin.statistics[0].fields.at("ess").size(), 9U);
+  EXPECT_EQ(thin.statistics[0].fields.at("spread").size(), 9U);
+  EXPECT_DOUBLE_EQ(thin.statistics[0].fields.at("ess")[2].second, 106.0);
+  EXPECT_EQ(thin.detections[0].samples.size(), 1U);
+}
+
+TEST(ReadTrace, NamesTheLineOfADamagedTrace) {
+  const auto expect_error = [](const std::string& text, const std::string& needle) {
+    try {
+      (void)read_trace(trace_file("bad.tsv", text));
+      ADD_FAILURE() << "read: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error("ODOM 1 2 3\n", "bad.tsv:1: error: not a vtb run trace");
+  expect_error("vtb-trace\t1\t0\nT\t1\t2\tx\t4\n", "bad.tsv:2: error: not a number: 'x'");
+  expect_error("vtb-trace\t1\t0\nF\t3\t1\t1\t1\t1\t1\t1\t1\t1\t1\n", "bad.tsv:2: error: series '3' is not declared");
+  expect_error("vtb-trace\t1\t0\nT\t1\t2\n", "bad.tsv:2: error: a 'T' line has 3 fields, not 5");
+  EXPECT_THROW((void)read_trace("/dev/zero"), InputError);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -63,8 +64,16 @@ struct ErrorRow {
 /// The estimate series used for errors: the first fix output of a localization.* component,
 /// else the first fix output; nullptr without fixes.
 [[nodiscard]] const TraceSeries<TraceFix>* estimate_series(const RunTrace& trace);
+/// The index in `fix_component_types` (of a trace's fix series, in order) that estimate_series picks.
+[[nodiscard]] std::optional<std::size_t> estimate_series_index(const std::vector<std::string>& fix_component_types);
 [[nodiscard]] std::vector<ErrorRow> error_rows(const RunTrace& trace);
+/// The row of one estimate against `truth` (sorted by time; interpolated as the metrics do), or
+/// nothing when the truth does not cover its time.
+[[nodiscard]] std::optional<ErrorRow> error_row(const TraceFix& estimate, std::span<const TruthPose2> truth);
 
+/// metrics.csv: its header line and one line per ErrorRow (both with the newline).
+[[nodiscard]] std::string metrics_csv_header();
+[[nodiscard]] std::string metrics_csv_line(const ErrorRow& row);
 /// Writes metrics.csv (header + one line per ErrorRow). Throws RuntimeError on I/O failure.
 void write_metrics_csv(const std::filesystem::path& path, const RunTrace& trace);
 /// The HTML text of the report.

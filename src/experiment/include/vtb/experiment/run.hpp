@@ -53,6 +53,8 @@ struct RunOptions {
   std::filesystem::path replay_path;            ///< feed the scenario's chain from this recording (vtb replay)
   /// Called now and then while running and once at the end; empty = no progress reports.
   std::function<void(const RunProgress&)> on_progress;
+  /// Called with notes for the user (a failed run's partial recording was kept as FILE); empty = none.
+  std::function<void(const std::string&)> on_note;
 
   /// Throws InputError naming the option (scenario path empty, duration not finite and > 0, ...).
   void validate() const;

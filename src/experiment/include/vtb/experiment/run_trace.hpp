@@ -11,11 +11,19 @@
 //   detections  every vtb.LandmarkObservations output (base_link);
 //   statistics  every output of a type named vtb.FilterStatistics: its numeric JSON fields.
 // Series are thinned to at most one sample per `min_interval_s` (detections: one local map per
-// `detection_interval_s`, up to `max_detections` landmarks per output), so a long run stays a
-// small report.
+// `detection_interval_s`, up to `max_detections` landmarks per output).
+//
+// The trace is streamed to disk while the run goes, so memory stays flat over a mission-length
+// run and a killed run leaves what it had: trace.tsv (every collected sample, one per line, see
+// run_trace.cpp) and metrics.csv (the error rows of report.hpp, written as soon as the truth
+// covers an estimate). Both are written under temporary names (NAME.partial-PID) and renamed into
+// place by finish(). The report reads trace.tsv back with read_trace(), thinned to a size a page
+// can draw.
 
 #include <cstddef>
+#include <filesystem>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -75,22 +83,46 @@ struct RunTrace {
 struct TraceOptions {
   double min_interval_s = 0.1;         ///< thinning of truth, fixes, odometry, statistics [s], >= 0
   double detection_interval_s = 1.0;   ///< thinning of detections (whole local maps) [s], >= 0
-  std::size_t max_detections = 20000;  ///< landmarks kept per detection output
+  std::size_t max_detections = 20000;  ///< landmarks kept per detection output (the first ones)
 };
 
-/// Attaches taps to `board`'s outputs; the trace fills while the board runs. The collector must
-/// outlive the run (the taps hold a pointer to it).
+/// Attaches taps to `board`'s outputs; while the board runs, the trace goes to
+/// `out_dir`/trace.tsv and the error rows to `out_dir`/metrics.csv (both under temporary names
+/// until finish()). The collector must outlive the run (the taps hold a pointer to its state).
 class TraceCollector {
  public:
-  TraceCollector(Board& board, TimeNs start_time, TraceOptions options = {});
+  static constexpr const char* kTraceFile = "trace.tsv";
+  static constexpr const char* kMetricsFile = "metrics.csv";
+
+  TraceCollector(Board& board, TimeNs start_time, const std::filesystem::path& out_dir, TraceOptions options = {});
   TraceCollector(const TraceCollector&) = delete;
   TraceCollector& operator=(const TraceCollector&) = delete;
+  /// Without finish(): abandon().
+  ~TraceCollector();
 
-  [[nodiscard]] const RunTrace& trace() const { return trace_; }
+  /// Writes the rows still waiting for truth (an estimate at the last truth time), flushes and
+  /// renames both files into place. Throws RuntimeError on I/O failure.
+  void finish();
+  struct KeptFile {
+    std::string what;  ///< "trace", "metrics table"
+    std::filesystem::path file;
+  };
+  /// For a failed run: stops collecting, keeps the files that hold samples under their temporary
+  /// names (returned) and removes the others.
+  std::vector<KeptFile> abandon();
 
  private:
-  TraceOptions options_;
-  RunTrace trace_;
+  struct State;
+  std::shared_ptr<State> state_;
 };
+
+struct TraceReadOptions {
+  std::size_t max_samples = 10000;     ///< per series (per field of a statistics output), evenly thinned
+  std::size_t max_detections = 20000;  ///< landmarks per detection output (the first ones)
+};
+
+/// A trace file written by TraceCollector, thinned to `options`. Throws InputError (file:line)
+/// for a file that is not one.
+[[nodiscard]] RunTrace read_trace(const std::filesystem::path& file, const TraceReadOptions& options = {});
 
 }  // namespace vtb::experiment

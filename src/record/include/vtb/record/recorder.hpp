@@ -75,8 +75,14 @@ class Recorder {
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  /// Finishes the file (summary, indexes). Samples published afterwards are ignored.
+  /// Finishes the file (summary, indexes) and renames it to its destination (until then it is
+  /// written as "FILE.partial-PID" beside it, and the destination is untouched). Samples
+  /// published afterwards are ignored.
   RecorderSummary close();
+  /// Finishes the file of a run that failed and leaves it under its temporary name, which is
+  /// returned (nothing when no message was recorded: then the file is removed). The destination
+  /// is untouched. The destructor does this when close() was not called.
+  std::optional<std::filesystem::path> close_partial();
 
  private:
   struct State;
