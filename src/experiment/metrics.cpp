@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
+#include <stdexcept>
 
 #include "vtb/core/error.hpp"
 
@@ -29,6 +31,27 @@ std::optional<Located> locate(std::span<const TruthPose2> truth, double t_s) {
   return Located{a, b, (t_s - truth[a].t_s) / (truth[b].t_s - truth[a].t_s)};
 }
 
+// The truth at t, the fraction u of the way from p to q (linear; heading along the short arc).
+TruthPose2 between(const TruthPose2& p, const TruthPose2& q, double u, double t_s) {
+  return TruthPose2{t_s, p.x_m + u * (q.x_m - p.x_m), p.y_m + u * (q.y_m - p.y_m),
+                    wrap_angle(p.heading_rad + u * wrap_angle(q.heading_rad - p.heading_rad))};
+}
+
+// The error of the RPE pair (i, j) (see the header).
+double pair_error(const TruthPose2& ti, const TruthPose2& tj, const EstimatePose2& ei, const EstimatePose2& ej) {
+  double tdx = tj.x_m - ti.x_m, tdy = tj.y_m - ti.y_m;
+  double edx = ej.x_m - ei.x_m, edy = ej.y_m - ei.y_m;
+  if (ei.has_heading) {
+    // Both displacements in their own frame at i.
+    const double ct = std::cos(ti.heading_rad), st = std::sin(ti.heading_rad);
+    const double ce = std::cos(ei.heading_rad), se = std::sin(ei.heading_rad);
+    const double tx = ct * tdx + st * tdy, ty = -st * tdx + ct * tdy;
+    const double ex = ce * edx + se * edy, ey = -se * edx + ce * edy;
+    tdx = tx, tdy = ty, edx = ex, edy = ey;
+  }
+  return std::hypot(edx - tdx, edy - tdy);
+}
+
 void add_reason(std::string& reasons, const std::string& reason) {
   if (!reasons.empty()) reasons += "; ";
   reasons += reason;
@@ -39,11 +62,7 @@ void add_reason(std::string& reasons, const std::string& reason) {
 std::optional<TruthPose2> interpolate(std::span<const TruthPose2> truth, double t_s) {
   const auto at = locate(truth, t_s);
   if (!at) return std::nullopt;
-  const TruthPose2& p = truth[at->a];
-  const TruthPose2& q = truth[at->b];
-  const double u = at->alpha;
-  return TruthPose2{t_s, p.x_m + u * (q.x_m - p.x_m), p.y_m + u * (q.y_m - p.y_m),
-                    wrap_angle(p.heading_rad + u * wrap_angle(q.heading_rad - p.heading_rad))};
+  return between(truth[at->a], truth[at->b], at->alpha, t_s);
 }
 
 std::vector<double> path_length(std::span<const TruthPose2> truth) {
@@ -89,21 +108,7 @@ std::vector<double> relative_pose_errors(std::span<const TruthPose2> truth_at, s
     while (j < n && s_m[j] - s_m[i] < delta_m) ++j;
     if (j >= n) break;  // s is non-decreasing: no later i finds a pair either
     if (s_m[j] - s_m[i] > (1.0 + tolerance) * delta_m) continue;
-    const TruthPose2& ti = truth_at[i];
-    const TruthPose2& tj = truth_at[j];
-    const EstimatePose2& ei = estimate[i];
-    const EstimatePose2& ej = estimate[j];
-    double tdx = tj.x_m - ti.x_m, tdy = tj.y_m - ti.y_m;
-    double edx = ej.x_m - ei.x_m, edy = ej.y_m - ei.y_m;
-    if (ei.has_heading) {
-      // Both displacements in their own frame at i.
-      const double ct = std::cos(ti.heading_rad), st = std::sin(ti.heading_rad);
-      const double ce = std::cos(ei.heading_rad), se = std::sin(ei.heading_rad);
-      const double tx = ct * tdx + st * tdy, ty = -st * tdx + ct * tdy;
-      const double ex = ce * edx + se * edy, ey = -se * edx + ce * edy;
-      tdx = tx, tdy = ty, edx = ex, edy = ey;
-    }
-    errors.push_back(std::hypot(edx - tdx, edy - tdy));
+    errors.push_back(pair_error(truth_at[i], truth_at[j], estimate[i], estimate[j]));
   }
   return errors;
 }
@@ -122,46 +127,163 @@ LocalizationMetrics compute_localization_metrics(std::vector<TruthPose2> truth, 
   options.validate();
   std::stable_sort(truth.begin(), truth.end(), [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
   std::stable_sort(estimates.begin(), estimates.end(), [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
-  LocalizationMetrics m;
-  m.estimate_samples = estimates.size();
-  m.truth_samples = truth.size();
-  if (estimates.empty()) {
-    m.reason = "no estimate samples";
-    return m;
+  LocalizationAccumulator accumulator(options);
+  std::vector<TraceRow> rows;
+  accumulator.set_row_sink([&rows](const TraceRow& row) { rows.push_back(row); });
+  for (const TruthPose2& p : truth) accumulator.add_truth(p);
+  for (const EstimatePose2& e : estimates) accumulator.add_estimate(e);
+  LocalizationMetrics m = accumulator.finish();
+  m.trace = std::move(rows);
+  return m;
+}
+
+// --- LocalizationAccumulator ---------------------------------------------------------------------
+
+void LocalizationAccumulator::RunningMedian::add(double v) {
+  // lower: a max-heap of the floor(n/2) smallest; upper: a min-heap of the rest.
+  if (upper.empty() || !(v < upper.front())) {
+    upper.push_back(v);
+    std::push_heap(upper.begin(), upper.end(), std::greater<>{});
+  } else {
+    lower.push_back(v);
+    std::push_heap(lower.begin(), lower.end());
   }
-
-  // Modes and convergence need the estimates only.
-  const double t_first = estimates.front().t_s;
-  const double span_s = estimates.back().t_s - t_first;
-  double converged_s = 0.0;
-  std::size_t converged_count = 0;
-  std::optional<double> t_converged;
-  for (std::size_t i = 0; i < estimates.size(); ++i) {
-    if (!estimates[i].converged) continue;
-    ++converged_count;
-    if (!t_converged) t_converged = estimates[i].t_s;
-    if (i + 1 < estimates.size()) converged_s += estimates[i + 1].t_s - estimates[i].t_s;
+  if (upper.size() > lower.size() + 1) {
+    std::pop_heap(upper.begin(), upper.end(), std::greater<>{});
+    lower.push_back(upper.back());
+    upper.pop_back();
+    std::push_heap(lower.begin(), lower.end());
+  } else if (lower.size() > upper.size()) {
+    std::pop_heap(lower.begin(), lower.end());
+    upper.push_back(lower.back());
+    lower.pop_back();
+    std::push_heap(upper.begin(), upper.end(), std::greater<>{});
   }
-  const double tracking = span_s > 0.0 ? converged_s / span_s
-                                       : static_cast<double>(converged_count) / static_cast<double>(estimates.size());
-  m.mode_fraction_tracking = tracking;
-  m.mode_fraction_search = 1.0 - tracking;
-  m.converged_fraction = tracking;
-  if (t_converged) m.convergence_time_s = *t_converged - t_first;
+}
 
-  if (truth.empty()) add_reason(m.reason, "no truth samples");
-  if (!t_converged) add_reason(m.reason, "the estimate never converged (no tracking sample)");
+std::optional<double> LocalizationAccumulator::RunningMedian::value(std::span<const double> extra) const {
+  if (!extra.empty()) {
+    std::vector<double> all(lower);
+    all.insert(all.end(), upper.begin(), upper.end());
+    all.insert(all.end(), extra.begin(), extra.end());
+    return median(all);
+  }
+  if (upper.empty()) return std::nullopt;
+  // As median(): the value at n / 2 in order, averaged with the largest below it for an even n.
+  if (upper.size() > lower.size()) return upper.front();
+  return 0.5 * (lower.front() + upper.front());
+}
 
-  // Match the estimates to the interpolated truth.
-  const std::vector<double> s_truth = path_length(truth);
-  std::vector<TruthPose2> truth_at;
-  std::vector<EstimatePose2> scored;
-  std::vector<double> s_at;
-  std::vector<double> errors, heading_errors, nees;
-  for (const EstimatePose2& e : estimates) {
-    const auto at = locate(truth, e.t_s);
-    if (!at) continue;
-    const TruthPose2 t = *interpolate(truth, e.t_s);
+LocalizationAccumulator::LocalizationAccumulator(const MetricsOptions& options) : options_(options) {
+  options_.validate();
+}
+
+bool LocalizationAccumulator::add_truth(const TruthPose2& p) {
+  State& s = state_;
+  if (s.truth_ended || !std::isfinite(p.t_s) || (s.truth_samples > 0 && p.t_s < s.last_truth_t)) return false;
+  double s_m = 0.0;
+  if (s.truth_samples == 0) {
+    s.first_truth_t = p.t_s;
+  } else {
+    const TruthAt& last = s.window.back();
+    s_m = last.s_m + std::hypot(p.x_m - last.pose.x_m, p.y_m - last.pose.y_m);
+  }
+  s.window.push_back(TruthAt{p, s_m});
+  s.last_truth_t = p.t_s;
+  ++s.truth_samples;
+  drain(s, options_, &median_, nullptr, sink_ ? &sink_ : nullptr);
+  return true;
+}
+
+bool LocalizationAccumulator::add_estimate(const EstimatePose2& e) {
+  State& s = state_;
+  if (s.estimates_ended || !std::isfinite(e.t_s) || (s.estimate_samples > 0 && e.t_s < s.t_last)) return false;
+  // Each estimate holds until the next one.
+  if (s.estimate_samples == 0) {
+    s.t_first = e.t_s;
+  } else if (s.last_converged) {
+    s.converged_s += e.t_s - s.t_last;
+  }
+  s.t_last = e.t_s;
+  s.last_converged = e.converged;
+  if (e.converged) {
+    ++s.converged_count;
+    if (!s.t_converged) s.t_converged = e.t_s;
+  }
+  ++s.estimate_samples;
+  s.pending.push_back(e);
+  drain(s, options_, &median_, nullptr, sink_ ? &sink_ : nullptr);
+  return true;
+}
+
+void LocalizationAccumulator::end_truth() {
+  state_.truth_ended = true;
+  drain(state_, options_, &median_, nullptr, sink_ ? &sink_ : nullptr);
+}
+
+void LocalizationAccumulator::end_estimates() {
+  state_.estimates_ended = true;
+  drain(state_, options_, &median_, nullptr, sink_ ? &sink_ : nullptr);
+}
+
+LocalizationMetrics LocalizationAccumulator::finish() {
+  state_.truth_ended = true;
+  state_.estimates_ended = true;
+  drain(state_, options_, &median_, nullptr, sink_ ? &sink_ : nullptr);
+  return metrics_of(state_, options_, median_, {});
+}
+
+LocalizationMetrics LocalizationAccumulator::result() const {
+  State s = state_;  // small: the window, the pending estimates and the RPE candidates
+  s.truth_ended = true;
+  s.estimates_ended = true;
+  std::vector<double> extra;  // errors of the estimates matched only now (not in median_)
+  drain(s, options_, nullptr, &extra, nullptr);
+  return metrics_of(s, options_, median_, extra);
+}
+
+void LocalizationAccumulator::drain(State& s, const MetricsOptions& options, RunningMedian* store,
+                                    std::vector<double>* extra, const RowSink* sink) {
+  while (!s.pending.empty()) {
+    const EstimatePose2 e = s.pending.front();
+    // Where the estimate lies in the truth (locate()): b = the first truth sample after it,
+    // a = the one before b; at the last truth time (once no more can come) a = b = the last.
+    bool matched = false;
+    TruthAt p, q;
+    double alpha = 0.0;
+    if (s.window.empty()) {
+      if (!s.truth_ended) break;  // no truth yet
+    } else if (e.t_s >= s.first_truth_t) {
+      const auto b = std::upper_bound(s.window.begin(), s.window.end(), e.t_s,
+                                      [](double t, const TruthAt& x) { return t < x.pose.t_s; });
+      if (b == s.window.end()) {
+        if (!s.truth_ended) break;  // a later truth sample may come
+        if (e.t_s <= s.last_truth_t) {
+          matched = true;
+          p = q = s.window.back();
+        }
+      } else {
+        if (b == s.window.begin()) throw std::logic_error("LocalizationAccumulator: the truth window lost a sample still needed");
+        matched = true;
+        p = *(b - 1);
+        q = *b;
+        alpha = (e.t_s - p.pose.t_s) / (q.pose.t_s - p.pose.t_s);
+      }
+    }
+    // Scored from the first converged estimate on; before any converged, unknown while a later
+    // estimate at the same time may still converge.
+    bool scored = false;
+    if (matched) {
+      if (s.t_converged) {
+        scored = e.t_s >= *s.t_converged;
+      } else if (!s.estimates_ended && !(s.t_last > e.t_s)) {
+        break;
+      }
+    }
+    s.pending.pop_front();
+    if (!matched) continue;
+
+    const TruthPose2 t = between(p.pose, q.pose, alpha, e.t_s);
     TraceRow row;
     row.t_s = e.t_s;
     row.truth_x_m = t.x_m, row.truth_y_m = t.y_m, row.truth_heading_rad = t.heading_rad;
@@ -171,47 +293,117 @@ LocalizationMetrics compute_localization_metrics(std::vector<TruthPose2> truth, 
     row.error_m = std::hypot(e.x_m - t.x_m, e.y_m - t.y_m);
     row.heading_error_rad = e.has_heading ? wrap_angle(e.heading_rad - t.heading_rad) : 0.0;
     row.converged = e.converged;
-    row.scored = t_converged && e.t_s >= *t_converged;
+    row.scored = scored;
     row.nees = nees_2d(e.x_m - t.x_m, e.y_m - t.y_m, e.cov_xx, e.cov_xy, e.cov_yy);
-    ++m.matched_samples;
+    ++s.matched;
     if (row.scored) {
-      ++m.scored_samples;
-      truth_at.push_back(t);
-      scored.push_back(e);
-      s_at.push_back(s_truth[at->a] + at->alpha * (s_truth[at->b] - s_truth[at->a]));
-      errors.push_back(row.error_m);
-      if (e.has_heading) heading_errors.push_back(row.heading_error_rad);
-      if (row.nees) {
-        nees.push_back(*row.nees);
-      } else {
-        ++m.nees_skipped;
+      ++s.scored;
+      const double err = row.error_m;
+      s.error_sq_sum += err * err;
+      if (s.scored == 1 || s.max_error < err) s.max_error = err;  // as std::max_element
+      s.final_error = err;
+      if (store) store->add(err);
+      if (extra) extra->push_back(err);
+      if (e.has_heading) {
+        ++s.heading_count;
+        s.heading_sq_sum += row.heading_error_rad * row.heading_error_rad;
       }
+      if (row.nees) {
+        ++s.nees_count;
+        s.nees_sum += *row.nees;
+      } else {
+        ++s.nees_skipped;
+      }
+      s.rpe.push_back(Scored{t, e, p.s_m + alpha * (q.s_m - p.s_m)});
+      advance_rpe(s, options);
     }
-    m.trace.push_back(row);
+    if (sink && *sink) (*sink)(row);
   }
-  if (!truth.empty() && m.matched_samples == 0) {
+  trim_truth(s);
+}
+
+void LocalizationAccumulator::advance_rpe(State& s, const MetricsOptions& options) {
+  // relative_pose_errors() with i = the front: j = the first later scored sample >= delta of
+  // travel on; a front without one waits (s is non-decreasing, so it is the first such j).
+  auto& d = s.rpe;
+  const double delta_m = options.rpe_delta_m;
+  while (d.size() >= 2) {
+    std::size_t j = std::max<std::size_t>(s.rpe_j, 1);
+    while (j < d.size() && d[j].s_m - d[0].s_m < delta_m) ++j;
+    s.rpe_j = j;
+    if (j >= d.size()) return;
+    if (!(d[j].s_m - d[0].s_m > (1.0 + options.rpe_tolerance) * delta_m)) {
+      const double err = pair_error(d[0].truth, d[j].truth, d[0].estimate, d[j].estimate);
+      s.rpe_sq_sum += err * err;
+      ++s.rpe_pairs;
+    }
+    d.pop_front();
+    s.rpe_j = j - 1;
+  }
+}
+
+void LocalizationAccumulator::trim_truth(State& s) {
+  // Later estimates are no earlier than the oldest pending one, or than the last one; they need
+  // the truth from the last sample at or before that time on. Before the first estimate, all.
+  if (s.window.size() < 2) return;
+  double keep_from = 0.0;
+  if (!s.pending.empty()) {
+    keep_from = s.pending.front().t_s;
+  } else if (s.estimates_ended) {
+    keep_from = s.last_truth_t;  // nothing needs the truth any more; keep the last for add_truth
+  } else if (s.estimate_samples > 0) {
+    keep_from = s.t_last;
+  } else {
+    return;
+  }
+  while (s.window.size() >= 2 && s.window[1].pose.t_s <= keep_from) s.window.pop_front();
+}
+
+LocalizationMetrics LocalizationAccumulator::metrics_of(const State& s, const MetricsOptions& options,
+                                                        const RunningMedian& errors, std::span<const double> extra) {
+  LocalizationMetrics m;
+  m.estimate_samples = s.estimate_samples;
+  m.truth_samples = s.truth_samples;
+  if (s.estimate_samples == 0) {
+    m.reason = "no estimate samples";
+    return m;
+  }
+
+  // Modes and convergence need the estimates only.
+  const double span_s = s.t_last - s.t_first;
+  const double tracking = span_s > 0.0 ? s.converged_s / span_s
+                                       : static_cast<double>(s.converged_count) / static_cast<double>(s.estimate_samples);
+  m.mode_fraction_tracking = tracking;
+  m.mode_fraction_search = 1.0 - tracking;
+  m.converged_fraction = tracking;
+  if (s.t_converged) m.convergence_time_s = *s.t_converged - s.t_first;
+
+  if (s.truth_samples == 0) add_reason(m.reason, "no truth samples");
+  if (!s.t_converged) add_reason(m.reason, "the estimate never converged (no tracking sample)");
+
+  m.matched_samples = s.matched;
+  m.scored_samples = s.scored;
+  m.nees_skipped = s.nees_skipped;
+  if (s.truth_samples > 0 && m.matched_samples == 0) {
     add_reason(m.reason, "no estimate lies within the truth's time range");
-  } else if (!truth.empty() && t_converged && m.scored_samples == 0) {
+  } else if (s.truth_samples > 0 && s.t_converged && m.scored_samples == 0) {
     add_reason(m.reason, "no converged estimate lies within the truth's time range");
   }
-  if (errors.empty()) return m;
+  if (s.scored == 0) return m;
 
-  m.ate_rmse_m = rms(errors);
-  m.median_error_m = median(errors);
-  m.max_error_m = *std::max_element(errors.begin(), errors.end());
-  m.final_error_m = errors.back();
-  m.heading_rmse_rad = rms(heading_errors);
+  m.ate_rmse_m = std::sqrt(s.error_sq_sum / static_cast<double>(s.scored));
+  m.median_error_m = errors.value(extra);
+  m.max_error_m = s.max_error;
+  m.final_error_m = s.final_error;
+  if (s.heading_count > 0) m.heading_rmse_rad = std::sqrt(s.heading_sq_sum / static_cast<double>(s.heading_count));
   if (!m.heading_rmse_rad) add_reason(m.reason, "no estimate carries a heading (heading_rmse_rad)");
-  const std::vector<double> rpe = relative_pose_errors(truth_at, scored, s_at, options.rpe_delta_m, options.rpe_tolerance);
-  m.rpe_pairs = rpe.size();
-  m.rpe_rmse_m = rms(rpe);
+  m.rpe_pairs = s.rpe_pairs;
+  if (s.rpe_pairs > 0) m.rpe_rmse_m = std::sqrt(s.rpe_sq_sum / static_cast<double>(s.rpe_pairs));
   if (!m.rpe_rmse_m) {
     add_reason(m.reason, fmt::format("no pair of converged estimates {:g} m of travel apart (rpe)", options.rpe_delta_m));
   }
-  if (!nees.empty()) {
-    double sum = 0.0;
-    for (const double v : nees) sum += v;
-    m.nees_mean = sum / static_cast<double>(nees.size());
+  if (s.nees_count > 0) {
+    m.nees_mean = s.nees_sum / static_cast<double>(s.nees_count);
   } else {
     add_reason(m.reason, "no estimate reported a positive-definite position covariance (nees)");
   }

@@ -27,8 +27,14 @@
 //
 // The *scored* samples are the estimates from the first converged one on (all statuses: after
 // the first convergence, a lost filter's errors count), within the truth's time range.
+//
+// One algorithm, online: LocalizationAccumulator takes the two streams as they come and keeps
+// only what later samples can still need (see there); compute_localization_metrics sorts its
+// arguments and feeds them to one.
 
 #include <cstddef>
+#include <deque>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -115,10 +121,115 @@ struct LocalizationMetrics {
   std::vector<TraceRow> trace;
 };
 
-/// All metrics at once. `truth` is sorted by time here (a copy); `estimates` are taken in time
-/// order as given (sorted here too, stably).
+/// All metrics at once. `truth` and `estimates` are sorted by time here (copies, stably: ties keep
+/// their order) and fed to a LocalizationAccumulator; `trace` holds its rows.
 [[nodiscard]] LocalizationMetrics compute_localization_metrics(std::vector<TruthPose2> truth,
                                                                std::vector<EstimatePose2> estimates,
                                                                const MetricsOptions& options = {});
+
+/// The metrics of compute_localization_metrics, computed as the samples come, in bounded memory.
+///
+/// Each stream must come in time order (ties allowed, kept in arrival order); a sample earlier
+/// than the last one of its stream is refused (add_* returns false, it counts nowhere), the
+/// streams may lag each other by any amount (truth arriving late in bursts, say). An estimate is
+/// matched, in arrival order, as soon as a truth sample later than it exists (or at the end: an
+/// estimate at the last truth time takes that sample, one after it none), and once it is known
+/// whether it is scored (at or after the first converged estimate; before any has converged, an
+/// estimate is unscored once a later one has come).
+///
+/// Retained, at most: the truth from the last sample at or before the oldest unmatched estimate
+/// on (all of it before the first estimate arrives, since that may be early), the estimates not
+/// yet matched (those later than the newest truth), the scored samples of the last rpe_delta_m
+/// x (1 + rpe_tolerance) of truth travel (for the relative pose error pairs), and one double per
+/// scored estimate (the median needs them all: no exact bounded method exists). result() is cheap:
+/// it finalizes a copy of the small state (O(1) median in two heaps).
+class LocalizationAccumulator {
+ public:
+  using RowSink = std::function<void(const TraceRow&)>;
+
+  explicit LocalizationAccumulator(const MetricsOptions& options = {});
+
+  /// Adds a truth sample; false (ignored) when earlier than the last one, or after end_truth().
+  bool add_truth(const TruthPose2& p);
+  /// Adds an estimate; false (ignored) when earlier than the last one, or after end_estimates().
+  bool add_estimate(const EstimatePose2& e);
+  /// No more truth (e.g. none connected): estimates are matched against what there is.
+  void end_truth();
+  /// No more estimates: nothing more needs the truth.
+  void end_estimates();
+  /// Called with each matched estimate's row, in time order, when it is matched (not by result()).
+  void set_row_sink(RowSink sink) { sink_ = std::move(sink); }
+
+  /// The metrics as if both streams ended now (`trace` empty).
+  [[nodiscard]] LocalizationMetrics result() const;
+  /// Ends both streams (the remaining rows go to the sink) and returns result().
+  LocalizationMetrics finish();
+
+  [[nodiscard]] std::size_t truth_samples() const { return state_.truth_samples; }
+  [[nodiscard]] std::size_t estimate_samples() const { return state_.estimate_samples; }
+  /// Truth samples held (the interpolation window).
+  [[nodiscard]] std::size_t retained_truth() const { return state_.window.size(); }
+  /// Estimates waiting for a later truth sample (or to know whether they are scored).
+  [[nodiscard]] std::size_t pending_estimates() const { return state_.pending.size(); }
+  /// Scored samples waiting for their RPE partner.
+  [[nodiscard]] std::size_t retained_rpe() const { return state_.rpe.size(); }
+  /// Scored errors kept for the median (8 bytes each).
+  [[nodiscard]] std::size_t retained_errors() const { return median_.lower.size() + median_.upper.size(); }
+
+ private:
+  struct TruthAt {
+    TruthPose2 pose;
+    double s_m = 0.0;  // path length from the first truth sample
+  };
+  struct Scored {
+    TruthPose2 truth;
+    EstimatePose2 estimate;
+    double s_m = 0.0;
+  };
+  /// The exact median of everything added: the lower half in a max-heap, the upper in a min-heap.
+  struct RunningMedian {
+    std::vector<double> lower, upper;
+    void add(double v);
+    [[nodiscard]] std::optional<double> value(std::span<const double> extra) const;
+  };
+  struct State {
+    std::size_t estimate_samples = 0, truth_samples = 0;
+    bool truth_ended = false, estimates_ended = false;
+    // Estimates: time span, convergence and modes.
+    double t_first = 0.0, t_last = 0.0;
+    bool last_converged = false;
+    double converged_s = 0.0;
+    std::size_t converged_count = 0;
+    std::optional<double> t_converged;
+    // Truth.
+    double first_truth_t = 0.0, last_truth_t = 0.0;
+    std::deque<TruthAt> window;  // never empty once a truth sample came
+    std::deque<EstimatePose2> pending;
+    // Matched and scored.
+    std::size_t matched = 0, scored = 0, nees_skipped = 0;
+    double error_sq_sum = 0.0, max_error = 0.0, final_error = 0.0;
+    std::size_t heading_count = 0;
+    double heading_sq_sum = 0.0;
+    std::size_t nees_count = 0;
+    double nees_sum = 0.0;
+    // RPE: scored samples from the oldest without a partner on; rpe_j = its candidate partner.
+    std::deque<Scored> rpe;
+    std::size_t rpe_j = 0;
+    std::size_t rpe_pairs = 0;
+    double rpe_sq_sum = 0.0;
+  };
+
+  static void drain(State& s, const MetricsOptions& options, RunningMedian* store, std::vector<double>* extra,
+                    const RowSink* sink);
+  static void advance_rpe(State& s, const MetricsOptions& options);
+  static void trim_truth(State& s);
+  [[nodiscard]] static LocalizationMetrics metrics_of(const State& s, const MetricsOptions& options,
+                                                      const RunningMedian& errors, std::span<const double> extra);
+
+  MetricsOptions options_;
+  State state_;
+  RunningMedian median_;
+  RowSink sink_;
+};
 
 }  // namespace vtb::experiment
