@@ -26,17 +26,46 @@ json number_or_null(const std::optional<double>& v) {
 LocalizationMetricsComponent::LocalizationMetricsComponent(const ComponentContext& ctx) : Component(ctx) {}
 
 void LocalizationMetricsComponent::configure() {
-  MetricsOptions{rpe_delta_.value(), rpe_tolerance_.value()}.validate();
+  accumulator_.emplace(MetricsOptions{rpe_delta_.value(), rpe_tolerance_.value()});  // validates
+  if (row_sink_) accumulator_->set_row_sink(row_sink_);
+}
+
+void LocalizationMetricsComponent::on_trace_row(LocalizationAccumulator::RowSink sink) {
+  const std::lock_guard lock(mutex_);
+  row_sink_ = std::move(sink);
+  if (accumulator_) accumulator_->set_row_sink(row_sink_);
+}
+
+std::size_t LocalizationMetricsComponent::estimate_count() const {
+  const std::lock_guard lock(mutex_);
+  return accumulator_ ? accumulator_->estimate_samples() : 0;
+}
+
+std::size_t LocalizationMetricsComponent::truth_count() const {
+  const std::lock_guard lock(mutex_);
+  return accumulator_ ? accumulator_->truth_samples() : 0;
+}
+
+std::size_t LocalizationMetricsComponent::retained_truth() const {
+  const std::lock_guard lock(mutex_);
+  return accumulator_ ? accumulator_->retained_truth() : 0;
 }
 
 void LocalizationMetricsComponent::drain() {
+  const std::lock_guard lock(mutex_);
+  if (!accumulator_) configure();
+  LocalizationAccumulator& acc = *accumulator_;
+  if (!inputs_checked_) {  // the board is wired by now: an unconnected input will bring nothing
+    inputs_checked_ = true;
+    if (!truth_.connected()) acc.end_truth();
+    if (!estimate_.connected()) acc.end_estimates();
+  }
   estimate_.consume([&](const Sample<GpsFix>& s) {
     const GpsFix& f = s.value();
     if (!std::isfinite(f.position[0]) || !std::isfinite(f.position[1])) {
       ++rejected_estimates_;
       return;
     }
-    if (estimate_frame_.empty()) estimate_frame_ = std::string(s.frame.name());
     EstimatePose2 e;
     e.t_s = ns_to_seconds(s.stamp);
     e.x_m = f.position[0];
@@ -47,7 +76,12 @@ void LocalizationMetricsComponent::drain() {
     e.cov_xy = f.covariance[1];
     e.cov_yy = f.covariance[4];
     e.converged = f.status != GpsFix::Status::kNoFix;
-    estimates_.push_back(e);
+    if (!acc.add_estimate(e)) {
+      ++rejected_estimates_;
+      ++out_of_order_estimates_;
+      return;
+    }
+    if (estimate_frame_.empty()) estimate_frame_ = std::string(s.frame.name());
   });
   truth_.consume([&](const Sample<Pose3DWithCovariance>& s) {
     const auto& p = s.value();
@@ -56,36 +90,33 @@ void LocalizationMetricsComponent::drain() {
       ++rejected_truth_;
       return;
     }
+    if (!acc.add_truth(TruthPose2{ns_to_seconds(s.stamp), p.position[0], p.position[1], yaw})) {
+      ++rejected_truth_;
+      ++out_of_order_truth_;
+      return;
+    }
     if (truth_frame_.empty()) truth_frame_ = std::string(s.frame.name());
-    truth_samples_.push_back(TruthPose2{ns_to_seconds(s.stamp), p.position[0], p.position[1], yaw});
   });
-  odometry_.consume([&](const Sample<Odometry>& s) { odometry_samples_.push_back(s); });
+  odometry_.consume([&](const Sample<Odometry>&) { ++odometry_samples_; });
 }
 
-void LocalizationMetricsComponent::react(TimeNs /*now*/) {
-  drain();
-  const std::lock_guard lock(cache_mutex_);
-  cache_.reset();
-}
+void LocalizationMetricsComponent::react(TimeNs /*now*/) { drain(); }
 
 void LocalizationMetricsComponent::stop() {
   drain();
-  const std::lock_guard lock(cache_mutex_);
-  cache_ = compute_localization_metrics(truth_samples_, estimates_,
-                                        MetricsOptions{rpe_delta_.value(), rpe_tolerance_.value()});
+  const std::lock_guard lock(mutex_);
+  final_ = accumulator_->finish();
 }
 
-const LocalizationMetrics& LocalizationMetricsComponent::metrics() const {
-  const std::lock_guard lock(cache_mutex_);
-  if (!cache_) {
-    cache_ = compute_localization_metrics(truth_samples_, estimates_,
-                                          MetricsOptions{rpe_delta_.value(), rpe_tolerance_.value()});
-  }
-  return *cache_;
+LocalizationMetrics LocalizationMetricsComponent::metrics() const {
+  const std::lock_guard lock(mutex_);
+  if (final_) return *final_;
+  if (!accumulator_) return LocalizationAccumulator(MetricsOptions{rpe_delta_.value(), rpe_tolerance_.value()}).result();
+  return accumulator_->result();
 }
 
 json LocalizationMetricsComponent::report() const {
-  const LocalizationMetrics& m = metrics();
+  const LocalizationMetrics m = metrics();
   const std::string& p = prefix_.value();
   json metrics = json::object();
   metrics[p + "ate_rmse_m"] = number_or_null(m.ate_rmse_m);
@@ -110,10 +141,13 @@ json LocalizationMetricsComponent::report() const {
               {"nees_skipped", m.nees_skipped},
               {"rejected_estimates", rejected_estimates_},
               {"rejected_truth", rejected_truth_},
-              {"odometry_samples", odometry_samples_.size()},
+              {"odometry_samples", odometry_samples_},
               {"estimate_frame", estimate_frame_},
               {"truth_frame", truth_frame_}};
   if (!m.reason.empty()) report["reason"] = m.reason;
+  // Only when there are some (a report without them is the one of before the streaming).
+  if (out_of_order_estimates_ > 0) report["out_of_order_estimates"] = out_of_order_estimates_;
+  if (out_of_order_truth_ > 0) report["out_of_order_truth"] = out_of_order_truth_;
   return report;
 }
 

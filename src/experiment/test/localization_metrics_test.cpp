@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "vtb/board/board.hpp"
@@ -79,6 +80,7 @@ Registry registry() {
 struct RunResult {
   std::unique_ptr<Board> board;
   nlohmann::json report;
+  std::shared_ptr<std::vector<TraceRow>> rows = std::make_shared<std::vector<TraceRow>>();  // on_trace_row
 };
 
 RunResult run(const std::string& extra_params = "", double seconds = 60.0, int burst = 1) {
@@ -91,6 +93,8 @@ RunResult run(const std::string& extra_params = "", double seconds = 60.0, int b
       "connections:\n  - vgps.fix -> score.estimate\n  - truth.truth -> score.truth\n";
   RunResult out;
   out.board = std::make_unique<Board>(parse_scenario(yaml, "t.yaml"), r);
+  static_cast<LocalizationMetricsComponent&>(out.board->get("score"))
+      .on_trace_row([rows = out.rows](const TraceRow& row) { rows->push_back(row); });
   SchedulerOptions o;
   o.duration = seconds_to_ns(seconds);
   Scheduler(*out.board, o).run();
@@ -123,12 +127,21 @@ TEST(LocalizationMetricsComponent, FindsTheInjectedNoise) {
   EXPECT_FALSE(m.contains("metrics_reason")) << m.dump(2);
   EXPECT_GE(m.at("max_error_m").get<double>(), m.at("ate_rmse_m").get<double>());
   EXPECT_EQ(r.report.at("truth_frame"), "map");
-  // The trace: every estimate inside the truth's range, the searching ones unscored.
+  // The trace: every estimate inside the truth's range, the searching ones unscored. The
+  // component keeps no rows: they went to on_trace_row as they were matched.
+  const auto& trace = *r.rows;
+  ASSERT_EQ(trace.size(), 601U);
+  EXPECT_FALSE(trace[19].scored);
+  EXPECT_TRUE(trace[20].scored);
+  ASSERT_TRUE(trace[100].nees);
+  EXPECT_EQ(r.report.at("matched_samples"), 601);
+  EXPECT_EQ(r.report.at("scored_samples"), 581);
+  EXPECT_EQ(r.report.at("nees_skipped"), 0);
   const auto& c = static_cast<const LocalizationMetricsComponent&>(r.board->get("score"));
-  ASSERT_EQ(c.trace().size(), 601U);
-  EXPECT_FALSE(c.trace()[19].scored);
-  EXPECT_TRUE(c.trace()[20].scored);
-  ASSERT_TRUE(c.trace()[100].nees);
+  EXPECT_EQ(c.truth_count(), 1501U);
+  EXPECT_EQ(c.estimate_count(), 601U);
+  EXPECT_EQ(c.retained_truth(), 1U);  // after stop(), only the last truth sample
+  EXPECT_FALSE(r.report.contains("out_of_order_estimates"));
 }
 
 TEST(LocalizationMetricsComponent, TruthArrivingLateInBurstsGivesTheSameMetrics) {
@@ -138,6 +151,12 @@ TEST(LocalizationMetricsComponent, TruthArrivingLateInBurstsGivesTheSameMetrics)
   const RunResult late = run("", 60.0, 79);
   EXPECT_EQ(late.report.at("truth_samples"), 1501);
   EXPECT_EQ(prompt.report.at("metrics"), late.report.at("metrics"));
+  // The same rows too.
+  ASSERT_EQ(late.rows->size(), prompt.rows->size());
+  for (std::size_t i = 0; i < late.rows->size(); ++i) {
+    EXPECT_EQ((*late.rows)[i].t_s, (*prompt.rows)[i].t_s);
+    EXPECT_EQ((*late.rows)[i].error_m, (*prompt.rows)[i].error_m);
+  }
 }
 
 TEST(LocalizationMetricsComponent, PrefixAndMissingTruthGiveNullsAndAReason) {

@@ -4,9 +4,13 @@
 // Inputs: `estimate` (vtb.GpsFix, trigger; the Visual GPS output in frame "map": status kEstimate
 // while tracking, kNoFix while uninitialized or searching, the particle mean either way) and
 // `truth` (vtb.Pose3DWithCovariance, trigger; the rover's truth pose, or the replayed Vicon truth
-// of a recording). Both are buffered for the whole run and scored when it ends, so the truth may
-// come at another rate than the estimates, and after them. `odometry` (vtb.Odometry, optional) is
-// buffered for later use (dead-reckoning comparison).
+// of a recording). Both are scored as they come by a LocalizationAccumulator (metrics.hpp), which
+// keeps only what later samples can still need, so memory stays flat over a mission-length run;
+// the truth may come at another rate than the estimates, and after them (late, in bursts). Each
+// stream must come in time order: a sample earlier than the last of its input is rejected and
+// counted (out_of_order_estimates / out_of_order_truth, also in rejected_estimates /
+// rejected_truth). `odometry` (vtb.Odometry, optional) is counted (for a later dead-reckoning
+// comparison).
 //
 // report() = {"metrics": {...}} with the names of metrics.hpp (prefixed by the `prefix` param):
 // ate_rmse_m, median_error_m, max_error_m, final_error_m, heading_rmse_rad, convergence_time_s,
@@ -17,7 +21,6 @@
 
 #include <mutex>
 #include <optional>
-#include <vector>
 
 #include "vtb/board/component.hpp"
 #include "vtb/board/types.hpp"
@@ -35,14 +38,18 @@ class LocalizationMetricsComponent final : public Component {
   void stop() override;
   [[nodiscard]] nlohmann::json report() const override;
 
-  /// The metrics over everything received so far (computed once after stop(), else on demand).
-  [[nodiscard]] const LocalizationMetrics& metrics() const;
-  /// The matched time series (for metrics.csv and the run report).
-  [[nodiscard]] const std::vector<TraceRow>& trace() const { return metrics().trace; }
-  /// Samples kept so far.
-  [[nodiscard]] std::size_t estimate_count() const { return estimates_.size(); }
-  [[nodiscard]] std::size_t truth_count() const { return truth_samples_.size(); }
-  [[nodiscard]] std::size_t odometry_count() const { return odometry_samples_.size(); }
+  /// The metrics over everything received so far, as if the run ended now (final after stop());
+  /// `trace` is empty (the rows go to on_trace_row).
+  [[nodiscard]] LocalizationMetrics metrics() const;
+  /// Called with each matched estimate's row (metrics.hpp, TraceRow) as it is matched, in time
+  /// order; the component keeps none. Set before the run.
+  void on_trace_row(LocalizationAccumulator::RowSink sink);
+  /// Samples accepted so far.
+  [[nodiscard]] std::size_t estimate_count() const;
+  [[nodiscard]] std::size_t truth_count() const;
+  [[nodiscard]] std::size_t odometry_count() const { return odometry_samples_; }
+  /// Truth samples held now (the accumulator's interpolation window).
+  [[nodiscard]] std::size_t retained_truth() const;
 
  private:
   void drain();
@@ -62,14 +69,16 @@ class LocalizationMetricsComponent final : public Component {
                                       .range(0.0, 10.0)
                                       .doc("an RPE pair may span up to (1 + this) * rpe_delta_m of travel");
 
-  std::vector<EstimatePose2> estimates_;
-  std::vector<TruthPose2> truth_samples_;
-  std::vector<Sample<Odometry>> odometry_samples_;
-  std::size_t rejected_estimates_ = 0;  // non-finite positions
+  mutable std::mutex mutex_;  // report() may come from another thread
+  std::optional<LocalizationAccumulator> accumulator_;  // made in configure()
+  std::optional<LocalizationMetrics> final_;            // after stop()
+  LocalizationAccumulator::RowSink row_sink_;
+  bool inputs_checked_ = false;
+  std::size_t odometry_samples_ = 0;
+  std::size_t rejected_estimates_ = 0;  // non-finite positions or out of time order
   std::size_t rejected_truth_ = 0;
+  std::size_t out_of_order_estimates_ = 0, out_of_order_truth_ = 0;
   std::string estimate_frame_, truth_frame_;
-  mutable std::mutex cache_mutex_;
-  mutable std::optional<LocalizationMetrics> cache_;
 };
 
 }  // namespace vtb::experiment
