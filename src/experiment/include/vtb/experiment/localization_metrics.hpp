@@ -59,7 +59,7 @@ class LocalizationMetricsComponent final : public Component {
   Input<Pose3DWithCovariance>& truth_ = input<Pose3DWithCovariance>(
       "truth", InputKind::kTrigger, "ground-truth pose (rover.truth, or replayed truth in frame map)", 256);
   Input<Odometry>& odometry_ =
-      input<Odometry>("odometry", InputKind::kTrigger, "wheel / visual odometry (optional; kept for later use)", 256);
+      input<Odometry>("odometry", InputKind::kTrigger, "wheel / visual odometry (optional; only counted)", 256);
   Param<std::string>& prefix_ = param("prefix", "").doc("prefix of the metric names in summary.json (e.g. vgps_)");
   Param<double>& rpe_delta_ = param<double>("rpe_delta_m", 10.0)
                                   .unit("m")
