@@ -118,6 +118,8 @@ struct LocalizationMetrics {
   std::optional<double> rpe_rmse_m, nees_mean;
   /// Why metrics are missing (empty when all are present); the first reason found.
   std::string reason;
+  /// The matched rows (compute_localization_metrics only; a LocalizationAccumulator hands them to
+  /// its row sink instead).
   std::vector<TraceRow> trace;
 };
 
@@ -137,12 +139,14 @@ struct LocalizationMetrics {
 /// whether it is scored (at or after the first converged estimate; before any has converged, an
 /// estimate is unscored once a later one has come).
 ///
-/// Retained, at most: the truth from the last sample at or before the oldest unmatched estimate
-/// on (all of it before the first estimate arrives, since that may be early), the estimates not
-/// yet matched (those later than the newest truth), the scored samples of the last rpe_delta_m
-/// x (1 + rpe_tolerance) of truth travel (for the relative pose error pairs), and one double per
-/// scored estimate (the median needs them all: no exact bounded method exists). result() is cheap:
-/// it finalizes a copy of the small state (O(1) median in two heaps).
+/// Retained: the truth from the last sample at or before the oldest unmatched estimate (with none
+/// unmatched, the newest estimate) on, since a later estimate may need it: all of it before the
+/// first estimate arrives, and the truth of a gap in the estimates until the next one comes; the
+/// estimates not matched yet (those later than the newest truth: the truth's lag); the scored
+/// samples of the last rpe_delta_m x (1 + rpe_tolerance) of truth travel, waiting for their RPE
+/// partner (more while the rover stands still); and one double per scored estimate, for the
+/// median (an exact median needs them all). result() is cheap: it finalizes a copy of the small
+/// state, with the median from two heaps in O(1).
 class LocalizationAccumulator {
  public:
   using RowSink = std::function<void(const TraceRow&)>;
