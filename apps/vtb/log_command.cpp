@@ -35,6 +35,11 @@ json info_json(const std::string& path) {
   for (const auto& m : s.metadata) metadata.push_back(m.name);
   json attachments = json::array();
   for (const auto& a : s.attachments) attachments.push_back({{"name", a.name}, {"media_type", a.media_type}, {"bytes", a.data_size}});
+  json damage = json::array();
+  for (const auto& d : s.damage) {
+    damage.push_back({{"offset", d.offset}, {"length", d.length}, {"kind", d.chunk ? "corrupt chunk" : "unreadable bytes"},
+                      {"reason", d.reason}});
+  }
   return json{{"file", path},
               {"profile", s.header.profile},
               {"library", s.header.library},
@@ -46,6 +51,11 @@ json info_json(const std::string& path) {
               {"compressions", compressions},
               {"indexed", s.from_index},
               {"truncated", s.truncated},
+              {"corrupt", s.corrupt},
+              {"damaged_ranges", s.damaged_ranges},
+              {"damaged_bytes", s.damaged_bytes},
+              {"damage", damage},
+              {"index_problem", s.index_problem},
               {"channels", channels},
               {"metadata", metadata},
               {"attachments", attachments}};
@@ -60,7 +70,6 @@ void print_info(const json& j) {
   std::string comp;
   for (const auto& c : j["compressions"]) comp += (comp.empty() ? "" : ", ") + c.get<std::string>();
   fmt::print("chunks:      {} ({})\n", j["chunk_count"].get<std::uint64_t>(), comp.empty() ? "-" : comp);
-  if (j["truncated"].get<bool>()) fmt::print("warning:     the file is truncated; `vtb log recover` repairs it\n");
   fmt::print("channels:\n");
   for (const auto& c : j["channels"]) {
     fmt::print("  {:>3}  {:<36} {:>9} msgs  {}\n", c["id"].get<int>(), c["topic"].get<std::string>(),
@@ -79,6 +88,33 @@ void print_info(const json& j) {
 
 std::string recover_hint(const std::string& file) {
   return fmt::format("`vtb log recover {} FIXED.mcap` writes the intact part to a valid file", file);
+}
+
+/// What is wrong with a recording, one warning line each, on stderr: a bad summary section,
+/// damaged records (with the first offsets), a truncated end.
+void warn_about_damage(const std::string& file, const json& j) {
+  if (!j["index_problem"].get<std::string>().empty()) {
+    fmt::print(stderr,
+               "{}: warning: the summary section is damaged ({}); the figures above were rebuilt by reading the "
+               "whole file; {}\n",
+               file, j["index_problem"].get<std::string>(), recover_hint(file));
+  }
+  if (j["corrupt"].get<bool>()) {
+    const auto ranges = j["damaged_ranges"].get<std::uint64_t>();
+    fmt::print(stderr, "{}: warning: the file is corrupt: {} damaged range{} ({} bytes) skipped; the figures above count "
+               "only the intact records; {}\n", file, ranges, ranges == 1 ? "" : "s", j["damaged_bytes"].get<std::uint64_t>(),
+               recover_hint(file));
+    int shown = 0;
+    for (const auto& d : j["damage"]) {
+      if (++shown > 5) break;
+      fmt::print(stderr, "{}:   {} at byte offset {} ({} bytes): {}\n", file, d["kind"].get<std::string>(),
+                 d["offset"].get<std::uint64_t>(), d["length"].get<std::uint64_t>(), d["reason"].get<std::string>());
+    }
+  }
+  if (j["truncated"].get<bool>()) {
+    fmt::print(stderr, "{}: warning: the file is truncated (it ends inside a record or before its footer: a recording "
+               "cut short); {}\n", file, recover_hint(file));
+  }
 }
 
 /// One JSON line per message.
@@ -109,6 +145,7 @@ void cat_streamed(const std::string& file, const std::vector<std::string>& topic
   check_topics(file, summary, topics);
   mcap::StreamReaderOptions options;
   options.allow_truncation = true;
+  options.resync = true;
   auto reader = mcap::StreamReader::open(file, options);
   std::string line;
   std::uint64_t printed = 0;
@@ -120,9 +157,20 @@ void cat_streamed(const std::string& file, const std::vector<std::string>& topic
   }
   std::fflush(stdout);
   const mcap::StreamStatus& status = reader.status();
-  fmt::print(stderr, "{}: not a finished recording ({}); {} messages printed in file order{}\n", file,
-             status.truncated ? status.truncation_reason : "no index", printed,
-             status.truncated ? "; " + recover_hint(file) : std::string());
+  if (status.corrupt) {
+    // Damage is bad input (exit status 2), even though the intact records were printed.
+    const std::string first = status.damage.empty() ? status.stop_reason : status.damage.front().reason;
+    throw InputError(fmt::format("the recording is corrupt: {} damaged range{} skipped (first: {}); {} intact messages "
+                                 "printed in file order",
+                                 status.damaged_ranges, status.damaged_ranges == 1 ? "" : "s", first, printed),
+                     SourceLocation{file, 0, 0}, recover_hint(file));
+  }
+  std::string note = status.truncated ? status.stop_reason : std::string("no index");
+  if (status.truncated) {
+    note += "; ";
+    note += recover_hint(file);
+  }
+  fmt::print(stderr, "{}: not a finished recording ({}); {} messages printed in file order\n", file, note, printed);
 }
 
 void cat_recording(const std::string& file, const std::vector<std::string>& topics) {
@@ -161,6 +209,9 @@ void add_log_command(CLI::App& app) {
     const json j = info_json(*info_file);
     if (*info_as_json) std::cout << j.dump(2) << "\n";
     else print_info(j);
+    std::cout.flush();
+    std::fflush(stdout);
+    warn_about_damage(*info_file, j);
   });
 
   auto cat_file = std::make_shared<std::string>();
@@ -178,10 +229,32 @@ void add_log_command(CLI::App& app) {
   recover->callback([in, out] {
     make_output_file_parents(*out, "repaired recording");
     const auto r = mcap::recover(*in, *out);
-    fmt::print("{}: {} messages in {} chunks kept, {} chunks dropped, {} of {} bytes not recovered{}{}\n", *out,
-               r.messages_kept, r.chunks_kept, r.chunks_dropped, r.bytes_dropped, r.input_bytes,
-               r.input_was_complete ? " (the input was complete)" : "",
-               r.stop_reason.empty() ? "" : "; stopped: " + r.stop_reason);
+    std::string lost;
+    if (r.messages_lost_exact) {
+      lost = fmt::format("{} of the input's {} messages lost", r.messages_lost, *r.input_message_count);
+    } else if (r.messages_lost > 0) {
+      lost = fmt::format("at least {} messages lost (the input's summary is unreadable)", r.messages_lost);
+    } else if (r.input_was_corrupt || r.input_was_truncated) {
+      lost = "how many messages were lost is unknown (the input has no readable summary)";
+    } else {
+      lost = "no message lost";
+    }
+    std::string stopped;
+    if (!r.stop_reason.empty()) {
+      stopped = "; stopped: ";
+      stopped += r.stop_reason;
+    }
+    fmt::print("{}: {} messages in {} chunks kept; {} damaged ranges skipped ({} corrupt chunks); {} of {} bytes not "
+               "recovered; {}{}{}\n",
+               *out, r.messages_kept, r.chunks_kept, r.damaged_ranges, r.chunks_dropped, r.bytes_dropped, r.input_bytes,
+               lost, r.input_was_complete ? " (the input was complete)" : "", stopped);
+    int shown = 0;
+    for (const auto& d : r.damage) {
+      if (++shown > 5) break;
+      fmt::print(stderr, "{}: skipped {} at byte offset {} ({} bytes): {}\n", *in,
+                 d.chunk ? "corrupt chunk" : "unreadable bytes", d.offset, d.length, d.reason);
+    }
+    if (r.damaged_ranges > 5) fmt::print(stderr, "{}: ... and {} more damaged ranges\n", *in, r.damaged_ranges - 5);
   });
 }
 

@@ -9,6 +9,7 @@
 
 #include "unique_file.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/input_file.hpp"
 
 namespace vtb::mcap::detail {
 
@@ -65,9 +66,9 @@ std::unique_ptr<ByteSource> open_file_source(const std::filesystem::path& path) 
   if (error || !std::filesystem::exists(status)) {
     throw InputError("MCAP file does not exist", SourceLocation{name, 0, 0});
   }
-  if (!std::filesystem::is_regular_file(status)) {
-    throw InputError("not a regular file", SourceLocation{name, 0, 0});
-  }
+  // Refuses directories, devices and pipes, and notes the file as an input of this process, so
+  // that no output of the same command can replace it (vtb/core/output_path.hpp).
+  (void)check_input_file(path, "MCAP recording", std::numeric_limits<std::uintmax_t>::max());
   UniqueFile file(std::fopen(name.c_str(), "rb"));
   if (!file) throw InputError("cannot open MCAP file for reading", SourceLocation{name, 0, 0});
   if (::fseeko(file.get(), 0, SEEK_END) != 0) {

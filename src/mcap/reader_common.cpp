@@ -72,6 +72,7 @@ std::vector<ChunkRecord> expand_chunk(const Chunk& chunk, std::uint64_t chunk_of
             {pos, parse_record(opcode, content, pos + kRecordPrefixLength, context, options.validate_crcs)});
         break;
       default:
+        if (opcode == 0) fail(context, pos, "invalid record opcode 0x00 (zeroed or overwritten bytes)");
         if (opcode >= static_cast<std::uint8_t>(Opcode::kHeader) &&
             opcode <= static_cast<std::uint8_t>(Opcode::kDataEnd)) {
           fail(context, pos, fmt::format("a {} record is not allowed inside a chunk", opcode_name(opcode)));

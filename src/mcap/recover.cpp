@@ -4,10 +4,24 @@
 #include <fmt/format.h>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/mcap/reader.hpp"
 #include "vtb/mcap/writer.hpp"
 
 namespace vtb::mcap {
+
+namespace {
+
+/// The message count of the input's Statistics record, if its summary section reads.
+std::optional<std::uint64_t> indexed_message_count(const std::filesystem::path& path) {
+  try {
+    return IndexedReader::open(path).summary().message_count;
+  } catch (const InputError&) {
+    return std::nullopt;  // unfinished, or the summary is damaged too
+  }
+}
+
+}  // namespace
 
 RecoverySummary recover(const std::filesystem::path& in_path, const std::filesystem::path& out_path,
                         const RecoveryOptions& options) {
@@ -19,19 +33,21 @@ RecoverySummary recover(const std::filesystem::path& in_path, const std::filesys
   StreamReaderOptions read_options;
   read_options.allow_truncation = true;
   read_options.skip_corrupt_chunks = true;
-  auto reader = StreamReader::open(in_path, read_options);
+  read_options.resync = true;
+  auto reader = StreamReader::open(in_path, read_options);  // notes the input
 
   WriterOptions write_options = options.writer;
   if (write_options.profile.empty()) write_options.profile = reader.header().profile;
-  Writer writer(out_path, write_options);
+  OutputFile out(out_path, "recovered recording");
+  Writer writer(out.temp_path(), write_options);
 
   RecoverySummary summary;
   std::map<SchemaId, SchemaId> schema_ids;    // input id -> output id
   std::map<ChannelId, ChannelId> channel_ids;  // input id -> output id
-  bool in_summary = false;
   while (auto record = reader.next_record()) {
-    if (std::holds_alternative<DataEnd>(record->record)) in_summary = true;
-    if (in_summary) continue;  // the summary is rebuilt by the writer
+    // Records after a DataEnd are not skipped: the summary section holds no Message, Chunk,
+    // Metadata or Attachment record (so nothing is counted twice, and its Schemas and Channels
+    // are those of the data section), and a damaged record may read as a DataEnd.
     if (const auto* schema = std::get_if<Schema>(&record->record)) {
       if (schema->id != 0 && !schema_ids.contains(schema->id)) {
         schema_ids[schema->id] = writer.add_schema(schema->name, schema->encoding, schema->data);
@@ -65,10 +81,38 @@ RecoverySummary recover(const std::filesystem::path& in_path, const std::filesys
   const StreamStatus& status = reader.status();
   summary.input_bytes = status.file_bytes;
   summary.input_was_complete = status.complete;
+  summary.input_was_truncated = status.truncated;
+  summary.input_was_corrupt = status.corrupt;
   summary.chunks_dropped = status.corrupt_chunks_skipped;
+  summary.damaged_ranges = status.damaged_ranges;
+  summary.damage = status.damage;
   summary.bytes_dropped = status.bytes_skipped + (status.file_bytes - status.valid_end_offset);
-  summary.stop_reason = status.truncation_reason;
+  summary.stop_reason = status.stop_reason;
+  summary.messages_lost = status.messages_lost;
+  if (status.corrupt || status.truncated) {
+    summary.input_message_count = indexed_message_count(in_path);
+    if (summary.input_message_count && *summary.input_message_count >= summary.messages_kept) {
+      summary.messages_lost = *summary.input_message_count - summary.messages_kept;
+      summary.messages_lost_exact = true;
+    }
+  }
+  if (summary.messages_kept == 0 && (status.corrupt || status.truncated)) {
+    std::string what = status.corrupt ? fmt::format("{} damaged range{} ({} bytes) skipped", status.damaged_ranges,
+                                                    status.damaged_ranges == 1 ? "" : "s", summary.bytes_dropped)
+                                      : std::string("the file ends before its first complete chunk");
+    if (!status.damage.empty()) {
+      what += "; first: ";
+      what += status.damage.front().reason;
+    } else if (!status.stop_reason.empty()) {
+      what += "; ";
+      what += status.stop_reason;
+    }
+    throw InputError(fmt::format("no message could be recovered ({}); nothing was written", what),
+                     SourceLocation{in_path.string(), 0, 0},
+                     "the damage leaves no complete chunk; check that this is the right file");
+  }
   summary.output = writer.close();
+  out.commit();
   return summary;
 }
 

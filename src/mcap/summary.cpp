@@ -8,22 +8,24 @@
 namespace vtb::mcap {
 
 FileSummary read_summary(const std::filesystem::path& path, ReaderOptions options) {
+  std::string index_error;
   try {
     return IndexedReader::open(path, options).summary();
-  } catch (const InputError&) {
+  } catch (const InputError& error) {
     // Not finished, or a damaged index: fall back to streaming (which reports its own errors).
+    index_error = error.message();
   }
   StreamReaderOptions stream_options;
   static_cast<ReaderOptions&>(stream_options) = options;
   stream_options.allow_truncation = true;
+  stream_options.resync = true;
   auto reader = StreamReader::open(path, stream_options);
   FileSummary summary;
   summary.header = reader.header();
   std::map<ChannelId, std::uint64_t> counts;
-  bool in_summary = false;
   while (auto record = reader.next_record()) {
-    if (std::holds_alternative<DataEnd>(record->record)) in_summary = true;
-    if (in_summary) continue;
+    // Not stopped at a DataEnd: the summary section holds no Message, Chunk, Metadata or
+    // Attachment record, and a damaged record may read as a DataEnd.
     if (const auto* message = std::get_if<Message>(&record->record)) {
       const bool first = summary.message_count == 0;
       summary.message_start_time = first ? message->log_time : std::min(summary.message_start_time, message->log_time);
@@ -60,7 +62,18 @@ FileSummary read_summary(const std::filesystem::path& path, ReaderOptions option
     entry.message_count = counts[id];
     summary.channels.emplace(id, std::move(entry));
   }
-  summary.truncated = reader.status().truncated;
+  const StreamStatus& status = reader.status();
+  summary.truncated = status.truncated;
+  summary.corrupt = status.corrupt;
+  summary.damage = status.damage;
+  summary.damaged_ranges = status.damaged_ranges;
+  summary.damaged_bytes = status.bytes_skipped;
+  for (const auto& range : status.damage) {
+    if (!range.chunk && range.offset + range.length == status.file_bytes) summary.damaged_bytes += range.length;  // the unread tail
+  }
+  // A file that streams to its footer although the indexed reader refused it: the summary
+  // section (or the footer's pointer to it) is what is damaged.
+  if (status.complete) summary.index_problem = index_error;
   return summary;
 }
 

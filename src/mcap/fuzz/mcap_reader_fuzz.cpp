@@ -52,11 +52,16 @@ void read_indexed(std::span<const std::byte> bytes) {
   }
 }
 
-void read_stream(std::span<const std::byte> bytes, bool tolerant) {
+/// strict: throw at the first problem; tolerant: stop quietly, skip corrupt chunks; resync: also
+/// resynchronise after damaged bytes (what recover() and `vtb log info/cat` use).
+enum class Mode { kStrict, kTolerant, kResync };
+
+void read_stream(std::span<const std::byte> bytes, Mode mode) {
   vtb::mcap::StreamReaderOptions options;
   options.max_record_bytes = kFuzzRecordLimit;
-  options.allow_truncation = tolerant;
-  options.skip_corrupt_chunks = tolerant;
+  options.allow_truncation = mode != Mode::kStrict;
+  options.skip_corrupt_chunks = mode != Mode::kStrict;
+  options.resync = mode == Mode::kResync;
   try {
     auto reader = vtb::mcap::StreamReader::from_memory(bytes, "fuzz.mcap", options);
     while (reader.next_record()) {
@@ -70,7 +75,8 @@ void read_stream(std::span<const std::byte> bytes, bool tolerant) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto bytes = std::as_bytes(std::span<const std::uint8_t>(data, size));
   read_indexed(bytes);
-  read_stream(bytes, false);
-  read_stream(bytes, true);
+  read_stream(bytes, Mode::kStrict);
+  read_stream(bytes, Mode::kTolerant);
+  read_stream(bytes, Mode::kResync);
   return 0;
 }

@@ -13,6 +13,7 @@
 #include <functional>
 #include <map>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -767,6 +768,199 @@ TEST_F(McapTest, RecoverDropsCorruptChunksAndKeepsTheRest) {
   EXPECT_EQ(result.bytes_dropped, third.chunk_length);
   EXPECT_TRUE(result.input_was_complete);
   EXPECT_EQ(IndexedReader::open(path("fixed.mcap")).summary().message_count, 500U - third_count);
+}
+
+// ---- Damage in the middle: resynchronising on the next valid record ------------------------------
+
+/// Messages per chunk of an intact file (log times increase, so chunk time ranges are disjoint).
+std::vector<std::uint64_t> messages_per_chunk(IndexedReader& reader) {
+  std::vector<std::uint64_t> counts;
+  for (const auto& chunk : reader.summary().chunk_indexes) {
+    counts.push_back(reader.read_messages({{}, chunk.message_start_time, chunk.message_end_time}).size());
+  }
+  return counts;
+}
+
+/// Messages in the chunks that hold at least one of `damaged` (byte offsets).
+std::uint64_t messages_in_damaged_chunks(IndexedReader& reader, const std::vector<std::uint64_t>& damaged) {
+  const auto counts = messages_per_chunk(reader);
+  const auto& chunks = reader.summary().chunk_indexes;
+  std::uint64_t lost = 0;
+  for (std::size_t i = 0; i < chunks.size(); ++i) {
+    const std::uint64_t begin = chunks[i].chunk_start_offset;
+    const std::uint64_t end = begin + chunks[i].chunk_length;
+    if (std::any_of(damaged.begin(), damaged.end(), [&](std::uint64_t at) { return at >= begin && at < end; })) {
+      lost += counts[i];
+    }
+  }
+  return lost;
+}
+
+/// Every message of `file` is one that write_sample wrote (payload matches its sequence), once.
+void expect_only_intact_messages(const fs::path& file, std::uint64_t written) {
+  auto reader = IndexedReader::open(file);
+  std::set<std::uint32_t> seen;
+  for (const auto& message : reader.read_messages()) {
+    ASSERT_LT(message.sequence, written);
+    EXPECT_EQ(message.data_as_string(), payload_for(message.sequence));
+    EXPECT_TRUE(seen.insert(message.sequence).second) << "message " << message.sequence << " twice";
+  }
+}
+
+constexpr std::uint64_t kDamageMessages = 30000;
+
+WriterSummary write_damage_sample(const fs::path& file) {
+  WriterOptions options;
+  options.compression = Compression::kZstd;
+  options.chunk_size_bytes = 8192;
+  return write_sample(file, kDamageMessages, options);
+}
+
+TEST_F(McapTest, RecoverSkipsAZeroedBlockAndKeepsEveryChunkAfterIt) {
+  const auto file = path("intact.mcap");
+  write_damage_sample(file);
+  ByteBuffer bytes = read_file(file);
+  auto intact = IndexedReader::open(file);
+  ASSERT_GT(intact.summary().chunk_indexes.size(), 100U);
+  const std::uint64_t block = bytes.size() / 2;
+  std::vector<std::uint64_t> damaged;
+  for (std::uint64_t i = block; i < block + 4096; ++i) {
+    bytes.at(i) = std::byte{0};
+    damaged.push_back(i);
+  }
+  const std::uint64_t lost = messages_in_damaged_chunks(intact, damaged);
+  ASSERT_GT(lost, 0U);
+  const auto broken = path("zeroed.mcap");
+  write_file(broken, bytes);
+
+  const auto fixed = path("fixed.mcap");
+  const RecoverySummary result = recover(broken, fixed);
+  EXPECT_EQ(result.messages_kept, kDamageMessages - lost) << "only the chunks the block touches are lost";
+  EXPECT_TRUE(result.input_was_complete);
+  EXPECT_TRUE(result.input_was_corrupt);
+  EXPECT_FALSE(result.input_was_truncated);
+  EXPECT_GE(result.damaged_ranges, 1U);
+  ASSERT_FALSE(result.damage.empty());
+  EXPECT_LE(result.damage.front().offset, block + 4096);
+  EXPECT_GE(result.bytes_dropped, 4096U);
+  EXPECT_TRUE(result.messages_lost_exact);
+  EXPECT_EQ(result.messages_lost, lost);
+  ASSERT_TRUE(result.input_message_count.has_value());
+  EXPECT_EQ(*result.input_message_count, kDamageMessages);
+  EXPECT_EQ(IndexedReader::open(fixed).summary().message_count, kDamageMessages - lost);
+  expect_only_intact_messages(fixed, kDamageMessages);
+
+  // The stream reader goes on after the block too.
+  StreamReaderOptions resync;
+  resync.allow_truncation = true;
+  resync.resync = true;
+  EXPECT_EQ(stream_messages(broken, resync).size(), kDamageMessages - lost);
+}
+
+TEST_F(McapTest, RecoverAfterRandomBitFlipsKeepsEveryChunkTheyMissed) {
+  const auto file = path("intact.mcap");
+  write_damage_sample(file);
+  ByteBuffer bytes = read_file(file);
+  auto intact = IndexedReader::open(file);
+  std::mt19937_64 random(20);  // fixed seed: the same 100 flips every run
+  std::uniform_int_distribution<std::uint64_t> bit(0, bytes.size() * 8 - 1);
+  std::vector<std::uint64_t> damaged;
+  for (int i = 0; i < 100; ++i) {
+    const std::uint64_t b = bit(random);
+    bytes.at(b / 8) ^= static_cast<std::byte>(1U << (b % 8));
+    damaged.push_back(b / 8);
+  }
+  const std::uint64_t at_most_lost = messages_in_damaged_chunks(intact, damaged);
+  const auto broken = path("flipped.mcap");
+  write_file(broken, bytes);
+
+  const auto fixed = path("fixed.mcap");
+  const RecoverySummary result = recover(broken, fixed);
+  // A flip in a chunk field outside its CRC (a time range) may leave the chunk readable.
+  EXPECT_GE(result.messages_kept, kDamageMessages - at_most_lost);
+  EXPECT_LT(result.messages_kept, kDamageMessages);
+  EXPECT_TRUE(result.input_was_corrupt);
+  EXPECT_GT(result.chunks_dropped, 0U);
+  expect_only_intact_messages(fixed, kDamageMessages);
+}
+
+TEST_F(McapTest, RecoverRefusesAnInputWithNothingLeftAndWritesNothing) {
+  const auto file = path("intact.mcap");
+  write_damage_sample(file);
+  ByteBuffer bytes = read_file(file);
+  // Everything from the first chunk on zeroed.
+  const std::uint64_t header_end = IndexedReader::open(file).summary().chunk_indexes.front().chunk_start_offset;
+  std::fill(bytes.begin() + static_cast<std::ptrdiff_t>(header_end), bytes.end(), std::byte{0});
+  const auto broken = path("zeroed.mcap");
+  write_file(broken, bytes);
+  const auto fixed = path("fixed.mcap");
+  const std::string error = error_of([&] { (void)recover(broken, fixed); });
+  EXPECT_NE(error.find("no message could be recovered"), std::string::npos) << error;
+  EXPECT_NE(error.find(broken.string()), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(fixed)) << "nothing is written";
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    EXPECT_EQ(entry.path().string().find("partial"), std::string::npos) << entry.path();
+  }
+}
+
+TEST_F(McapTest, ReadSummaryTellsTruncationFromCorruptionAndABadSummary) {
+  const auto file = path("intact.mcap");
+  WriterOptions options;
+  options.compression = Compression::kZstd;
+  options.chunk_size_bytes = 2048;
+  write_sample(file, 500, options);
+  const ByteBuffer full = read_file(file);
+  auto intact = IndexedReader::open(file);
+  const auto& chunks = intact.summary().chunk_indexes;
+  ASSERT_GT(chunks.size(), 4U);
+  const std::uint64_t summary_start = [&] {
+    auto stream = StreamReader::open(file);
+    while (auto record = stream.next_record()) {
+      if (const auto* footer = std::get_if<Footer>(&record->record)) return footer->summary_start;
+    }
+    return std::uint64_t{0};
+  }();
+  ASSERT_GT(summary_start, 0U);
+
+  // Cut short: truncated, not corrupt.
+  const auto cut = path("cut.mcap");
+  write_file(cut, std::span<const std::byte>(full).first(chunks[3].chunk_start_offset + 20));
+  FileSummary s = read_summary(cut);
+  EXPECT_TRUE(s.truncated);
+  EXPECT_FALSE(s.corrupt);
+  EXPECT_TRUE(s.index_problem.empty()) << "an unfinished file has no summary to be damaged";
+
+  // A flipped bit in the summary section: the data is whole, the index is not.
+  ByteBuffer bad_summary = full;
+  bad_summary.at(summary_start + 16) ^= std::byte{0x10};  // a letter of the first Schema name
+  const auto summary_file = path("bad_summary.mcap");
+  write_file(summary_file, bad_summary);
+  s = read_summary(summary_file);
+  EXPECT_FALSE(s.from_index);
+  EXPECT_FALSE(s.truncated);
+  EXPECT_FALSE(s.corrupt);
+  EXPECT_NE(s.index_problem.find("CRC mismatch"), std::string::npos) << s.index_problem;
+  EXPECT_EQ(s.message_count, 500U);
+
+  // And a flipped bit inside the second chunk's records: corrupt at that chunk, not truncated.
+  ByteBuffer bad_chunk = bad_summary;
+  bad_chunk.at(chunks[1].chunk_start_offset + chunks[1].chunk_length - 10) ^= std::byte{0x01};
+  // And a zeroed prefix of the fourth chunk: bytes that are no record, at that offset.
+  std::fill_n(bad_chunk.begin() + static_cast<std::ptrdiff_t>(chunks[3].chunk_start_offset), 9, std::byte{0});
+  const auto chunk_file = path("bad_chunk.mcap");
+  write_file(chunk_file, bad_chunk);
+  s = read_summary(chunk_file);
+  EXPECT_FALSE(s.truncated);
+  EXPECT_TRUE(s.corrupt);
+  ASSERT_EQ(s.damage.size(), 2U);
+  EXPECT_TRUE(s.damage[0].chunk);
+  EXPECT_EQ(s.damage[0].offset, chunks[1].chunk_start_offset);
+  EXPECT_NE(s.damage[0].reason.find("Chunk"), std::string::npos) << s.damage[0].reason;
+  EXPECT_FALSE(s.damage[1].chunk);
+  EXPECT_EQ(s.damage[1].offset, chunks[3].chunk_start_offset);
+  EXPECT_NE(s.damage[1].reason.find("opcode 0x00"), std::string::npos) << s.damage[1].reason;
+  EXPECT_LT(s.message_count, 500U);
+  EXPECT_GT(s.message_count, 300U) << "the chunks after the damage are counted";
 }
 
 // ---- Options -------------------------------------------------------------------------------------

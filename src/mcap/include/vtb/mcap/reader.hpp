@@ -54,6 +54,13 @@ struct StreamReaderOptions : ReaderOptions {
   /// Skip a complete Chunk whose data is corrupt (bad CRC, bad compression, bad inner records)
   /// instead of throwing; status() counts them.
   bool skip_corrupt_chunks = false;
+  /// After bytes that do not read as a record (an impossible length, the invalid opcode 0x00, a
+  /// record that does not parse, a damaged Header), scan forward to the next offset where a valid
+  /// record starts and go on from there instead of stopping. A candidate must have a length that
+  /// fits and parse; a Chunk must also pass its CRC or be followed by another plausible record,
+  /// any other record must be followed by one (or end the file). status().damage lists what was
+  /// skipped. Implies skip_corrupt_chunks.
+  bool resync = false;
 };
 
 /// Which messages an IndexedReader query returns.
@@ -67,6 +74,14 @@ struct ChannelSummary {
   Channel channel;
   std::string schema_name;  ///< "" if the channel has no schema.
   std::uint64_t message_count = 0;
+};
+
+/// Bytes of a file that a StreamReader skipped (skip_corrupt_chunks, resync).
+struct DamagedRange {
+  std::uint64_t offset = 0;  ///< File offset of the first byte skipped.
+  std::uint64_t length = 0;  ///< Bytes skipped.
+  bool chunk = false;        ///< A complete Chunk record whose data is corrupt (else bytes that are no record).
+  std::string reason;        ///< What was wrong there, with the byte offset.
 };
 
 /// What a file contains.
@@ -83,7 +98,14 @@ struct FileSummary {
   std::vector<MetadataIndex> metadata;
   std::vector<AttachmentIndex> attachments;
   bool from_index = false;  ///< Read from the summary section (else by streaming the data section).
-  bool truncated = false;   ///< Streaming stopped at an incomplete or unreadable record.
+  bool truncated = false;   ///< The file ends early (see StreamStatus::truncated); only when streamed.
+  bool corrupt = false;     ///< Damaged records were skipped (see StreamStatus::corrupt); only when streamed.
+  std::vector<DamagedRange> damage;  ///< The damaged ranges skipped (StreamStatus::damage).
+  std::uint64_t damaged_ranges = 0;  ///< How many (the list stops at kMaxListedDamage).
+  std::uint64_t damaged_bytes = 0;   ///< Bytes in them.
+  /// Why the summary section could not be used although the file is complete (a bad summary CRC,
+  /// a damaged index...): "" when from_index or when the file is unfinished.
+  std::string index_problem;
 };
 
 class MessageCursor;
@@ -153,17 +175,31 @@ struct StreamRecord {
   Record record;
 };
 
-/// How far a StreamReader got.
+/// How far a StreamReader got. A file can be truncated and corrupt at once.
 struct StreamStatus {
   bool complete = false;   ///< Footer and closing magic read.
-  bool truncated = false;  ///< Stopped early (allow_truncation) at `valid_end_offset`.
-  std::string truncation_reason;       ///< Why it stopped early, with the byte offset.
+  /// The file ends early: inside a record or before its Footer (what a killed recorder leaves).
+  bool truncated = false;
+  /// Some bytes are not readable records: corrupt chunks, impossible lengths, invalid opcodes,
+  /// records that do not parse (skipped, listed in `damage`, or where reading stopped).
+  bool corrupt = false;
+  /// Reading stopped (allow_truncation) before the end of the file, at `valid_end_offset`.
+  bool stopped = false;
+  std::string stop_reason;             ///< Why reading stopped early, with the byte offset ("" if it did not).
   std::uint64_t valid_end_offset = 0;  ///< End of the last complete record read.
   std::uint64_t file_bytes = 0;
   std::uint64_t chunks_read = 0;            ///< Chunks expanded successfully.
-  std::uint64_t corrupt_chunks_skipped = 0; ///< With skip_corrupt_chunks.
-  std::uint64_t bytes_skipped = 0;          ///< Sizes of the skipped chunk records.
+  std::uint64_t corrupt_chunks_skipped = 0; ///< With skip_corrupt_chunks (or resync).
+  std::uint64_t bytes_skipped = 0;          ///< Bytes of all skipped ranges (corrupt chunks and resync gaps).
+  /// Messages of the skipped chunks, as the MessageIndex records after them count them (a lower
+  /// bound of what was lost: the bytes skipped by resync may have held more).
+  std::uint64_t messages_lost = 0;
+  std::uint64_t damaged_ranges = 0;  ///< How many ranges were skipped.
+  std::vector<DamagedRange> damage;  ///< The first kMaxListedDamage of them, in file order.
 };
+
+/// How many damaged ranges StreamStatus::damage lists (the count goes on).
+inline constexpr std::size_t kMaxListedDamage = 100;
 
 class StreamReader {
  public:
@@ -214,17 +250,30 @@ struct RecoverySummary {
   std::uint64_t chunks_dropped = 0;  ///< Complete chunks dropped because their data was corrupt.
   std::uint64_t metadata_kept = 0;
   std::uint64_t attachments_kept = 0;
-  std::uint64_t bytes_dropped = 0;   ///< Input bytes not recovered (corrupt chunks + the tail).
+  std::uint64_t bytes_dropped = 0;   ///< Input bytes not recovered (damaged ranges + the tail).
   std::uint64_t input_bytes = 0;
   bool input_was_complete = false;   ///< The input had its footer and closing magic.
+  bool input_was_truncated = false;  ///< The input ends early (StreamStatus::truncated).
+  bool input_was_corrupt = false;    ///< Damaged ranges were skipped (StreamStatus::corrupt).
+  std::uint64_t damaged_ranges = 0;  ///< Ranges of the input skipped by resynchronising or as corrupt chunks.
+  std::vector<DamagedRange> damage;  ///< The first kMaxListedDamage of them.
+  /// Messages the input's own Statistics record counts, when its summary section is readable.
+  std::optional<std::uint64_t> input_message_count;
+  /// Messages known to be lost: input_message_count - messages_kept when the input's summary is
+  /// readable, else those the MessageIndex records of dropped chunks count (a lower bound).
+  std::uint64_t messages_lost = 0;
+  bool messages_lost_exact = false;  ///< messages_lost comes from the input's summary.
   std::string stop_reason;           ///< Why reading stopped early ("" if it did not).
   WriterSummary output;
 };
 
-/// Streams `in_path`, keeps every complete and valid record (messages of intact chunks, schemas,
-/// channels, metadata, attachments) and writes them as a valid, fully indexed file to `out_path`.
-/// Throws vtb::InputError if `in_path` is not an MCAP file at all (no magic/header) or
-/// `out_path` is the input.
+/// Streams `in_path` (resynchronising after damaged bytes on the next valid record), keeps every
+/// complete and valid record (messages of intact chunks, schemas, channels, metadata,
+/// attachments) and writes them as a valid, fully indexed file to `out_path`, through a
+/// temporary file beside it that is renamed into place only when complete.
+/// Throws vtb::InputError if `in_path` is not an MCAP file at all (no magic), if `out_path` is
+/// the input, or if the input is damaged and not one message could be recovered (then nothing is
+/// written).
 RecoverySummary recover(const std::filesystem::path& in_path, const std::filesystem::path& out_path,
                         const RecoveryOptions& options = {});
 
