@@ -87,3 +87,8 @@ endif()
 vtb_unit_test(frame_tree_test SOURCES record/frame_tree_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
 target_compile_definitions(frame_tree_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(frame_tree_test vtb)
+
+# The exit-status rule (README "Exit status") for every command on damaged or invalid input.
+vtb_unit_test(cli_exit_status_test SOURCES cli/exit_status_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
+target_compile_definitions(cli_exit_status_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(cli_exit_status_test vtb)

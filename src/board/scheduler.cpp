@@ -146,6 +146,12 @@ RunSummary Scheduler::run() {
             c.react(t);
             ++c.stats().reactions;
           }
+        } catch (const InputError& e) {
+          // Bad input met while running (a corrupt recording a playback reads, a map a
+          // component loads late) stays bad input: exit status 2, not a failure of the run.
+          throw InputError(fmt::format("component '{}' ({}) at t = {:.6f} s: {}", c.name(), c.type(),
+                                       ns_to_seconds(t - start), e.message()),
+                           e.where(), e.suggestion());
         } catch (const std::exception& e) {
           throw RuntimeError(fmt::format("component '{}' ({}) failed at t = {:.6f} s: {}", c.name(), c.type(),
                                          ns_to_seconds(t - start), e.what()));

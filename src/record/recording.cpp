@@ -201,7 +201,16 @@ RecordingReader::Cursor RecordingReader::samples(const std::vector<std::string>&
 }
 
 std::optional<RecordedSample> RecordingReader::Cursor::next() {
-  auto message = cursor_.next();
+  std::optional<mcap::Message> message;
+  try {
+    message = cursor_.next();
+  } catch (const InputError& e) {
+    // A corrupt chunk met while replaying: bad input, with the command that salvages the rest.
+    if (!e.suggestion().empty()) throw;
+    throw InputError(e.message(), e.where(),
+                     fmt::format("`vtb log recover {} FIXED.mcap` writes every intact chunk to a valid file",
+                                 reader_->path_.string()));
+  }
   if (!message) return std::nullopt;
   const std::size_t topic = reader_->channel_to_topic_.at(message->channel_id);
   const RecordedTopic& t = reader_->topics_[topic];
