@@ -207,9 +207,11 @@ void add_log_command(CLI::App& app) {
   info->add_flag("--json", *info_as_json, "print as JSON");
   info->callback([info_file, info_as_json] {
     const json j = info_json(*info_file);
-    if (*info_as_json) std::cout << j.dump(2) << "\n";
-    else print_info(j);
-    std::cout.flush();
+    if (*info_as_json) {
+      std::cout << j.dump(2) << "\n";  // says it all: truncated, corrupt, damage, index_problem
+      return;
+    }
+    print_info(j);
     std::fflush(stdout);
     warn_about_damage(*info_file, j);
   });

@@ -126,6 +126,33 @@ TEST(Scheduler, ComponentFailureIsARuntimeErrorNamingIt) {
   }
 }
 
+TEST(Scheduler, BadInputMetWhileRunningStaysAnInputError) {
+  // A component that reads a damaged file while running (a playback reaching a corrupt chunk):
+  // bad input, exit status 2 under the one rule, not a failure of the run.
+  class Reading final : public Component {
+   public:
+    explicit Reading(const ComponentContext& ctx) : Component(ctx) { periodic(1.0); }
+    void tick(TimeNs) override {
+      throw InputError("corrupt MCAP data: Chunk: CRC mismatch (at byte offset 4096)", SourceLocation{"r.mcap", 0, 0},
+                       "vtb log recover");
+    }
+  };
+  Registry registry = test::test_registry();
+  registry.add_component<Reading>("test.reading", ComponentKind::kUtility, "reads a damaged file");
+  const Scenario s = parse_scenario("seed: 1\nduration: 1\ncomponents:\n  - name: rd\n    type: test.reading\n", "t.yaml");
+  Board board(s, registry);
+  try {
+    run(board, 1.0);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.message().find("component 'rd' (test.reading)"), std::string::npos) << e.what();
+    EXPECT_NE(e.message().find("byte offset 4096"), std::string::npos) << e.what();
+    ASSERT_TRUE(e.where().has_value());
+    EXPECT_EQ(e.where()->file, "r.mcap");
+    EXPECT_EQ(e.suggestion(), "vtb log recover");
+  }
+}
+
 TEST(Scheduler, RealTimePacingWaitsForTheWallClock) {
   // 0.5 s of sim time at factor 5 must take at least 0.1 s of wall time (an upper bound would be
   // a timing assertion on a shared machine, so only the lower bound is checked).
