@@ -4,6 +4,11 @@ vtb_unit_test(cli_test SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_jso
 target_compile_definitions(cli_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(cli_test vtb)
 
+# `vtb import` on hand-made files: an output that is an input, bad bytes, absurd numbers, empty files.
+vtb_unit_test(import_cli_test SOURCES cli/import_cli_test.cpp LABEL integration)
+target_compile_definitions(import_cli_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(import_cli_test vtb)
+
 # `vtb validate --graph` for every shipped scenario, and docs/networks.md against scripts/draw-networks.
 vtb_unit_test(validate_graph_test SOURCES cli/validate_graph_test.cpp LABEL integration)
 target_compile_definitions(validate_graph_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")

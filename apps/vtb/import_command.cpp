@@ -7,7 +7,6 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "vtb/core/output_path.hpp"
 #include "vtb/record/importers.hpp"
 
 namespace vtb::app {
@@ -23,7 +22,7 @@ struct CommonFlags {
 };
 
 void add_common(CLI::App& cmd, CommonFlags& flags, bool with_max_lines) {
-  cmd.add_option("-o,--output", flags.output, "the recording to write (.mcap; overwritten; folders created)")->required();
+  cmd.add_option("-o,--output", flags.output, "the recording to write (.mcap; replaced when the import succeeds, never an input; folders created)")->required();
   cmd.add_option("--time-tolerance", flags.time_tolerance_s,
                  "seconds a sample may be stamped before its topic's previous sample (kept, counted); more is an error")
       ->capture_default_str();
@@ -33,7 +32,8 @@ void add_common(CLI::App& cmd, CommonFlags& flags, bool with_max_lines) {
 }
 
 record::ImportOptions common_options(const CommonFlags& flags) {
-  make_output_file_parents(flags.output, "recording");
+  // The output is checked (and refused if it is one of the inputs) by the importer, after it has
+  // noted its inputs and before it writes anything.
   record::ImportOptions o;
   o.output = flags.output;
   o.time_tolerance_s = flags.time_tolerance_s;
@@ -47,6 +47,7 @@ record::ImportOptions common_options(const CommonFlags& flags) {
 }
 
 void print_summary(const record::ImportSummary& summary, const CommonFlags& flags) {
+  for (const auto& w : summary.warnings) std::fprintf(stderr, "import: warning: %s\n", w.c_str());
   if (flags.json) {
     std::cout << summary.to_json().dump(2) << "\n";
   } else {

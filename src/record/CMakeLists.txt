@@ -6,7 +6,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # PNG / JPEG im
 
 vtb_module(record
   SOURCES float_text.cpp json_text.cpp payload_text.cpp recording.cpp recorder.cpp recording_frames.cpp playback.cpp foxglove.cpp
-          importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp importers/victoria_park.cpp
+          importers/line_parsers.cpp importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp importers/victoria_park.cpp
   DEPS vtb::core vtb::mcap vtb::board vtb::sensors
   PRIVATE_DEPS fmt::fmt BZip2::BZip2 ${OpenCV_LIBS})
 target_include_directories(vtb_record SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -23,3 +23,4 @@ vtb_unit_test(importers_test
 if(TARGET importers_test)
   target_include_directories(importers_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # importers/import_support.hpp
 endif()
+

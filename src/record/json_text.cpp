@@ -11,10 +11,7 @@
 namespace vtb::record::json_text {
 
 void append_number(std::string& out, double value) {
-  if (!std::isfinite(value)) {
-    out += "null";
-    return;
-  }
+  if (!std::isfinite(value)) throw RuntimeError(fmt::format("cannot write {} as a JSON number", value));
   std::array<char, 32> buffer{};
   const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
   out.append(buffer.data(), result.ptr);
@@ -25,6 +22,7 @@ char* write_float(char* out, float value) { return float_text::write_float(out, 
 char* write_uint(char* out, std::uint32_t value) { return float_text::write_uint(out, value); }
 
 void append_number(std::string& out, float value) {
+  if (!std::isfinite(value)) throw RuntimeError(fmt::format("cannot write {} as a JSON number", value));
   std::array<char, kMaxFloatChars> buffer{};
   out.append(buffer.data(), write_float(buffer.data(), value));
 }

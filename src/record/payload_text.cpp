@@ -157,14 +157,52 @@ const FastCodec* find_fast_codec(const PayloadType& type) {
   return nullptr;
 }
 
+/// The first number in `j` that is not finite (nlohmann would dump it as null): true, with its
+/// JSON pointer in `pointer` and the value in `value`. Explicit nulls are not numbers and pass.
+bool find_non_finite(const json& j, std::string& pointer, double& value) {
+  if (j.is_number_float()) {
+    value = j.get<double>();
+    return !std::isfinite(value);
+  }
+  const auto prepend = [&](const std::string& key) {
+    std::string step = "/";
+    step += key;
+    pointer.insert(0, step);
+  };
+  if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (find_non_finite(j[i], pointer, value)) {
+        prepend(std::to_string(i));
+        return true;
+      }
+    }
+  } else if (j.is_object()) {
+    for (const auto& [key, element] : j.items()) {
+      if (find_non_finite(element, pointer, value)) {
+        prepend(key);
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 void append_payload_text(const PayloadType& type, const void* payload, std::string& out) {
   if (const FastCodec* codec = find_fast_codec(type)) {
     codec->append(payload, out);
-  } else {
-    out += type.encode(payload).dump();
+    return;
   }
+  const json j = type.encode(payload);
+  std::string pointer;
+  double value = 0.0;
+  if (find_non_finite(j, pointer, value)) {
+    throw RuntimeError(fmt::format("cannot write a {} whose {} is {}: JSON has no NaN or infinity, and null would "
+                                   "lose the number",
+                                   type.name, pointer, value));
+  }
+  out += j.dump();
 }
 
 std::shared_ptr<const void> parse_payload_text(const PayloadType& type, std::string_view text) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <set>
 
 #include "import_support.hpp"
 #include "vtb/sensors/types.hpp"
@@ -15,14 +16,14 @@ using detail::LineSource;
 
 void CarmenOptions::validate() const {
   if (log.empty()) throw InputError("carmen: the log file is required");
-  if (!(range_max_m > 0.0) || !std::isfinite(range_max_m)) throw InputError("carmen: --range-max must be positive");
+  if (!(range_max_m > 0.0) || !(range_max_m <= 1e6)) throw InputError("carmen: --range-max must be in (0, 1e6] m");
   if (!(fov_deg > 0.0) || fov_deg > 360.0) throw InputError("carmen: --fov must be in (0, 360] degrees");
   common.validate();
 }
 
 ImportSummary import_carmen(const CarmenOptions& options) {
   options.validate();
-  detail::require_file(options.log);
+  detail::require_file(options.log);  // notes the log as an input before the output is checked
   LineSource in(options.log);
 
   detail::ImportSink sink(options.common, "carmen");
@@ -42,18 +43,17 @@ ImportSummary import_carmen(const CarmenOptions& options) {
   const double fov = options.fov_deg * std::numbers::pi / 180.0;
   const auto range_max = static_cast<float>(options.range_max_m);
 
+  detail::CarmenLine parsed;
+  std::uint64_t scans = 0;
+  std::uint64_t odometry = 0;
+  std::set<std::string, std::less<>> seen_kinds;
+  constexpr std::size_t kMaxOtherKinds = 100;  // distinct skip reasons kept; more are lumped together
   while (!sink.line_limit_reached(data_lines) && in.next_data(line)) {
     ++data_lines;
     sink.line_read(in);
-    const auto f = detail::split_fields(line);
-    const std::string_view kind = f.front();
-    if (kind == "FLASER") {
-      if (f.size() < 2) throw InputError("FLASER line without a beam count", in.where());
-      const auto n = detail::parse_integer(f[1], in.where(), "num_readings");
-      if (n < 1 || n > 100000) throw InputError(fmt::format("num_readings {} out of range", n), in.where());
-      const auto beams = static_cast<std::size_t>(n);
-      // FLASER n r_1..r_n x y theta odom_x odom_y odom_theta ipc_timestamp ipc_hostname logger_timestamp
-      detail::expect_fields(f, beams + 11, in.where(), fmt::format("a FLASER line with {} readings", beams));
+    detail::parse_carmen_line(line, in.where(), parsed);
+    if (parsed.kind == detail::CarmenLine::Kind::kLaser) {
+      const std::size_t beams = parsed.ranges_m.size();
       if (beams != azimuth_beams) {
         const std::size_t steps = beams % 2 == 1 && beams > 1 ? beams - 1 : beams;
         azimuths.resize(beams);
@@ -69,46 +69,57 @@ ImportSummary import_carmen(const CarmenOptions& options) {
       scan.azimuth_rad = azimuths;
       std::uint64_t no_return = 0;
       for (std::size_t i = 0; i < beams; ++i) {
-        const double r = detail::parse_number(f[2 + i], in.where(), fmt::format("range reading {}", i + 1));
-        const auto rf = static_cast<float>(r);
-        if (rf >= range_max || rf <= 0.0F) {
+        const double r = parsed.ranges_m[i];
+        // Compared as double: a reading beyond the float range must not be cast.
+        if (!(r > 0.0) || r >= options.range_max_m || static_cast<float>(r) >= range_max ||
+            static_cast<float>(r) <= 0.0F) {
           scan.range_m[i] = LaserScan::kNoReturn;
           ++no_return;
         } else {
-          scan.range_m[i] = rf;
+          scan.range_m[i] = static_cast<float>(r);
         }
         scan.hit_class[i] = HitClass::kNone;
       }
-      for (std::size_t k = 0; k < 6; ++k) (void)detail::parse_number(f[2 + beams + k], in.where(), "laser/odometry pose");
-      const TimeNs t = detail::parse_time_ns(f[beams + 8], in.where(), "ipc_timestamp");
-      sink.write(scan_topic, t, std::move(scan), in.where());
+      sink.write(scan_topic, parsed.time, std::move(scan), in.where());
+      ++scans;
       sink.count("laser beams", beams);
       sink.count("laser beams without return (reading >= range_max or <= 0)", no_return);
-    } else if (kind == "ODOM") {
-      // ODOM x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp
-      detail::expect_fields(f, 10, in.where(), "an ODOM line (ODOM x y theta tv rv accel ipc_timestamp host logger_timestamp)");
+    } else if (parsed.kind == detail::CarmenLine::Kind::kOdometry) {
       Odometry odo;
-      odo.pose.x = detail::parse_number(f[1], in.where(), "x");
-      odo.pose.y = detail::parse_number(f[2], in.where(), "y");
-      odo.pose.theta = detail::parse_number(f[3], in.where(), "theta");
-      odo.linear_velocity_mps = detail::parse_number(f[4], in.where(), "tv");
-      odo.angular_velocity_radps = detail::parse_number(f[5], in.where(), "rv");
-      (void)detail::parse_number(f[6], in.where(), "accel");
-      const TimeNs t = detail::parse_time_ns(f[7], in.where(), "ipc_timestamp");
+      odo.pose = parsed.pose;
+      odo.linear_velocity_mps = parsed.tv_mps;
+      odo.angular_velocity_radps = parsed.rv_radps;
       if (have_odom) distance_m += std::hypot(odo.pose.x - last_odom_pose.x, odo.pose.y - last_odom_pose.y);
       odo.distance_m = distance_m;
       last_odom_pose = odo.pose;
       have_odom = true;
-      sink.write(odom_topic, t, odo, in.where());
-    } else if (kind == "PARAM") {
-      if (f.size() < 3) throw InputError("PARAM line needs a name and a value", in.where());
-      params[std::string(f[1])] = std::string(f[2]);
-      param_where[std::string(f[1])] = in.where();
+      sink.write(odom_topic, parsed.time, odo, in.where());
+      ++odometry;
+    } else if (parsed.kind == detail::CarmenLine::Kind::kParam) {
+      if (!parsed.value_is_utf8) {
+        sink.skip("PARAM with bytes that are not UTF-8 (not kept)");
+        continue;
+      }
+      params[std::string(parsed.name)] = std::string(parsed.value);
+      param_where[std::string(parsed.name)] = in.where();
       sink.skip("PARAM (kept in the metadata record carmen.params)");
     } else {
-      sink.skip(fmt::format("{} messages are not imported", kind));
+      // parse_carmen_line checked the name: letters, digits, '-', '_'.
+      auto it = seen_kinds.find(parsed.name);
+      if (it == seen_kinds.end() && seen_kinds.size() < kMaxOtherKinds) it = seen_kinds.emplace(parsed.name).first;
+      if (it != seen_kinds.end()) {
+        sink.skip(fmt::format("{} messages are not imported", parsed.name));
+      } else {
+        sink.skip(fmt::format("messages of further kinds (more than {} kinds) are not imported", kMaxOtherKinds));
+      }
     }
   }
+  if (scans == 0 && odometry == 0) {
+    throw InputError(fmt::format("{}: no FLASER or ODOM lines ({} data lines): nothing to import", in.name(), data_lines),
+                     std::nullopt, "is this the CARMEN log you meant?");
+  }
+  if (scans == 0) sink.warn(fmt::format("{}: no FLASER lines: the recording has no laser scans", in.name()));
+  if (odometry == 0) sink.warn(fmt::format("{}: no ODOM lines: the recording has no odometry", in.name()));
   if (!params.empty()) sink.metadata("carmen.params", params);
   // The front laser's mount on the robot (PARAM robot_frontlaser_offset forward, _side_offset
   // left, _angular_offset yaw; 0 when the log does not give them).

@@ -9,6 +9,9 @@
 #include <cmath>
 #include <system_error>
 
+#include "vtb/core/excerpt.hpp"
+#include "vtb/core/input_file.hpp"
+
 namespace vtb::record {
 
 using nlohmann::json;
@@ -35,6 +38,7 @@ json ImportSummary::to_json() const {
               {"skipped", skipped},
               {"counters", counters},
               {"attachments", attachments},
+              {"warnings", warnings},
               {"lines", lines},
               {"out_of_order", out_of_order},
               {"start_time_ns", start_time},
@@ -55,6 +59,11 @@ std::string ImportSummary::report() const {
                         out_of_order);
   }
   for (const auto& [name, count] : counters) text += fmt::format("  {}: {}\n", name, count);
+  for (const auto& w : warnings) {
+    text += "  warning: ";
+    text += w;
+    text += '\n';
+  }
   if (skipped.empty()) {
     text += "  skipped lines: none\n";
   } else {
@@ -90,7 +99,14 @@ struct LineSource::Bz2 {
 void require_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("{}: no such file", path.string()));
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(fmt::format("{}: not a regular file", path.string()));
+  (void)check_input_file(path, "data file", kMaxDataFileBytes);
+}
+
+std::string safe_text(std::string_view text) {
+  const bool plain = is_valid_utf8(text) && std::none_of(text.begin(), text.end(), [](char c) {
+    return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+  });
+  return plain ? std::string(text) : escape_excerpt(text, 1000);
 }
 
 LineSource::LineSource(const std::filesystem::path& path) : name_(path.string()) {
@@ -180,13 +196,19 @@ bool LineSource::fill() {
 }
 
 bool LineSource::next(std::string& line) {
+  std::size_t searched = pos_;
   for (;;) {
-    const std::size_t end = buffer_.find('\n', pos_);
+    const std::size_t end = buffer_.find('\n', searched);
     if (end != std::string::npos) {
       line.assign(buffer_, pos_, end - pos_);
       pos_ = end + 1;
       break;
     }
+    if (buffer_.size() - pos_ > kMaxLineBytes) {
+      throw InputError(fmt::format("a line longer than {} MiB (is this a text file of the data set?)", kMaxLineBytes >> 20),
+                       SourceLocation{name_, line_ + 1, 0});
+    }
+    searched = buffer_.size() - pos_;  // fill() moves the unread tail to the front
     if (!fill()) {
       if (pos_ >= buffer_.size()) return false;
       line.assign(buffer_, pos_, std::string::npos);
@@ -201,98 +223,36 @@ bool LineSource::next(std::string& line) {
 
 bool LineSource::next_data(std::string& line) {
   while (next(line)) {
-    const auto first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
+    if (is_blank_or_comment(line)) continue;
     return true;
   }
   return false;
 }
 
-// ---- fields ---------------------------------------------------------------------------------------
-
-std::vector<std::string_view> split_fields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > start) fields.push_back(line.substr(start, i - start));
-  }
-  return fields;
-}
-
-void expect_fields(const std::vector<std::string_view>& fields, std::size_t expected, const SourceLocation& where,
-                   std::string_view what) {
-  if (fields.size() != expected) {
-    throw InputError(fmt::format("{} needs {} columns, found {}", what, expected, fields.size()), where);
-  }
-}
-
-double parse_number(std::string_view text, const SourceLocation& where, std::string_view column) {
-  double value = 0.0;
-  const char* begin = text.data();
-  if (!text.empty() && text.front() == '+') ++begin;
-  const auto [ptr, ec] = std::from_chars(begin, text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value)) {
-    throw InputError(fmt::format("{}: '{}' is not a finite number", column, text), where);
-  }
-  return value;
-}
-
-long long parse_integer(std::string_view text, const SourceLocation& where, std::string_view column) {
-  long long value = 0;
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size()) {
-    throw InputError(fmt::format("{}: '{}' is not an integer", column, text), where);
-  }
-  return value;
-}
-
-TimeNs parse_time_ns(std::string_view text, const SourceLocation& where, std::string_view column) {
-  // Plain decimal: digits [. digits]. Anything else (exponent, sign) goes through the double path.
-  const auto dot = text.find('.');
-  const std::string_view whole = text.substr(0, dot);
-  const std::string_view frac = dot == std::string_view::npos ? std::string_view{} : text.substr(dot + 1);
-  const auto all_digits = [](std::string_view s) {
-    return std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
-  };
-  if (!whole.empty() && whole.size() <= 10 && all_digits(whole) && all_digits(frac)) {
-    TimeNs seconds = 0;
-    for (char c : whole) seconds = seconds * 10 + (c - '0');
-    TimeNs ns = 0;
-    for (std::size_t i = 0; i < 9; ++i) ns = ns * 10 + (i < frac.size() ? frac[i] - '0' : 0);
-    if (frac.size() > 9 && frac[9] >= '5') ++ns;
-    return seconds * kNsPerSecond + ns;
-  }
-  const double value = parse_number(text, where, column);
-  if (value < 0.0) throw InputError(fmt::format("{}: time {} is negative", column, text), where);
-  if (value > 9.2e9) throw InputError(fmt::format("{}: time {} s is out of range", column, text), where);
-  return seconds_to_ns(value);
-}
-
 // ---- ImportSink -----------------------------------------------------------------------------------
 
+namespace {
+
+const ImportOptions& validated(const ImportOptions& options) {
+  options.validate();
+  return options;
+}
+
+}  // namespace
+
 ImportSink::ImportSink(const ImportOptions& options, std::string format)
-    : options_(options), started_(std::chrono::steady_clock::now()) {
-  options_.validate();
+    : options_(validated(options)), output_(options_.output, "recording"), started_(std::chrono::steady_clock::now()) {
   summary_.format = std::move(format);
   summary_.output = options_.output;
-  if (options_.output.has_parent_path() && !options_.output.parent_path().empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(options_.output.parent_path(), ec);
-  }
-  writer_ = std::make_unique<RecordingWriter>(options_.output, options_.writer);
+  writer_ = std::make_unique<RecordingWriter>(output_.temp_path(), options_.writer);
 }
 
 ImportSink::~ImportSink() {
   if (finished_) return;
   try {
     writer_.reset();
-  } catch (...) {  // NOLINT(bugprone-empty-catch): the file is removed below anyway
+  } catch (...) {  // NOLINT(bugprone-empty-catch): output_ removes the temporary file anyway
   }
-  std::error_code ec;
-  std::filesystem::remove(options_.output, ec);
 }
 
 std::size_t ImportSink::add_topic_of(const std::string& topic, const PayloadType& type, std::string frame,
@@ -369,6 +329,7 @@ ImportSummary ImportSink::finish(const json& details) {
   meta["messages"] = json(summary_.messages).dump();
   meta["skipped"] = json(summary_.skipped).dump();
   meta["counters"] = json(summary_.counters).dump();
+  if (!summary_.warnings.empty()) meta["warnings"] = json(summary_.warnings).dump();
   meta["lines"] = std::to_string(summary_.lines);
   meta["out_of_order"] = std::to_string(summary_.out_of_order);
   for (const auto& [key, value] : details.items()) {
@@ -376,6 +337,8 @@ ImportSummary ImportSink::finish(const json& details) {
   }
   writer_->write_metadata("vtb.import", meta);
   writer_->close();
+  writer_.reset();
+  output_.commit();
   finished_ = true;
   if (options_.progress && options_.progress_every_lines != 0) options_.progress(summary_.lines, 1.0);
   return summary_;

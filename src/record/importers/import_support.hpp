@@ -16,7 +16,9 @@
 #include "vtb/board/sample.hpp"
 #include "vtb/core/geometry.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/record/importers.hpp"
+#include "line_parsers.hpp"
 #include "vtb/record/recording.hpp"
 
 namespace vtb::record::detail {
@@ -56,23 +58,22 @@ class LineSource {
   int line_ = 0;
 };
 
-/// Whitespace-separated fields of a line.
-[[nodiscard]] std::vector<std::string_view> split_fields(std::string_view line);
-
-/// Throws InputError at `where` unless `fields` has exactly `expected` entries.
-void expect_fields(const std::vector<std::string_view>& fields, std::size_t expected, const SourceLocation& where,
-                   std::string_view what);
-[[nodiscard]] double parse_number(std::string_view text, const SourceLocation& where, std::string_view column);
-[[nodiscard]] long long parse_integer(std::string_view text, const SourceLocation& where, std::string_view column);
-/// Decimal seconds ("1248444187.156") to ns, exactly (rounded half up at the ns digit). Times
-/// must not be negative.
-[[nodiscard]] TimeNs parse_time_ns(std::string_view text, const SourceLocation& where, std::string_view column);
-
-/// Throws InputError naming `path` if it is not a readable regular file.
+/// Throws InputError naming `path` unless it is a regular file (of at most kMaxDataFileBytes);
+/// notes it as an input of this process, so that no output can replace it.
 void require_file(const std::filesystem::path& path);
 
-/// Writes the recording of one import and keeps its summary. If destroyed before finish() (an
-/// exception), the partial output file is removed.
+/// Data files above this are refused (the largest logs these importers read are ~0.5 GB).
+inline constexpr std::uintmax_t kMaxDataFileBytes = std::uintmax_t{16} << 30;
+
+/// A name (a skip reason, a counter) that may hold bytes from the input, made safe for JSON and
+/// terminals: itself if it is valid UTF-8 without control characters, else an escaped excerpt.
+[[nodiscard]] std::string safe_text(std::string_view text);
+
+/// Writes the recording of one import and keeps its summary. The recording is written to a
+/// temporary file beside the output (vtb::OutputFile) and renamed into place by finish(); if the
+/// sink is destroyed before (an exception), only that temporary file is removed: the output
+/// path keeps what it held. Every input must have been noted (require_file) before the sink is
+/// made: an output that is an input is refused (InputError).
 class ImportSink {
  public:
   ImportSink(const ImportOptions& options, std::string format);
@@ -95,9 +96,11 @@ class ImportSink {
     count(t, stamp);
   }
 
-  void add_source(const std::filesystem::path& path) { summary_.source_files.push_back(path.string()); }
-  void skip(const std::string& reason) { ++summary_.skipped[reason]; }
-  void count(const std::string& counter, std::uint64_t n = 1) { summary_.counters[counter] += n; }
+  void add_source(const std::filesystem::path& path) { summary_.source_files.push_back(safe_text(path.string())); }
+  void skip(std::string_view reason) { ++summary_.skipped[safe_text(reason)]; }
+  void count(std::string_view counter, std::uint64_t n = 1) { summary_.counters[safe_text(counter)] += n; }
+  /// A warning for stderr: the input is legal but surely not what the user meant.
+  void warn(std::string_view text) { summary_.warnings.push_back(safe_text(text)); }
   /// Counts a data line; reports progress now and then.
   void line_read(const LineSource& source);
   /// True once `max_lines` data lines of the main input were read.
@@ -130,6 +133,7 @@ class ImportSink {
 
   ImportOptions options_;
   ImportSummary summary_;
+  OutputFile output_;
   std::unique_ptr<RecordingWriter> writer_;
   std::vector<Topic> topics_;
   bool any_message_ = false;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "import_support.hpp"
 #include "vtb/board/types.hpp"
@@ -59,15 +60,9 @@ std::map<int, int> read_mrclam_barcodes(const std::filesystem::path& path) {
   std::map<int, int> barcode_to_subject;
   std::string line;
   while (in.next_data(line)) {
-    const auto f = detail::split_fields(line);
-    detail::expect_fields(f, 2, in.where(), "a Barcodes.dat line (subject barcode)");
-    const auto subject = detail::parse_integer(f[0], in.where(), "subject");
-    const auto barcode = detail::parse_integer(f[1], in.where(), "barcode");
-    if (subject < 1 || subject > 1000 || barcode < 0 || barcode > 1000000) {
-      throw InputError(fmt::format("subject {} / barcode {} out of range", subject, barcode), in.where());
-    }
-    if (!barcode_to_subject.emplace(static_cast<int>(barcode), static_cast<int>(subject)).second) {
-      throw InputError(fmt::format("barcode {} listed twice", barcode), in.where());
+    const auto l = detail::parse_mrclam_barcode_line(line, in.where());
+    if (!barcode_to_subject.emplace(l.barcode, l.subject).second) {
+      throw InputError(fmt::format("barcode {} listed twice", l.barcode), in.where());
     }
   }
   if (barcode_to_subject.empty()) throw InputError(fmt::format("{}: no barcodes in the file", in.name()));
@@ -79,21 +74,16 @@ std::vector<MrclamLandmark> read_mrclam_landmarks(const std::filesystem::path& p
   std::vector<MrclamLandmark> landmarks;
   std::string line;
   while (in.next_data(line)) {
-    const auto f = detail::split_fields(line);
-    detail::expect_fields(f, 5, in.where(), "a Landmark_Groundtruth.dat line (subject x y x_std y_std)");
-    MrclamLandmark l;
-    const auto subject = detail::parse_integer(f[0], in.where(), "subject");
-    if (subject < 1 || subject > 1000) throw InputError(fmt::format("subject {} out of range", subject), in.where());
-    l.subject = static_cast<int>(subject);
-    l.x_m = detail::parse_number(f[1], in.where(), "x");
-    l.y_m = detail::parse_number(f[2], in.where(), "y");
-    l.sigma_x_m = detail::parse_number(f[3], in.where(), "x std-dev");
-    l.sigma_y_m = detail::parse_number(f[4], in.where(), "y std-dev");
-    if (l.sigma_x_m < 0.0 || l.sigma_y_m < 0.0) throw InputError("std-dev must be >= 0", in.where());
+    const auto parsed = detail::parse_mrclam_landmark_line(line, in.where());
+    const MrclamLandmark l{parsed.subject, parsed.x_m, parsed.y_m, parsed.sigma_x_m, parsed.sigma_y_m};
     for (const auto& other : landmarks) {
       if (other.subject == l.subject) throw InputError(fmt::format("subject {} listed twice", l.subject), in.where());
     }
     landmarks.push_back(l);
+  }
+  if (landmarks.empty()) {
+    throw InputError(fmt::format("{}: no landmarks in the file", in.name()), std::nullopt,
+                     "the landmark map (map.csv) is made from it; is the data set complete?");
   }
   return landmarks;
 }
@@ -134,15 +124,11 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
     LineSource in(truth_path);
     while (in.next_data(line)) {
       sink.line_read(in);
-      const auto f = detail::split_fields(line);
-      detail::expect_fields(f, 4, in.where(), "a ground-truth line (time x y orientation)");
-      const TimeNs t = detail::parse_time_ns(f[0], in.where(), "time");
-      const double x = detail::parse_number(f[1], in.where(), "x");
-      const double y = detail::parse_number(f[2], in.where(), "y");
-      const double theta = detail::parse_number(f[3], in.where(), "orientation");
-      sink.write(truth_topic, t, planar_truth(x, y, theta), in.where());
-      truth.push_back({t, Pose2{x, y, theta}});
+      const auto l = detail::parse_mrclam_truth_line(line, in.where());
+      sink.write(truth_topic, l.time, planar_truth(l.x_m, l.y_m, l.theta_rad), in.where());
+      truth.push_back({l.time, Pose2{l.x_m, l.y_m, l.theta_rad}});
     }
+    if (truth.empty()) throw InputError(fmt::format("{}: no ground-truth lines", in.name()));
     std::stable_sort(truth.begin(), truth.end(), [](const TruthPoint& a, const TruthPoint& b) { return a.t < b.t; });
   }
 
@@ -156,11 +142,10 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
     Odometry odo;
     while (in.next_data(line)) {
       sink.line_read(in);
-      const auto f = detail::split_fields(line);
-      detail::expect_fields(f, 3, in.where(), "an odometry line (time v w)");
-      const TimeNs t = detail::parse_time_ns(f[0], in.where(), "time");
-      const double v = detail::parse_number(f[1], in.where(), "forward velocity");
-      const double w = detail::parse_number(f[2], in.where(), "angular velocity");
+      const auto l = detail::parse_mrclam_odometry_line(line, in.where());
+      const TimeNs t = l.time;
+      const double v = l.v_mps;
+      const double w = l.w_radps;
       if (first) {
         if (options.odometry_from_truth) odo.pose = truth_at(truth, t);
         first = false;
@@ -169,6 +154,7 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
         if (dt > 0.0) {
           odo.pose = odo.pose * arc_increment(last_v, last_w, dt);
           odo.distance_m += std::abs(last_v) * dt;
+          detail::check_dead_reckoned(odo.pose, in.where());
         }
       }
       odo.linear_velocity_mps = v;
@@ -177,6 +163,10 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
       last_t = std::max(last_t, t);
       last_v = v;
       last_w = w;
+    }
+    if (first) {
+      throw InputError(fmt::format("{}: no odometry lines", in.name()), std::nullopt,
+                       "the odometry of the robot is required; is the data set complete?");
     }
   }
 
@@ -187,6 +177,8 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
     TimeNs group_t = 0;
     SourceLocation group_where;
     bool open = false;
+    std::uint64_t measurement_lines = 0;
+    std::set<long long> unknown_barcodes;
     const auto flush = [&] {
       if (open && !group.landmarks.empty()) sink.write(sight_topic, group_t, std::move(group), group_where);
       group = {};
@@ -194,17 +186,22 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
     };
     while (in.next_data(line)) {
       sink.line_read(in);
-      const auto f = detail::split_fields(line);
-      detail::expect_fields(f, 4, in.where(), "a measurement line (time subject range bearing)");
-      const TimeNs t = detail::parse_time_ns(f[0], in.where(), "time");
-      const auto barcode = detail::parse_integer(f[1], in.where(), "barcode");
-      const double range = detail::parse_number(f[2], in.where(), "range");
-      const double bearing = detail::parse_number(f[3], in.where(), "bearing");
-      if (range < 0.0) throw InputError(fmt::format("range {} is negative", range), in.where());
+      ++measurement_lines;
+      const auto l = detail::parse_mrclam_measurement_line(line, in.where());
+      const TimeNs t = l.time;
+      const auto barcode = l.barcode;
+      const double range = l.range_m;
+      const double bearing = l.bearing_rad;
       if (open && t != group_t) flush();
-      const auto it = barcodes.find(static_cast<int>(barcode));
+      const auto it = barcode < 0 || barcode > 1000000 ? barcodes.end() : barcodes.find(static_cast<int>(barcode));
       if (it == barcodes.end()) {
-        sink.skip(fmt::format("barcode {} is not in Barcodes.dat", barcode));
+        // One reason per unknown barcode, for the first 100 of them (Dataset6 has three).
+        if (unknown_barcodes.size() < 100) unknown_barcodes.insert(barcode);
+        if (unknown_barcodes.count(barcode) != 0) {
+          sink.skip(fmt::format("barcode {} is not in Barcodes.dat", barcode));
+        } else {
+          sink.skip("further barcodes (more than 100) that are not in Barcodes.dat");
+        }
         continue;
       }
       const int subject = it->second;
@@ -227,6 +224,9 @@ ImportSummary import_mrclam(const MrclamOptions& options) {
       sink.count(fmt::format("sightings of {}s", cls));
     }
     flush();
+    if (measurement_lines == 0) {
+      sink.warn(fmt::format("{}: no measurement lines: the recording has no landmark sightings", in.name()));
+    }
   }
 
   sink.attach("map.csv", "text/csv", mrclam_map_csv(landmarks, options.tube_diameter_m));

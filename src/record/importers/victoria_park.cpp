@@ -54,22 +54,25 @@ ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
     Odometry odo;
     while (in.next_data(line)) {
       sink.line_read(in);
-      const auto f = detail::split_fields(line);
-      detail::expect_fields(f, 3, in.where(), "an odometry line (time_s speed_mps steering_rad)");
-      const TimeNs t = detail::parse_time_ns(f[0], in.where(), "time");
-      const double speed = detail::parse_number(f[1], in.where(), "speed");
-      const double steering = detail::parse_number(f[2], in.where(), "steering");
-      if (std::abs(steering) >= 1.2) {
-        throw InputError(fmt::format("steering {} rad is not a plausible steering angle", steering), in.where());
-      }
+      const auto l = detail::parse_vp_odometry_line(line, in.where());
+      const TimeNs t = l.time;
+      const double speed = l.speed_mps;
+      const double steering = l.steering_rad;
       const double tan_steer = std::tan(steering);
       const double v = speed / (1.0 - tan_steer * H / L);
       const double w = v * tan_steer / L;
+      if (!(std::abs(v) <= detail::kMaxSpeedMps) || !(std::abs(w) <= detail::kMaxTurnRateRadps)) {
+        throw InputError(fmt::format("speed {} m/s and steering {} rad give v = {:g} m/s, w = {:g} rad/s at the rear "
+                                     "axle: not plausible (|v| <= {:g} m/s, |w| <= {:g} rad/s)",
+                                     speed, steering, v, w, detail::kMaxSpeedMps, detail::kMaxTurnRateRadps),
+                         in.where(), "check the line, --wheelbase and the encoder offset");
+      }
       if (!first) {
         const double dt = ns_to_seconds(t - last_t);
         if (dt > 0.0) {
           odo.pose = odo.pose * arc_increment(last_v, last_w, dt);
           odo.distance_m += std::abs(last_v) * dt;
+          detail::check_dead_reckoned(odo.pose, in.where());
         }
       }
       first = false;
@@ -80,23 +83,28 @@ ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
       last_v = v;
       last_w = w;
     }
+    if (first) {
+      throw InputError(fmt::format("{}: no odometry lines", in.name()), std::nullopt,
+                       "the vehicle's odometry is required; is the data set complete?");
+    }
   }
 
   // GPS fixes.
   {
     LineSource in(gps_path);
     const double var = options.gps_sigma_m * options.gps_sigma_m;
+    std::uint64_t fixes = 0;
     while (in.next_data(line)) {
       sink.line_read(in);
-      const auto f = detail::split_fields(line);
-      detail::expect_fields(f, 3, in.where(), "a GPS line (time_s x_m y_m)");
+      const auto l = detail::parse_vp_gps_line(line, in.where());
       GpsFix fix;
-      const TimeNs t = detail::parse_time_ns(f[0], in.where(), "time");
       fix.status = GpsFix::Status::kFix;
-      fix.position = {detail::parse_number(f[1], in.where(), "x"), detail::parse_number(f[2], in.where(), "y"), 0.0};
+      fix.position = {l.x_m, l.y_m, 0.0};
       fix.covariance = {var, 0, 0, 0, var, 0, 0, 0, 100.0 * 100.0};
-      sink.write(gps_topic, t, fix, in.where());
+      sink.write(gps_topic, l.time, fix, in.where());
+      ++fixes;
     }
+    if (fixes == 0) sink.warn(fmt::format("{}: no GPS lines: the recording has no GPS fixes", in.name()));
   }
 
   // Laser scan times, then the detections of each scan.
@@ -106,31 +114,33 @@ ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
     LineSource in(laser_times_path);
     while (in.next_data(line)) {
       sink.line_read(in);
-      const auto f = detail::split_fields(line);
-      detail::expect_fields(f, 2, in.where(), "a laser-times line (scan_index time_s)");
-      const auto index = detail::parse_integer(f[0], in.where(), "scan_index");
+      const auto l = detail::parse_vp_laser_time_line(line, in.where());
+      const auto index = l.index;
       if (index != static_cast<long long>(scan_times.size())) {
         throw InputError(fmt::format("scan index {} where {} was expected (indices count up from 0)", index,
                                      scan_times.size()),
                          in.where());
       }
-      scan_times.push_back(detail::parse_time_ns(f[1], in.where(), "time"));
+      scan_times.push_back(l.time);
       scan_where.push_back(in.where());
+    }
+    if (scan_times.empty()) {
+      sink.warn(fmt::format("{}: no laser scan times: the recording has no tree observations", in.name()));
     }
   }
   std::vector<LandmarkObservations> scans(scan_times.size());
   {
     LineSource in(trees_path);
     long long last_index = -1;
+    std::uint64_t detections = 0;
     while (in.next_data(line)) {
       sink.line_read(in);
-      const auto f = detail::split_fields(line);
-      detail::expect_fields(f, 5, in.where(), "a tree-detection line (scan_index time_s range_m bearing_rad diameter_m)");
-      const auto index = detail::parse_integer(f[0], in.where(), "scan_index");
-      const TimeNs t = detail::parse_time_ns(f[1], in.where(), "time");
-      const double range = detail::parse_number(f[2], in.where(), "range");
-      const double bearing = detail::parse_number(f[3], in.where(), "bearing");
-      const double diameter = detail::parse_number(f[4], in.where(), "diameter");
+      const auto l = detail::parse_vp_tree_line(line, in.where());
+      const auto index = l.index;
+      const TimeNs t = l.time;
+      const double range = l.range_m;
+      const double bearing = l.bearing_rad;
+      const double diameter = l.diameter_m;
       if (index < 0 || index >= static_cast<long long>(scan_times.size())) {
         throw InputError(fmt::format("scan index {} is not in {}", index, laser_times_path.filename().string()),
                          in.where());
@@ -146,11 +156,6 @@ ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
                                      ns_to_seconds(scan_times[i])),
                          in.where());
       }
-      if (range < 0.0) throw InputError(fmt::format("range {} is negative", range), in.where());
-      if (bearing < -1e-6 || bearing > std::numbers::pi + 1e-6) {
-        throw InputError(fmt::format("bearing {} rad is outside the laser's 0..pi", bearing), in.where());
-      }
-      if (diameter < 0.0) throw InputError(fmt::format("diameter {} is negative", diameter), in.where());
       const double laser_bearing = bearing - 0.5 * std::numbers::pi;
       LandmarkObservation o = LandmarkObservation::from_range_bearing("tree", range, laser_bearing, options.tree_range_sigma_m,
                                                              options.tree_bearing_sigma_rad);
@@ -163,6 +168,10 @@ ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
       o.diameter_m = diameter;
       scans[i].landmarks.push_back(std::move(o));
       sink.count("tree detections");
+      ++detections;
+    }
+    if (detections == 0 && !scan_times.empty()) {
+      sink.warn(fmt::format("{}: no tree detections: every laser scan is imported empty", in.name()));
     }
   }
   for (std::size_t i = 0; i < scans.size(); ++i) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -14,6 +15,8 @@
 #include "vtb/board/registry.hpp"
 #include "vtb/board/types.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/excerpt.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/sensors/landmarks.hpp"
 #include "vtb/record/importers.hpp"
 #include "vtb/record/recording.hpp"
@@ -26,6 +29,7 @@ using namespace vtb;
 using namespace vtb::record;
 
 fs::path scratch(const std::string& name) {
+  clear_noted_input_files();  // the files of earlier tests are gone: their inodes may be reused
   const fs::path dir = fs::path(VTB_BINARY_DIR) / "test-output" / "importers" / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -275,7 +279,19 @@ INSTANTIATE_TEST_SUITE_P(
                       BadLine{"backwards", "Robot1_Odometry.dat", "100.0 1.0 0.0\r\n", 9, "time goes backwards"},
                       BadLine{"time", "Robot1_Groundtruth.dat", "1e400 1 2 3\r\n", 8, "not a finite number"},
                       BadLine{"barcode", "Robot1_Measurement.dat", "101.0 6.5 2.0 0.0\r\n", 9, "not an integer"},
-                      BadLine{"range", "Robot1_Measurement.dat", "101.0 63 -2.0 0.0\r\n", 9, "negative"}),
+                      BadLine{"range", "Robot1_Measurement.dat", "101.0 63 -2.0 0.0\r\n", 9, "negative"},
+                      // Issue #20: finite but absurd values that would overflow the dead reckoning.
+                      BadLine{"huge_velocity", "Robot1_Odometry.dat", "103.0 1e308 0.0\r\n", 9,
+                              "forward velocity: '1e308' m/s is not plausible"},
+                      BadLine{"huge_turn_rate", "Robot1_Odometry.dat", "103.0 0.1 -1e300\r\n", 9,
+                              "angular velocity: '-1e300' rad/s is not plausible"},
+                      BadLine{"far_away", "Robot1_Odometry.dat", "103.0 100 0\r\n2000000.0 0 0\r\n", 10,
+                              "dead-reckoned pose"},
+                      BadLine{"huge_position", "Robot1_Groundtruth.dat", "100.4 1e300 2 3\r\n", 8, "not plausible"},
+                      BadLine{"huge_range", "Robot1_Measurement.dat", "101.0 63 1e300 0.0\r\n", 9, "not plausible"},
+                      BadLine{"huge_time", "Robot1_Odometry.dat", "9999999999.5 0 0\r\n", 9, "out of range"},
+                      // Bytes that are not UTF-8 are quoted escaped (a raw \xff would garble a terminal).
+                      BadLine{"bytes", "Robot1_Odometry.dat", "103.0 1.0\xff 0.0\r\n", 9, "'1.0\\xff' is not a finite"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(MrclamImport, MissingFilesAndBadOptions) {
@@ -407,7 +423,12 @@ INSTANTIATE_TEST_SUITE_P(
                       CarmenBad{"odom_columns", "ODOM 1 2 3 11.0 host 0.0\n", "needs 10 columns"},
                       CarmenBad{"number", "ODOM 1 2 nan 0 0 0 11.0 host 0.0\n", "'nan' is not a finite number"},
                       CarmenBad{"backwards", "ODOM 1 2 3 0 0 0 8.0 host 0.0\n", "time goes backwards by 2.1"},
-                      CarmenBad{"count", "FLASER x 1 2\n", "num_readings: 'x' is not an integer"}),
+                      CarmenBad{"count", "FLASER x 1 2\n", "num_readings: 'x' is not an integer"},
+                      // Issue #20: bytes that are not UTF-8 where a message name is expected.
+                      CarmenBad{"bytes", "caf\xe9 1 2 3\n", "'caf\\xe9' is not a CARMEN message name"},
+                      CarmenBad{"control", "OD\x01OM 1 2 3\n", "'OD\\x01OM' is not a CARMEN message name"},
+                      CarmenBad{"huge_tv", "ODOM 1 2 3 1e308 0 0 11.0 host 0.0\n", "tv: '1e308' m/s is not plausible"},
+                      CarmenBad{"huge_x", "ODOM 1e200 2 3 0 0 0 11.0 host 0.0\n", "x: '1e200' m is not plausible"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
 // ---- Victoria Park ----------------------------------------------------------------------------------
@@ -509,7 +530,192 @@ INSTANTIATE_TEST_SUITE_P(
                       VpBad{"index", 2, "5 10.5\n", "vp_laser_times.txt:4:", "scan index 5 where 2 was expected"},
                       VpBad{"scan_time", 3, "1 10.5 3.0 1.0 0.2\n", "vp_tree_detections.txt:4:", "differs from scan 1"},
                       VpBad{"bearing", 3, "1 10.213 3.0 4.0 0.2\n", "vp_tree_detections.txt:4:", "outside the laser's 0..pi"},
-                      VpBad{"unknown_scan", 3, "7 10.213 3.0 1.0 0.2\n", "vp_tree_detections.txt:4:", "scan index 7"}),
+                      VpBad{"unknown_scan", 3, "7 10.213 3.0 1.0 0.2\n", "vp_tree_detections.txt:4:", "scan index 7"},
+                      VpBad{"huge_speed", 0, "10.05 1e308 0.0\n", "vp_odometry.txt:4:", "speed: '1e308' m/s is not plausible"},
+                      VpBad{"huge_gps", 1, "11.0 1e300 0\n", "vp_gps.txt:3:", "not plausible"},
+                      VpBad{"bytes", 1, "11.0 1.0 \xc3\x28\n", "vp_gps.txt:3:", "'\\xc3(' is not a finite number"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
+
+// ---- issue #20: never destroy an input, bytes are bytes, empty files -------------------------------
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// No "NAME.partial-PID" file is left in `dir`.
+void expect_no_partial_files(const fs::path& dir) {
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    EXPECT_EQ(entry.path().filename().string().find(".partial-"), std::string::npos) << entry.path();
+  }
+}
+
+TEST(ImportFiles, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
+  const fs::path dir = scratch("output-is-input");
+  write_file(dir / "c.clf", kCarmen);
+  std::vector<char> compressed(kCarmen.size() + 1000);
+  auto length = static_cast<unsigned>(compressed.size());
+  ASSERT_EQ(BZ2_bzBuffToBuffCompress(compressed.data(), &length, const_cast<char*>(kCarmen.data()),
+                                     static_cast<unsigned>(kCarmen.size()), 9, 0, 0),
+            BZ_OK);
+  const std::string bz2(compressed.data(), length);
+  write_file(dir / "c.clf.bz2", bz2);
+  fs::create_directories(dir / "sub");
+  fs::create_symlink(dir / "c.clf", dir / "link.clf");
+  fs::create_hard_link(dir / "c.clf", dir / "hard.clf");
+  for (const fs::path& output : {dir / "c.clf", dir / "sub" / ".." / "c.clf", dir / "link.clf", dir / "hard.clf"}) {
+    CarmenOptions o;
+    o.log = dir / "c.clf";
+    o.common.output = output;
+    expect_input_error([&] { (void)import_carmen(o); }, {"refusing to write", "it is an input"});
+    EXPECT_EQ(read_bytes(dir / "c.clf"), kCarmen) << output;
+  }
+  CarmenOptions o;
+  o.log = dir / "c.clf.bz2";
+  o.common.output = dir / "c.clf.bz2";
+  expect_input_error([&] { (void)import_carmen(o); }, {"refusing to write", "it is an input"});
+  EXPECT_EQ(read_bytes(dir / "c.clf.bz2"), bz2);
+  expect_no_partial_files(dir);
+
+  MrclamFixture m("output-is-input-mrclam");
+  m.write();
+  MrclamOptions mo = m.options();
+  mo.common.output = m.dir / "Robot1_Odometry.dat";
+  expect_input_error([&] { (void)import_mrclam(mo); }, {"refusing to write", "Robot1_Odometry.dat"});
+  EXPECT_EQ(read_bytes(m.dir / "Robot1_Odometry.dat"), m.odometry);
+
+  VpFixture v("output-is-input-vp");
+  v.write();
+  VictoriaParkOptions vo = v.options();
+  vo.common.output = v.dir / "vp_tree_detections.txt";
+  expect_input_error([&] { (void)import_victoria_park(vo); }, {"refusing to write", "vp_tree_detections.txt"});
+  EXPECT_EQ(read_bytes(v.dir / "vp_tree_detections.txt"), v.trees);
+}
+
+TEST(ImportFiles, AFailedImportLeavesTheOutputAsItWas) {
+  const fs::path dir = scratch("failed-import-keeps-output");
+  write_file(dir / "bad.clf", kCarmen + "ODOM 1 2 nan 0 0 0 11.0 host 0.0\n");
+  write_file(dir / "out.mcap", "an earlier recording");
+  CarmenOptions o;
+  o.log = dir / "bad.clf";
+  o.common.output = dir / "out.mcap";
+  EXPECT_THROW((void)import_carmen(o), InputError);
+  EXPECT_EQ(read_bytes(dir / "out.mcap"), "an earlier recording") << "the failed import must not touch it";
+  expect_no_partial_files(dir);
+  // A good import replaces it.
+  write_file(dir / "good.clf", kCarmen);
+  o.log = dir / "good.clf";
+  EXPECT_EQ(import_carmen(o).messages.at("laser.scan"), 2u);
+  EXPECT_EQ(read_topic<LaserScan>(dir / "out.mcap", "laser.scan").size(), 2u);
+  expect_no_partial_files(dir);
+}
+
+TEST(CarmenImport, BytesAreBytes) {
+  const fs::path dir = scratch("carmen-bytes");
+  // A PARAM value that is not UTF-8 is a counted skip; a line of blanks and CRs is blank; the
+  // summary (JSON and text) holds only valid UTF-8.
+  write_file(dir / "log.clf", kCarmen + "PARAM robot_name caf\xe9 host 0.0\n \r\r\n\t\r\n");
+  CarmenOptions o;
+  o.log = dir / "log.clf";
+  o.common.output = dir / "out.mcap";
+  const ImportSummary summary = import_carmen(o);
+  EXPECT_EQ(summary.skipped.at("PARAM with bytes that are not UTF-8 (not kept)"), 1u);
+  EXPECT_EQ(summary.messages.at("laser.scan"), 2u);
+  EXPECT_TRUE(is_valid_utf8(summary.to_json().dump()));
+  EXPECT_TRUE(is_valid_utf8(summary.report()));
+  // Every error message is valid UTF-8, however bad the bytes.
+  write_file(dir / "bad.clf", kCarmen + "FLASER 2 1.0 \xff\xfe 0 0 0 0 0 0 11.0 host 0.0\n");
+  o.log = dir / "bad.clf";
+  try {
+    (void)import_carmen(o);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(is_valid_utf8(e.what())) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.clf:9: error: range reading 2: '\\xff\\xfe'"), std::string::npos)
+        << e.what();
+  }
+  // A name that is a valid one but unknown is a counted skip, as before.
+  write_file(dir / "other.clf", kCarmen + "NMEA-GGA 1 2 3\n");
+  o.log = dir / "other.clf";
+  EXPECT_EQ(import_carmen(o).skipped.at("NMEA-GGA messages are not imported"), 1u);
+}
+
+TEST(CarmenImport, ALogWithoutScansOrOdometryIsAnError) {
+  const fs::path dir = scratch("carmen-empty");
+  write_file(dir / "empty.clf", "# CARMEN Logfile\n# nothing else\n");
+  CarmenOptions o;
+  o.log = dir / "empty.clf";
+  o.common.output = dir / "out.mcap";
+  expect_input_error([&] { (void)import_carmen(o); }, {"empty.clf", "no FLASER or ODOM lines"});
+  EXPECT_FALSE(fs::exists(o.common.output));
+  write_file(dir / "odom-only.clf", "ODOM 0 0 0 0 0 0 10.0 host 0.0\n");
+  o.log = dir / "odom-only.clf";
+  const ImportSummary summary = import_carmen(o);
+  ASSERT_EQ(summary.warnings.size(), 1u);
+  EXPECT_NE(summary.warnings[0].find("no FLASER lines"), std::string::npos) << summary.warnings[0];
+  EXPECT_NE(summary.report().find("warning: "), std::string::npos);
+}
+
+TEST(MrclamImport, EmptyFilesAreErrorsOrWarnings) {
+  for (const char* required : {"Robot1_Odometry.dat", "Robot1_Groundtruth.dat", "Landmark_Groundtruth.dat"}) {
+    MrclamFixture f(std::string("mrclam-empty-") + required);
+    f.write();
+    write_file(f.dir / required, kHeader);
+    expect_input_error([&] { (void)import_mrclam(f.options()); }, {required, "no "});
+    EXPECT_FALSE(fs::exists(f.options().common.output)) << required;
+  }
+  MrclamFixture f("mrclam-empty-measurement");
+  f.measurement = kHeader;
+  f.write();
+  const ImportSummary summary = import_mrclam(f.options());
+  ASSERT_EQ(summary.warnings.size(), 1u);
+  EXPECT_NE(summary.warnings[0].find("Robot1_Measurement.dat: no measurement lines"), std::string::npos)
+      << summary.warnings[0];
+}
+
+TEST(VictoriaParkImport, EmptyFilesAreErrorsOrWarnings) {
+  {
+    VpFixture f("vp-empty-odometry");
+    f.odometry = "# cols\n";
+    f.write();
+    expect_input_error([&] { (void)import_victoria_park(f.options()); }, {"vp_odometry.txt", "no odometry lines"});
+  }
+  VpFixture f("vp-empty-optional");
+  f.gps = "";
+  f.trees = "# cols\n";
+  f.write();
+  ImportSummary summary = import_victoria_park(f.options());
+  ASSERT_EQ(summary.warnings.size(), 2u);
+  EXPECT_NE(summary.warnings[0].find("vp_gps.txt: no GPS lines"), std::string::npos) << summary.warnings[0];
+  EXPECT_NE(summary.warnings[1].find("vp_tree_detections.txt: no tree detections"), std::string::npos)
+      << summary.warnings[1];
+  f.laser_times = "";
+  f.write();
+  summary = import_victoria_park(f.options());
+  ASSERT_EQ(summary.warnings.size(), 2u);
+  EXPECT_NE(summary.warnings[1].find("vp_laser_times.txt: no laser scan times"), std::string::npos)
+      << summary.warnings[1];
+}
+
+TEST(ImportLines, PureParsersOnStrings) {
+  const SourceLocation where{"f.txt", 3, 0};
+  detail::CarmenLine line;
+  detail::parse_carmen_line("ODOM 1 2 0.5 0.25 0.1 0 12.5 host 0", where, line);
+  EXPECT_EQ(line.kind, detail::CarmenLine::Kind::kOdometry);
+  EXPECT_DOUBLE_EQ(line.pose.y, 2.0);
+  EXPECT_EQ(line.time, 12'500'000'000LL);
+  detail::parse_carmen_line("FLASER 2 1.5 81.9 0 0 0 0 0 0 13 host 0", where, line);
+  EXPECT_EQ(line.kind, detail::CarmenLine::Kind::kLaser);
+  EXPECT_EQ(line.ranges_m, (std::vector<double>{1.5, 81.9}));
+  EXPECT_THROW(detail::parse_carmen_line(" \r ", where, line), InputError);
+  EXPECT_TRUE(detail::is_blank_or_comment(" \r\t"));
+  EXPECT_TRUE(detail::is_blank_or_comment(" \r# x"));
+  EXPECT_FALSE(detail::is_blank_or_comment(" \rx"));
+  EXPECT_EQ(detail::parse_mrclam_odometry_line("1.5 0.25 -0.5", where).w_radps, -0.5);
+  EXPECT_EQ(detail::parse_vp_tree_line("3 1.5 2.0 1.0 0.25", where).index, 3);
+  // 10-digit times above the int64 ns range do not overflow.
+  EXPECT_THROW((void)detail::parse_time_ns("9999999999", where, "t"), InputError);
+  EXPECT_EQ(detail::parse_time_ns("9199999999.5", where, "t"), 9'199'999'999'500'000'000LL);
+}
 
 }  // namespace

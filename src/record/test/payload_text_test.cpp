@@ -122,5 +122,32 @@ TEST(PayloadText, OtherTypesGoThroughNlohmannJson) {
   EXPECT_THROW((void)parse_payload_text(payload_type<Odometry>(), "{"), nlohmann::json::parse_error);
 }
 
+// Issue #20: a number that is not finite is never written as a silent null (an odometry pose of
+// +inf from an overflow used to be recorded as "x":null); the explicit nulls of a laser scan stay.
+TEST(PayloadText, ANumberThatIsNotFiniteIsAnErrorNotANull) {
+  Odometry odometry{0.1, -0.2, {1.0, 2.0, 0.3}, 10.0};
+  odometry.pose.x = std::numeric_limits<double>::infinity();
+  std::string text;
+  try {
+    append_payload_text(payload_type<Odometry>(), &odometry, text);
+    ADD_FAILURE() << "no error; wrote " << text;
+  } catch (const RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find("vtb.Odometry"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("inf"), std::string::npos) << e.what();
+  }
+  odometry.pose.x = 1.0;
+  odometry.distance_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(append_payload_text(payload_type<Odometry>(), &odometry, text), RuntimeError);
+
+  LaserScan scan;
+  scan.resize(2);
+  scan.range_m = {1.0F, LaserScan::kNoReturn};
+  text.clear();
+  append_payload_text(payload_type<LaserScan>(), &scan, text);
+  EXPECT_NE(text.find("\"range_m\":[1,null]"), std::string::npos) << text;
+  scan.range_max_m = std::numeric_limits<float>::quiet_NaN();  // a scalar has no "none" meaning
+  EXPECT_THROW(append_payload_text(payload_type<LaserScan>(), &scan, text), RuntimeError);
+}
+
 }  // namespace
 }  // namespace vtb::record

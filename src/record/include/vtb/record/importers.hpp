@@ -14,10 +14,17 @@
 // parsed from the decimal text exactly (no double rounding of large unix times).
 //
 // Errors: a missing file names its path; a malformed line (wrong column count, a field that is
-// not a finite number, time going backwards on a topic by more than `time_tolerance_s`) throws
-// vtb::InputError "file:line: ...". A failed import removes its partial output file.
-// Lines that are well-formed but cannot be used (e.g. an unknown barcode) are skipped and
-// counted per reason in the summary.
+// not a finite number or not a plausible one (importers/line_parsers.hpp states the bounds), time
+// going backwards on a topic by more than `time_tolerance_s`, bytes where a message name is
+// expected) throws vtb::InputError "file:line: ..." quoting a bounded, escaped excerpt. A required
+// file without data lines is an InputError naming it; an optional one gives a warning
+// (ImportSummary::warnings). Lines that are well-formed but cannot be used (e.g. an unknown
+// barcode) are skipped and counted per reason in the summary.
+//
+// Files: every input is noted (vtb/core/input_file.hpp) before the output is opened, and an output
+// that is an input (through symlinks, `..` or a hard link) is refused (InputError). The recording
+// is written to a temporary file beside the output and renamed into place when it is complete:
+// a failed import leaves the output path as it was.
 
 #include <cstdint>
 #include <filesystem>
@@ -45,6 +52,8 @@ struct ImportSummary {
   std::map<std::string, std::uint64_t> skipped;      ///< data lines not imported, per reason
   std::map<std::string, std::uint64_t> counters;     ///< other counts (e.g. beams without return)
   std::vector<std::string> attachments;              ///< attachment names written
+  /// Legal but surely unintended input (an empty optional file); the command prints them to stderr.
+  std::vector<std::string> warnings;
   std::uint64_t lines = 0;                           ///< data lines read (comments excluded)
   /// Samples stamped before the latest earlier sample of their topic, within the tolerance. They
   /// are written with their own stamps; RecordingReader returns them in log-time order. (The
@@ -64,7 +73,7 @@ struct ImportSummary {
 
 /// Options every importer shares.
 struct ImportOptions {
-  std::filesystem::path output;  ///< the .mcap file to write (required; overwritten)
+  std::filesystem::path output;  ///< the .mcap file to write (required; replaced on success; never an input)
   /// A sample may be stamped up to this long before the latest earlier sample of its topic [s];
   /// it is then kept and counted in ImportSummary::out_of_order. Further back is an InputError.
   double time_tolerance_s = 1.0;

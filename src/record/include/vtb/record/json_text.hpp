@@ -26,11 +26,14 @@ char* write_float(char* out, float value);
 /// Writes an unsigned integer in decimal at `out` (room for 10 chars needed); returns the end.
 char* write_uint(char* out, std::uint32_t value);
 
-/// Appends a double in shortest round-trip form; non-finite values become null.
+/// Appends a double in shortest round-trip form. A value that is not finite throws RuntimeError:
+/// JSON has no NaN or infinity, and a silent null would lose a number.
 void append_number(std::string& out, double value);
-/// Appends a float in shortest round-trip form for float (read it back with from_chars<float>).
+/// Appends a float in shortest round-trip form for float (read it back with from_chars<float>);
+/// RuntimeError if it is not finite.
 void append_number(std::string& out, float value);
-/// Appends "[a,b,...]" of floats in shortest float form; non-finite → null.
+/// Appends "[a,b,...]" of floats in shortest float form; non-finite → null (the explicit encoding
+/// of per-beam arrays: a laser range of +inf is "no return", see vtb.LaserScan's schema).
 void append_array(std::string& out, const std::vector<float>& values);
 /// Appends "[a,b,...]" of unsigned integers.
 void append_uint_array(std::string& out, const std::vector<std::uint32_t>& values);

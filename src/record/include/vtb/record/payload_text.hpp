@@ -18,7 +18,9 @@
 namespace vtb::record {
 
 /// Appends the JSON text of `payload` (of `type`): the type's fast codec if it has one, else
-/// type.encode(payload).dump().
+/// type.encode(payload).dump(). A number that is not finite (NaN, infinity) throws RuntimeError
+/// naming the type and the member instead of becoming a silent null; a type that means "none" by
+/// null writes an explicit null (vtb.LaserScan's per-beam arrays: +inf range = no return).
 void append_payload_text(const PayloadType& type, const void* payload, std::string& out);
 /// Parses the JSON text of a payload of `type` (the fast codec if the type has one, else
 /// type.decode(nlohmann::json::parse(text))). Throws on anything it cannot read.
