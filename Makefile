@@ -3,7 +3,8 @@
 #   make test     run every test (unit, integration, end-to-end on $VTB_DATA_DIR)
 #   make bench    build and run the benchmarks
 #   make asan     build and run the unit tests under AddressSanitizer + UBSan
-#   make fuzz     fuzz the MCAP readers for FUZZ_SECONDS (default 60) under ASan/UBSan (clang)
+#   make fuzz     fuzz the MCAP readers and the importers' line parsers for FUZZ_SECONDS each (default 60)
+#                 under ASan/UBSan (clang)
 #   make docs     regenerate docs/components.md from the component registry and docs/networks.md
 #                 with the shipped scenarios' component networks (scripts/draw-networks)
 # PRESET=debug (or release, asan-ubsan) picks the CMake preset; default release.
@@ -50,6 +51,11 @@ fuzz: deps
 	@mkdir -p $(FUZZ_BUILD)/corpus
 	$(FUZZ_BUILD)/src/mcap/mcap_reader_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -print_final_stats=1 \
 	  $(FUZZ_BUILD)/corpus src/mcap/fuzz/corpus
+	@# The importers' line parsers (CARMEN, MRCLAM, Victoria Park; src/record/fuzz/importer_lines_fuzz.cpp).
+	@cmake --build $(FUZZ_BUILD) --target importer_lines_fuzz
+	@mkdir -p $(FUZZ_BUILD)/corpus-importer-lines
+	$(FUZZ_BUILD)/src/record/importer_lines_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=8192 -print_final_stats=1 \
+	  $(FUZZ_BUILD)/corpus-importer-lines src/record/fuzz/corpus
 
 docs: build
 	$(VTB) components --markdown > docs/components.md

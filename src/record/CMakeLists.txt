@@ -24,3 +24,13 @@ if(TARGET importers_test)
   target_include_directories(importers_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # importers/import_support.hpp
 endif()
 
+# libFuzzer harness for the importers' line parsers (clang only; VTB_BUILD_FUZZ is declared in
+# src/mcap). The parsers are compiled into the harness with vtb_core alone: no recordings,
+# sensors or OpenCV, so the fuzz build stays small.
+if(VTB_BUILD_FUZZ)
+  add_executable(importer_lines_fuzz fuzz/importer_lines_fuzz.cpp importers/line_parsers.cpp)
+  target_link_libraries(importer_lines_fuzz PRIVATE vtb::core fmt::fmt)
+  target_compile_options(importer_lines_fuzz PRIVATE -fsanitize=fuzzer)
+  target_link_options(importer_lines_fuzz PRIVATE -fsanitize=fuzzer)
+  vtb_warnings(importer_lines_fuzz)
+endif()
