@@ -6,7 +6,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # PNG / JPEG im
 
 vtb_module(record
   SOURCES float_text.cpp json_text.cpp payload_text.cpp recording.cpp recorder.cpp recording_frames.cpp playback.cpp foxglove.cpp
-          importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp importers/victoria_park.cpp
+          importers/line_parsers.cpp importers/import_support.cpp importers/mrclam.cpp importers/carmen.cpp importers/victoria_park.cpp
   DEPS vtb::core vtb::mcap vtb::board vtb::sensors
   PRIVATE_DEPS fmt::fmt BZip2::BZip2 ${OpenCV_LIBS})
 target_include_directories(vtb_record SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -22,4 +22,15 @@ vtb_unit_test(importers_test
   DEPS vtb::record BZip2::BZip2)
 if(TARGET importers_test)
   target_include_directories(importers_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # importers/import_support.hpp
+endif()
+
+# libFuzzer harness for the importers' line parsers (clang only; VTB_BUILD_FUZZ is declared in
+# src/mcap). The parsers are compiled into the harness with vtb_core alone: no recordings,
+# sensors or OpenCV, so the fuzz build stays small.
+if(VTB_BUILD_FUZZ)
+  add_executable(importer_lines_fuzz fuzz/importer_lines_fuzz.cpp importers/line_parsers.cpp)
+  target_link_libraries(importer_lines_fuzz PRIVATE vtb::core fmt::fmt)
+  target_compile_options(importer_lines_fuzz PRIVATE -fsanitize=fuzzer)
+  target_link_options(importer_lines_fuzz PRIVATE -fsanitize=fuzzer)
+  vtb_warnings(importer_lines_fuzz)
 endif()
