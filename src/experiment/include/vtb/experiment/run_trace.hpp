@@ -117,7 +117,7 @@ class TraceCollector {
 };
 
 struct TraceReadOptions {
-  std::size_t max_samples = 10000;     ///< per series (per field of a statistics output), evenly thinned
+  std::size_t max_samples = 6000;      ///< per series (per field of a statistics output), evenly thinned
   std::size_t max_detections = 20000;  ///< landmarks per detection output (the first ones)
 };
 
