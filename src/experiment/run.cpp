@@ -145,6 +145,7 @@ void write_report_files(const fs::path& dir, const json& summary, const RunTrace
 }  // namespace
 
 struct PreparedRun::State {
+  CommandInputs inputs;  // the run's inputs, none of an earlier command's (first: cleared first)
   RunOptions options;
   std::chrono::steady_clock::time_point wall_start = std::chrono::steady_clock::now();
   std::optional<tbb::global_control> thread_limit;

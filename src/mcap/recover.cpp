@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/core/output_path.hpp"
 #include "vtb/mcap/reader.hpp"
 #include "vtb/mcap/writer.hpp"
@@ -25,6 +26,7 @@ std::optional<std::uint64_t> indexed_message_count(const std::filesystem::path& 
 
 RecoverySummary recover(const std::filesystem::path& in_path, const std::filesystem::path& out_path,
                         const RecoveryOptions& options) {
+  const CommandInputs inputs;  // this recovery's inputs, none of an earlier command's
   std::error_code error;
   if (std::filesystem::equivalent(in_path, out_path, error)) {
     throw InputError("recover() cannot write its output over its input", SourceLocation{out_path.string(), 0, 0},

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "import_support.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::record {
@@ -22,6 +23,7 @@ void CarmenOptions::validate() const {
 }
 
 ImportSummary import_carmen(const CarmenOptions& options) {
+  const CommandInputs inputs;  // this import's inputs, none of an earlier command's
   options.validate();
   detail::require_file(options.log);  // notes the log as an input before the output is checked
   LineSource in(options.log);

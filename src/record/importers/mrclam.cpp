@@ -8,6 +8,7 @@
 
 #include "import_support.hpp"
 #include "vtb/board/types.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -98,6 +99,7 @@ std::string mrclam_map_csv(const std::vector<MrclamLandmark>& landmarks, double 
 }
 
 ImportSummary import_mrclam(const MrclamOptions& options) {
+  const CommandInputs inputs;  // this import's inputs, none of an earlier command's
   options.validate();
   const auto& dir = options.dataset_dir;
   const std::filesystem::path barcodes_path = dir / "Barcodes.dat";

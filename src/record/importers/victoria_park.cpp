@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "import_support.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -26,6 +27,7 @@ void VictoriaParkOptions::validate() const {
 }
 
 ImportSummary import_victoria_park(const VictoriaParkOptions& options) {
+  const CommandInputs inputs;  // this import's inputs, none of an earlier command's
   options.validate();
   const auto& dir = options.dataset_dir;
   const std::filesystem::path odometry_path = dir / "vp_odometry.txt";

@@ -41,6 +41,18 @@ struct NotedInput {
 /// Forgets every noted input (for tests and for long-lived processes between jobs).
 void clear_noted_input_files();
 
+/// The inputs of one command (a run, an import, a recovery): the noted inputs are forgotten when
+/// it starts and when it ends, so that in one process (tests, a server) the output of one command
+/// may be the input of the next and then be written again by a third. Commands in one process run
+/// one after another, not at the same time.
+class CommandInputs {
+ public:
+  CommandInputs() { clear_noted_input_files(); }
+  ~CommandInputs() { clear_noted_input_files(); }
+  CommandInputs(const CommandInputs&) = delete;
+  CommandInputs& operator=(const CommandInputs&) = delete;
+};
+
 /// The noted input that `path` is (the same file through symlinks, `..` or a hard link), if any.
 [[nodiscard]] std::optional<NotedInput> find_noted_input(const std::filesystem::path& path);
 
