@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <queue>
+#include <unordered_map>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/excerpt.hpp"
 #include "vtb/core/suggest.hpp"
 
 namespace vtb {
@@ -34,7 +36,7 @@ Board::Board(const Scenario& scenario, const Registry& registry, const Resources
     const auto& a = change.assignment;
     Component* component = find(a.component);
     if (component == nullptr) {
-      throw InputError(fmt::format("schedule: no component named '{}'", a.component), a.where,
+      throw InputError(fmt::format("schedule: no component named {}", quote_excerpt(a.component)), a.where,
                        suggestion_for(a.component, [&] {
                          std::vector<std::string> names;
                          for (const auto* c : order_) names.push_back(c->name());
@@ -43,7 +45,8 @@ Board::Board(const Scenario& scenario, const Registry& registry, const Resources
     }
     ParamBase* param = component->find_param(a.param);
     if (param == nullptr) {
-      throw InputError(fmt::format("schedule: component '{}' has no parameter '{}'", a.component, a.param), a.where,
+      throw InputError(fmt::format("schedule: component '{}' has no parameter {}", a.component, quote_excerpt(a.param)),
+                       a.where,
                        suggestion_for(a.param, component->param_names()));
     }
     if (!param->runtime_changeable()) {
@@ -61,7 +64,12 @@ Board::~Board() = default;
 void Board::create_components(const Registry& registry, const Resources* resources) {
   auto events = std::make_unique<BoardEvents>(ComponentContext{"board", "system.board", scenario_.seed, resources});
   events_ = events.get();
+  by_name_.emplace(events->name(), events.get());
   owned_.push_back(std::move(events));
+
+  // Overrides by component (there is no board parameter to set; add_override refuses "board").
+  std::unordered_map<std::string_view, std::vector<const ParamAssignment*>> overrides;
+  for (const auto& o : scenario_.overrides) overrides[o.component].push_back(&o);
 
   for (const auto& spec : scenario_.components) {
     std::unique_ptr<Component> component;
@@ -73,16 +81,18 @@ void Board::create_components(const Registry& registry, const Resources* resourc
     for (const auto& entry : spec.params) {
       ParamBase* param = component->find_param(entry.name);
       if (param == nullptr) {
-        throw InputError(fmt::format("component type '{}' has no parameter '{}'", spec.type, entry.name), entry.key_where,
+        throw InputError(fmt::format("component type '{}' has no parameter {}", spec.type, quote_excerpt(entry.name)),
+                         entry.key_where,
                          suggestion_for(entry.name, component->param_names()));
       }
       assign_param(*param, entry.value);
     }
-    for (const auto& o : scenario_.overrides) {
-      if (o.component != spec.name) continue;
+    for (const ParamAssignment* po : overrides[spec.name]) {
+      const ParamAssignment& o = *po;
       ParamBase* param = component->find_param(o.param);
       if (param == nullptr) {
-        throw InputError(fmt::format("component '{}' ({}) has no parameter '{}'", spec.name, spec.type, o.param), o.where,
+        throw InputError(fmt::format("component '{}' ({}) has no parameter {}", spec.name, spec.type, quote_excerpt(o.param)),
+                         o.where,
                          suggestion_for(o.param, component->param_names()));
       }
       assign_param(*param, o.value);
@@ -100,22 +110,22 @@ void Board::create_components(const Registry& registry, const Resources* resourc
                        e.where() ? e.where() : std::optional<SourceLocation>(spec.where), e.suggestion());
     }
     if (const auto kind = registry.kind_of(spec.type)) kinds_.emplace(component.get(), *kind);
+    by_name_.emplace(component->name(), component.get());
     owned_.push_back(std::move(component));
   }
   for (const auto& o : scenario_.overrides) {
-    if (find(o.component) == nullptr) {
+    if (find(o.component) == nullptr || o.component == events_->name()) {
       std::vector<std::string> names;
       for (const auto& c : scenario_.components) names.push_back(c.name);
-      throw InputError(fmt::format("no component named '{}'", o.component), o.where, suggestion_for(o.component, names));
+      throw InputError(fmt::format("no component named {}", quote_excerpt(o.component)), o.where,
+                       suggestion_for(o.component, names));
     }
   }
 }
 
 Component* Board::find(std::string_view name) const {
-  for (const auto& c : owned_) {
-    if (c->name() == name) return c.get();
-  }
-  return nullptr;
+  const auto it = by_name_.find(name);
+  return it == by_name_.end() ? nullptr : it->second;
 }
 
 std::optional<ComponentKind> Board::kind_of(const Component& component) const {
@@ -131,17 +141,20 @@ Component& Board::get(std::string_view name) const {
 }
 
 void Board::connect(const ConnectionSpec& c) {
-  std::vector<std::string> names;
-  for (const auto& owned : owned_) names.push_back(owned->name());
+  const auto names = [&] {  // for a suggestion, only when a name is unknown
+    std::vector<std::string> all;
+    for (const auto& owned : owned_) all.push_back(owned->name());
+    return all;
+  };
   Component* producer = find(c.producer);
   if (producer == nullptr) {
     throw InputError(fmt::format("connection '{}': no component named '{}'", c.to_string(), c.producer), c.where,
-                     suggestion_for(c.producer, names));
+                     suggestion_for(c.producer, names()));
   }
   Component* consumer = find(c.consumer);
   if (consumer == nullptr) {
     throw InputError(fmt::format("connection '{}': no component named '{}'", c.to_string(), c.consumer), c.where,
-                     suggestion_for(c.consumer, names));
+                     suggestion_for(c.consumer, names()));
   }
   OutputBase* out = producer->find_output(c.output);
   if (out == nullptr) {
@@ -210,11 +223,12 @@ void Board::compute_order() {
   //    loop through passive edges is broken at its earliest-declared component.
   // Kahn's algorithm over trigger edges; ties go to scenario order (the board's own component first).
   const std::size_t n = owned_.size();
+  std::unordered_map<const Component*, std::size_t> index;
+  index.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) index.emplace(owned_[i].get(), i);
   auto index_of = [&](const Component* c) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (owned_[i].get() == c) return i;
-    }
-    return n;
+    const auto it = index.find(c);
+    return it == index.end() ? n : it->second;
   };
   std::vector<std::vector<std::size_t>> consumers(n);
   std::vector<std::size_t> pending(n, 0);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/excerpt.hpp"
 #include "vtb/core/suggest.hpp"
 
 namespace vtb {
@@ -30,7 +31,7 @@ void ParamBase::check_choice(const std::string& v) const {
   for (const auto& c : choices_) {
     if (c == v) return;
   }
-  throw InputError(fmt::format("parameter '{}' = '{}' is not allowed ({})", name_, v, range_text()), std::nullopt,
+  throw InputError(fmt::format("parameter '{}' = {} is not allowed ({})", name_, quote_excerpt(v), range_text()), std::nullopt,
                    suggestion_for(v, choices_));
 }
 
@@ -60,7 +61,9 @@ void Param<T>::set(T v) {
 
 namespace {
 [[noreturn]] void wrong_type(const std::string& name, std::string_view expected, const nlohmann::json& got) {
-  throw InputError(fmt::format("parameter '{}' expects {}, got {} '{}'", name, expected, got.type_name(), got.dump()));
+  // The value is quoted as an excerpt: a long list or string must not flood the message.
+  throw InputError(fmt::format("parameter '{}' expects {}, got {} {}", name, expected, got.type_name(),
+                               quote_excerpt(got.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace))));
 }
 }  // namespace
 

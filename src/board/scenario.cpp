@@ -12,7 +12,11 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unordered_set>
 
+#include "vtb/board/yaml_input.hpp"
+#include "vtb/core/excerpt.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/core/suggest.hpp"
 
 namespace vtb {
@@ -37,14 +41,14 @@ struct Parser {
       const std::string key = it->first.as<std::string>();
       bool known = false;
       for (const auto& k : allowed) known = known || k == key;
-      if (!known) fail(it->first, fmt::format("unknown key '{}' in {}", key, what), suggestion_for(key, allowed));
+      if (!known) fail(it->first, fmt::format("unknown key {} in {}", quote_excerpt(key), what), suggestion_for(key, allowed));
     }
   }
 
   double number(const YAML::Node& node, std::string_view what) const {
     if (!node.IsScalar()) fail(node, fmt::format("'{}' must be a number", what));
     const nlohmann::json j = yaml_to_json(node);
-    if (!j.is_number()) fail(node, fmt::format("'{}' must be a number, got '{}'", what, node.Scalar()));
+    if (!j.is_number()) fail(node, fmt::format("'{}' must be a number, got {}", what, quote_excerpt(node.Scalar())));
     return j.get<double>();
   }
 
@@ -90,7 +94,7 @@ ParamAssignment parse_assignment_key(const Parser& p, const YAML::Node& key, con
   const std::string text = p.string(key, "parameter");
   ParamAssignment a;
   if (!split_endpoint(text, a.component, a.param)) {
-    p.fail(key, fmt::format("'{}' must name a parameter as component.parameter", text));
+    p.fail(key, fmt::format("{} must name a parameter as component.parameter", quote_excerpt(text)));
   }
   a.value = ScenarioValue{value, p.at(value)};
   a.where = p.at(key);
@@ -128,6 +132,9 @@ nlohmann::json yaml_to_json(const YAML::Node& node) {
   if (s == "true" || s == "True" || s == "TRUE") return true;
   if (s == "false" || s == "False" || s == "FALSE") return false;
   if (s == "null" || s == "~") return nullptr;
+  // No number is written with more than a few hundred characters (a double's exact decimal
+  // expansion has at most ~770 digits); reading a 5 MB token as one would take seconds.
+  if (s.size() > 1000) return s;
   // Integer?
   {
     std::size_t used = 0;
@@ -163,38 +170,30 @@ const ComponentSpec* Scenario::find_component(std::string_view name) const {
 
 namespace {
 
-/// The YAML document; a syntax error becomes an InputError at its line and column.
-YAML::Node load_yaml(const std::string& text, const std::string& path) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    // An error found at the end of the file (an unclosed bracket or quote) belongs to the last
-    // line with text on it, not to the empty line after it.
-    int line = e.mark.line + 1;
-    int column = e.mark.column + 1;
-    const int lines = static_cast<int>(std::count(text.begin(), text.end(), '\n')) + (text.ends_with('\n') ? 0 : 1);
-    if (line > lines) {
-      line = lines;
-      column = 0;
-    }
-    throw InputError("YAML syntax error: " + e.msg, SourceLocation{path, line, column},
-                     "check indentation, colons and quotes on this line and the one before");
-  }
-}
+/// Times in a scenario (duration, schedule times) in seconds: sim time is int64 nanoseconds
+/// (about 292 years from the start), and a replay may start at a Unix time in ns (~1.8e18), so a
+/// scenario's times stay below 1e9 s (about 31.7 years).
+constexpr double kMaxScenarioSeconds = 1e9;
 
 /// seed, duration, description and realtime_factor.
 void parse_run_settings(const Parser& p, const YAML::Node& root, Scenario& scenario) {
   if (const auto seed = root["seed"]) {
     const nlohmann::json j = yaml_to_json(seed);
     if (!j.is_number_integer() || j.get<std::int64_t>() < 0) {
-      p.fail(seed, "'seed' must be a non-negative integer, got '" + (seed.IsScalar() ? seed.Scalar() : "?") + "'");
+      p.fail(seed, fmt::format("'seed' must be a non-negative integer, got {}",
+                               seed.IsScalar() ? quote_excerpt(seed.Scalar()) : std::string("a non-scalar")));
     }
     scenario.seed = j.get<std::uint64_t>();
   }
   if (const auto duration = root["duration"]) {
     scenario.duration_s = p.number(duration, "duration");
     if (!(scenario.duration_s > 0.0) || !std::isfinite(scenario.duration_s)) {
-      p.fail(duration, fmt::format("'duration' must be a positive number of seconds, got {}", duration.Scalar()));
+      p.fail(duration, fmt::format("'duration' must be a positive number of seconds, got {}", quote_excerpt(duration.Scalar())));
+    }
+    if (scenario.duration_s > kMaxScenarioSeconds) {
+      p.fail(duration, fmt::format("'duration' must be at most {:g} s (about 31 years of sim time), got {}",
+                                   kMaxScenarioSeconds, quote_excerpt(duration.Scalar())),
+             "sim time is counted in int64 nanoseconds");
     }
   } else {
     throw InputError("the scenario has no 'duration' (seconds of sim time to run)", SourceLocation{p.file, 1, 1},
@@ -209,8 +208,8 @@ void parse_run_settings(const Parser& p, const YAML::Node& root, Scenario& scena
   }
 }
 
-/// One entry of 'components' (its name must not be taken by an earlier one of `scenario`).
-ComponentSpec parse_component(const Parser& p, const YAML::Node& entry, const Scenario& scenario) {
+/// One entry of 'components' (its name must not be in `taken`, the names of the earlier ones).
+ComponentSpec parse_component(const Parser& p, const YAML::Node& entry, std::unordered_set<std::string>& taken) {
   p.require_map(entry, "a component entry");
   p.check_keys(entry, kComponentKeys, "a component entry");
   ComponentSpec spec;
@@ -219,10 +218,11 @@ ComponentSpec parse_component(const Parser& p, const YAML::Node& entry, const Sc
   if (!entry["type"]) p.fail(entry, "component entry without 'type'");
   spec.name = p.string(entry["name"], "name");
   if (!valid_name(spec.name)) {
-    p.fail(entry["name"], fmt::format("component name '{}' may only contain letters, digits, '_' and '-'", spec.name));
+    p.fail(entry["name"],
+           fmt::format("component name {} may only contain letters, digits, '_' and '-'", quote_excerpt(spec.name)));
   }
   if (spec.name == "board") p.fail(entry["name"], "the component name 'board' is reserved for the board's own events");
-  if (scenario.find_component(spec.name) != nullptr) {
+  if (!taken.insert(spec.name).second) {
     p.fail(entry["name"], fmt::format("a component named '{}' exists already", spec.name),
            "component names must be unique");
   }
@@ -244,7 +244,8 @@ void parse_components(const Parser& p, const YAML::Node& root, Scenario& scenari
   const auto components = root["components"];
   if (!components) throw InputError("the scenario has no 'components' list", SourceLocation{p.file, 1, 1});
   p.require_sequence(components, "'components'");
-  for (const auto& entry : components) scenario.components.push_back(parse_component(p, entry, scenario));
+  std::unordered_set<std::string> taken;
+  for (const auto& entry : components) scenario.components.push_back(parse_component(p, entry, taken));
 }
 
 /// One entry of 'connections': "producer.port -> consumer.port".
@@ -254,15 +255,15 @@ ConnectionSpec parse_connection(const Parser& p, const YAML::Node& entry) {
   ConnectionSpec c;
   c.where = p.at(entry);
   if (arrow == std::string::npos) {
-    p.fail(entry, fmt::format("connection '{}' must read 'producer.port -> consumer.port'", line));
+    p.fail(entry, fmt::format("connection {} must read 'producer.port -> consumer.port'", quote_excerpt(line)));
   }
   const std::string from = trim(std::string_view(line).substr(0, arrow));
   const std::string to = trim(std::string_view(line).substr(arrow + 2));
   if (!split_endpoint(from, c.producer, c.output)) {
-    p.fail(entry, fmt::format("'{}' is not a port name of the form component.port", from));
+    p.fail(entry, fmt::format("{} is not a port name of the form component.port", quote_excerpt(from)));
   }
   if (!split_endpoint(to, c.consumer, c.input)) {
-    p.fail(entry, fmt::format("'{}' is not a port name of the form component.port", to));
+    p.fail(entry, fmt::format("{} is not a port name of the form component.port", quote_excerpt(to)));
   }
   return c;
 }
@@ -282,6 +283,10 @@ void parse_schedule_entry(const Parser& p, const YAML::Node& entry, std::vector<
   if (!entry["at"] || !entry["set"]) p.fail(entry, "a schedule entry needs 'at' (seconds) and 'set'");
   const double at = p.number(entry["at"], "at");
   if (at < 0.0 || !std::isfinite(at)) p.fail(entry["at"], "'at' must be a time >= 0 in seconds");
+  if (at > kMaxScenarioSeconds) {
+    p.fail(entry["at"], fmt::format("'at' must be at most {:g} s (about 31 years of sim time)", kMaxScenarioSeconds),
+           "sim time is counted in int64 nanoseconds");
+  }
   p.require_map(entry["set"], "'set'");
   for (auto it = entry["set"].begin(); it != entry["set"].end(); ++it) {
     schedule.push_back(ScheduledChange{seconds_to_ns(at), parse_assignment_key(p, it->first, it->second)});
@@ -314,7 +319,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   Scenario scenario;
   scenario.path = path;
   scenario.text = text;
-  const YAML::Node root = load_yaml(text, path);
+  const YAML::Node root = load_yaml(text, path);  // checked: unique keys, bounded aliases and depth
   const Parser p{path};
   if (!root.IsDefined() || root.IsNull()) throw InputError("the scenario file is empty", SourceLocation{path, 1, 1});
   p.require_map(root, "the scenario");
@@ -333,11 +338,8 @@ Scenario load_scenario(const std::string& path) {
     throw InputError("this is a directory, not a scenario file", SourceLocation{path},
                      "give a scenario file, e.g. scenarios/mars-traverse.yaml");
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open scenario file: " + std::string(std::strerror(errno)), SourceLocation{path});
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), path);
+  // A regular file of at most kMaxTextInputBytes (not /dev/zero, not a FIFO), noted as an input.
+  return parse_scenario(read_input_file(path, "scenario file"), path);
 }
 
 void add_override(Scenario& scenario, const std::string& assignment) {
@@ -350,12 +352,18 @@ void add_override(Scenario& scenario, const std::string& assignment) {
   if (!split_endpoint(trim(std::string_view(assignment).substr(0, eq)), a.component, a.param)) {
     throw InputError("an override must name component.param before '='", where, "e.g. --set laser.max_range_m=20");
   }
+  if (a.component == "board") {
+    throw InputError("the board has no parameters to set", where,
+                     "--set names a component of the scenario: component.param=value");
+  }
   const std::string value_text = trim(std::string_view(assignment).substr(eq + 1));
   YAML::Node value;
   try {
-    value = YAML::Load(value_text.empty() ? std::string("''") : value_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError("the value is not valid YAML: " + e.msg, where);
+    value = load_yaml(value_text.empty() ? std::string("''") : value_text, "--set");
+  } catch (const InputError& e) {
+    std::string message = "the value is not valid: ";
+    message += e.message();
+    throw InputError(message, where, e.suggestion());
   }
   a.value = ScenarioValue{value, where};
   a.where = where;

@@ -8,6 +8,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "vtb/board/component.hpp"
@@ -68,6 +70,8 @@ class Board {
 
   Scenario scenario_;
   std::vector<std::unique_ptr<Component>> owned_;
+  /// owned_ by name (the names live in the components): lookups stay O(1) on large boards.
+  std::unordered_map<std::string_view, Component*> by_name_;
   BoardEvents* events_ = nullptr;
   std::vector<Component*> order_;
   std::map<const Component*, ComponentKind> kinds_;
