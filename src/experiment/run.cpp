@@ -34,6 +34,10 @@ void RunOptions::validate() const {
   if (duration_s && !(*duration_s > 0.0 && std::isfinite(*duration_s))) {
     throw InputError(fmt::format("the duration must be a finite number of seconds greater than 0, not {}", *duration_s));
   }
+  // The scenario parser's limit (sim time is int64 ns; a replay may start at a Unix time in ns).
+  if (duration_s && *duration_s > 1e9) {
+    throw InputError(fmt::format("the duration must be at most 1e9 s (about 31 years of sim time), not {}", *duration_s));
+  }
   if (realtime_factor && !(*realtime_factor >= 0.0 && std::isfinite(*realtime_factor))) {
     throw InputError(fmt::format("the real-time factor must be a finite number >= 0 (0 = as fast as possible), not {}",
                                  *realtime_factor));

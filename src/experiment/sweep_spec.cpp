@@ -13,7 +13,9 @@
 #include <sstream>
 
 #include "vtb/board/scenario.hpp"
+#include "vtb/board/yaml_input.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/core/suggest.hpp"
 
 namespace vtb::experiment {
@@ -211,10 +213,10 @@ void SweepSpec::validate() const {
 }
 
 std::string SweepSpec::base_fingerprint() const {
-  std::ifstream in(scenario, std::ios::binary);
-  std::stringstream content;
-  content << in.rdbuf();
-  std::uint64_t hash = fnv1a(content.str());
+  // A missing scenario hashes as empty (the run reports it); anything else must be a regular file.
+  std::error_code ec;
+  const std::string content = std::filesystem::exists(scenario, ec) ? read_input_file(scenario, "scenario file") : "";
+  std::uint64_t hash = fnv1a(content);
   hash = fnv1a(duration_s ? fmt::format("duration={}", *duration_s) : std::string("duration=scenario"), hash);
   return fmt::format("{:016x}", hash);
 }
@@ -229,9 +231,13 @@ SweepSpec parse_sweep(const std::string& text, const std::filesystem::path& path
   const Reader r{path.string()};
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError("not valid YAML: " + e.msg, SourceLocation{r.file, e.mark.line + 1, e.mark.column + 1});
+    root = load_yaml(text, r.file);  // unique keys, bounded aliases and depth
+  } catch (const InputError& e) {
+    constexpr std::string_view kSyntax = "YAML syntax error: ";
+    if (!std::string_view(e.message()).starts_with(kSyntax)) throw;  // a duplicate key, a limit
+    std::string message = "not valid YAML: ";
+    message += std::string_view(e.message()).substr(kSyntax.size());
+    throw InputError(message, e.where(), e.suggestion());
   }
   if (!root.IsMap()) throw InputError("a sweep file must be a YAML map", SourceLocation{r.file});
   r.check_keys(root, "the sweep file", kTopKeys);
@@ -319,11 +325,7 @@ SweepSpec parse_sweep(const std::string& text, const std::filesystem::path& path
 }
 
 SweepSpec load_sweep(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("cannot read the sweep file '{}'", path.string()));
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_sweep(text.str(), path);
+  return parse_sweep(read_input_file(path, "sweep file"), path);
 }
 
 std::vector<RunSpec> expand_runs(const SweepSpec& spec) {

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/input_file.hpp"
 
 namespace vtb::localization {
 namespace {
@@ -89,13 +90,8 @@ std::uint32_t parse_id(const std::string& text, const SourceLocation& where) {
   return value;
 }
 
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open landmark map file", SourceLocation{path.string()});
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+/// A regular file of bounded size (not a device or FIFO), noted as an input.
+std::string read_file(const std::filesystem::path& path) { return read_input_file(path, "landmark map file"); }
 
 std::string lower_extension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/core/suggest.hpp"
 
 namespace vtb::world {
@@ -71,14 +72,8 @@ void add_checked(LandmarkCatalogue& catalogue, const Landmark& l, const SourceLo
   catalogue.add(l);
 }
 
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("cannot open landmark catalogue '{}'", path.string()), std::nullopt,
-                            "check the path");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+/// A regular file of bounded size (not a device or FIFO), noted as an input.
+std::string read_text(const std::filesystem::path& path) { return read_input_file(path, "landmark catalogue"); }
 }  // namespace
 
 std::string_view to_string(ObjectClass c) { return kClassNames.at(static_cast<std::size_t>(c)); }

@@ -118,7 +118,7 @@ TEST(ExperimentRun, BadOptionsAndOutputPathsAreInputErrors) {
   RunOptions options;
   options.scenario_path = write_scenario(dir, "");
   options.out_dir = dir / "out";
-  for (const double bad : {0.0, -1.0, std::numeric_limits<double>::infinity(), std::nan("")}) {
+  for (const double bad : {0.0, -1.0, 1e10, std::numeric_limits<double>::infinity(), std::nan("")}) {  // 1e10: issue #20
     options.duration_s = bad;
     EXPECT_THROW(options.validate(), InputError) << bad;
   }

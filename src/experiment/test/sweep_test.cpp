@@ -265,5 +265,12 @@ TEST(Svg, ScatterHasAxesTicksLabelsAndOnePointPerValue) {
   EXPECT_NE(svg.find("rotate(-90"), std::string::npos);
 }
 
+TEST(SweepSpec, DevicesAndDuplicateKeysAreRefused) {
+  EXPECT_THROW((void)load_sweep("/dev/zero"), InputError);  // read forever before issue #20
+  const std::string dup = error_of(kBase + "seeds: [1]\nseeds: [2]\nparameters:\n  grid:\n    walk.sigma: [0.1]\n");
+  EXPECT_NE(dup.find("duplicate key 'seeds'"), std::string::npos) << dup;
+  EXPECT_NE(dup.find(":4:"), std::string::npos) << dup;
+}
+
 }  // namespace
 }  // namespace vtb::experiment

@@ -155,3 +155,13 @@ TEST(LandmarkMap, FileErrors) {
   EXPECT_THROW((void)LandmarkMap::read("/nonexistent/map.csv"), InputError);
   EXPECT_NE(error_of([] { (void)LandmarkMap::read("map.txt"); }).find(".csv, .geojson"), std::string::npos);
 }
+
+TEST(LandmarkMap, DevicesAreRefused) {
+  // A map path that is a device (through a symlink with the right extension) is refused, not
+  // read forever (issue #20).
+  const auto link = temp_path("dev_zero.csv");
+  std::filesystem::remove(link);
+  std::filesystem::create_symlink("/dev/zero", link);
+  EXPECT_THROW((void)LandmarkMap::read(link), InputError);
+  std::filesystem::remove(link);
+}

@@ -84,5 +84,15 @@ TEST(LandmarkCatalogue, BadGeoJsonAndExtensionAreInputErrors) {
   EXPECT_THROW((void)read_catalogue(temp_file("does_not_exist.csv")), InputError);
 }
 
+TEST(LandmarkCatalogue, DevicesAreRefused) {
+  // A catalogue path that is a device (through a symlink with the right extension) is refused,
+  // not read forever (issue #20).
+  const auto link = std::filesystem::temp_directory_path() / "vtb_landmarks_dev_zero.csv";
+  std::filesystem::remove(link);
+  std::filesystem::create_symlink("/dev/zero", link);
+  EXPECT_THROW((void)read_catalogue(link), InputError);
+  std::filesystem::remove(link);
+}
+
 }  // namespace
 }  // namespace vtb::world
