@@ -3,7 +3,7 @@
 #   make test     run every test (unit, integration, end-to-end on $VTB_DATA_DIR)
 #   make bench    build and run the benchmarks
 #   make asan     build and run the unit tests under AddressSanitizer + UBSan
-#   make fuzz     fuzz the MCAP readers for FUZZ_SECONDS (default 60) under ASan/UBSan (clang)
+#   make fuzz     fuzz the MCAP readers, then the scenario loader, for FUZZ_SECONDS each (default 60) under ASan/UBSan (clang)
 #   make docs     regenerate docs/components.md from the component registry and docs/networks.md
 #                 with the shipped scenarios' component networks (scripts/draw-networks)
 # PRESET=debug (or release, asan-ubsan) picks the CMake preset; default release.
@@ -46,10 +46,12 @@ fuzz: deps
 	@cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DVTB_BUILD_FUZZ=ON -DVTB_BUILD_TESTS=OFF -DVTB_BUILD_BENCH=OFF -DVTB_WERROR=OFF \
 	  "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
-	@cmake --build $(FUZZ_BUILD) --target mcap_reader_fuzz
-	@mkdir -p $(FUZZ_BUILD)/corpus
+	@cmake --build $(FUZZ_BUILD) --target mcap_reader_fuzz scenario_fuzz
+	@mkdir -p $(FUZZ_BUILD)/corpus $(FUZZ_BUILD)/scenario_corpus
 	$(FUZZ_BUILD)/src/mcap/mcap_reader_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -print_final_stats=1 \
 	  $(FUZZ_BUILD)/corpus src/mcap/fuzz/corpus
+	$(FUZZ_BUILD)/src/board/scenario_fuzz -max_total_time=$(FUZZ_SECONDS) -max_len=16384 -timeout=10 -print_final_stats=1 \
+	  $(FUZZ_BUILD)/scenario_corpus src/board/fuzz/corpus
 
 docs: build
 	$(VTB) components --markdown > docs/components.md

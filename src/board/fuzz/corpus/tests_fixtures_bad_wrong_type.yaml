@@ -1,0 +1,7 @@
+seed: 1
+duration: 10
+components:
+  - name: a
+    type: util.constant
+    params:
+      rate_hz: fast
