@@ -117,7 +117,13 @@ class YamlChecker final : public YAML::EventHandler {
     parent.nodes = std::min(parent.nodes + nodes, kMaxYamlAliasNodes + 1);
     parent.height = std::max(parent.height, height + 1);
     if (!parent.map) return;
-    if (parent.expect_key && scalar != nullptr) {
+    if (parent.expect_key && scalar == nullptr) {
+      // `? [a, b]: c`, `{[x]: 1}`, `*alias : 1`, `: 1`: vtb's keys are names, and a non-scalar key
+      // cannot be read as one (yaml-cpp would throw a conversion error without a place).
+      fail(mark, "a mapping key must be a plain name, not a list, a mapping, an alias or empty",
+           "write the key as text before ':'");
+    }
+    if (parent.expect_key) {
       const auto [it, inserted] = parent.key_lines.emplace(*scalar, mark.line + 1);
       if (!inserted) {
         fail(mark, fmt::format("duplicate key {} in a mapping (first at line {})", quote_excerpt(*scalar), it->second),

@@ -64,6 +64,19 @@ TEST(ScenarioLimits, ModestAliasesStillWork) {
   EXPECT_EQ(board->get("b").find_param("value")->value_json(), 3.0);
 }
 
+TEST(ScenarioLimits, RecursiveAliasIsAnError) {
+  // yaml-cpp resolves an alias inside its own anchor to a cyclic node: converting it would recurse forever.
+  expect_error(kHeader + "components:\n  - name: a\n    type: util.constant\n    params: {value: &r [1, *r]}\n", 6,
+               "recursive");
+}
+
+TEST(ScenarioLimits, NonScalarKeysAreErrors) {
+  // Found by scenario_fuzz: a complex key (`? - at: 2.5`) escaped as YAML::TypedBadConversion.
+  expect_error(kHeader + "components: []\n? - at: 2.5\n  : x\n", 4, "mapping key");
+  expect_error(kHeader + "components:\n  - name: a\n    type: util.constant\n    params: {[value]: 1}\n", 6, "mapping key");
+  expect_error(kHeader + "components:\n  - name: a\n    type: util.constant\n    params: {: 1}\n", 6, "mapping key");
+}
+
 TEST(ScenarioLimits, DeepNestingIsAnError) {
   std::string deep(200, '[');
   deep += std::string(200, ']');

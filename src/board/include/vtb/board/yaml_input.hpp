@@ -7,7 +7,8 @@
 //   - aliases expand to at most kMaxYamlAliasNodes nodes in total, so that ten levels of ten
 //     aliases (a 1 kB file that expands to 10^10 nodes) cannot exhaust memory when a value is
 //     converted (yaml_to_json) or quoted; an alias inside its own anchor is refused;
-//   - nesting is at most kMaxYamlDepth levels deep (counting through aliases).
+//   - nesting is at most kMaxYamlDepth levels deep (counting through aliases);
+//   - every mapping key is a scalar (a list, mapping, alias or empty key has no name to read).
 
 #include <cstddef>
 #include <string>
