@@ -14,6 +14,7 @@
 
 #include "vtb/board/scenario.hpp"
 #include "vtb/board/yaml_input.hpp"
+#include "vtb/core/excerpt.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/input_file.hpp"
 #include "vtb/core/suggest.hpp"
@@ -48,7 +49,7 @@ struct Reader {
     for (const auto& entry : map) {
       const auto key = entry.first.as<std::string>();
       if (std::find(known.begin(), known.end(), key) == known.end()) {
-        fail(entry.first, fmt::format("unknown key '{}' in {}", key, what), suggestion_for(key, known));
+        fail(entry.first, fmt::format("unknown key {} in {}", quote_excerpt(key), what), suggestion_for(key, known));
       }
     }
   }
@@ -76,7 +77,7 @@ struct Reader {
     const auto name = key.as<std::string>();
     const auto dot = name.find('.');
     if (dot == std::string::npos || dot == 0 || dot + 1 == name.size()) {
-      fail(key, fmt::format("a parameter must be named component.param, not '{}'", name), "e.g. laser_noise.sigma_m");
+      fail(key, fmt::format("a parameter must be named component.param, not {}", quote_excerpt(name)), "e.g. laser_noise.sigma_m");
     }
     return name;
   }
@@ -286,7 +287,7 @@ SweepSpec parse_sweep(const std::string& text, const std::filesystem::path& path
       const auto g = goal.as<std::string>();
       if (g == "min") spec.goal = Goal::kMinimize;
       else if (g == "max") spec.goal = Goal::kMaximize;
-      else r.fail(goal, fmt::format("rank.goal must be min or max, not '{}'", g), suggestion_for(g, {"min", "max"}));
+      else r.fail(goal, fmt::format("rank.goal must be min or max, not {}", quote_excerpt(g)), suggestion_for(g, {"min", "max"}));
     }
   }
 

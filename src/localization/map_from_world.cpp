@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "vtb/core/excerpt.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/random.hpp"
 #include "vtb/world/world.hpp"
@@ -52,7 +53,7 @@ void MapFromWorldOptions::validate() const {
   for (std::size_t i = 0; i < classes.size(); ++i) {
     check_class_name(classes[i], "classes");
     if (classes[i] == "terrain" || classes[i] == "none") {
-      throw InputError(fmt::format("classes: '{}' is not a landmark class", classes[i]), std::nullopt,
+      throw InputError(fmt::format("classes: {} is not a landmark class", quote_excerpt(classes[i])), std::nullopt,
                        "use tree, rock, crater, hill or clutter");
     }
     for (std::size_t j = 0; j < i; ++j) {

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string_view>
 
+#include "vtb/core/excerpt.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/suggest.hpp"
 #include "vtb/core/random.hpp"
@@ -112,7 +113,7 @@ ChosenSource choose_source(const ScenarioValue& section, const Scenario& scenari
     const auto found = std::find_if(map_sources().begin(), map_sources().end(),
                                     [&](const auto& entry) { return entry.first == key; });
     if (found == map_sources().end()) {
-      throw InputError(fmt::format("unknown key '{}' in the map section", key), where, suggestion_for(key, keys));
+      throw InputError(fmt::format("unknown key {} in the map section", quote_excerpt(key)), where, suggestion_for(key, keys));
     }
     if (chosen.source != nullptr) {
       throw InputError(fmt::format("the map section has both '{}' and '{}'", chosen.key, key), where,

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "vtb/board/registry.hpp"
+#include "vtb/core/excerpt.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/suggest.hpp"
 #include "vtb/robot/register.hpp"
@@ -155,7 +156,7 @@ std::vector<PathPoint> read_path(YamlMap path, bool& loop) {
     add(read_point(path, "from"));
     add(read_point(path, "to"));
   } else {
-    throw InputError(fmt::format("unknown path pattern '{}'", pattern), where,
+    throw InputError(fmt::format("unknown path pattern {}", quote_excerpt(pattern)), where,
                      suggestion_for(pattern, {"lawnmower", "rectangle", "circle", "line"}));
   }
   path.finish();

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vtb/core/excerpt.hpp"
 #include "vtb/core/suggest.hpp"
 
 namespace vtb::world {
@@ -51,7 +52,7 @@ T convert(const YamlMap& map, const YAML::Node& value, const std::string& key, c
   try {
     return value.as<T>();
   } catch (const YAML::Exception&) {
-    map.fail(key, fmt::format("'{}' must be {}, got '{}'", map.field(key), what, value.Scalar()));
+    map.fail(key, fmt::format("'{}' must be {}, got {}", map.field(key), what, quote_excerpt(value.Scalar())));
   }
 }
 
@@ -90,7 +91,7 @@ void YamlMap::finish() const {
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.as<std::string>();
     if (std::find(known_.begin(), known_.end(), key) == known_.end()) {
-      throw InputError(fmt::format("unknown key '{}' in '{}'", key, path_), yaml_location(it->first, file_),
+      throw InputError(fmt::format("unknown key {} in '{}'", quote_excerpt(key), path_), yaml_location(it->first, file_),
                        suggestion_for(key, known_));
     }
   }
@@ -193,7 +194,7 @@ void read_forest(YamlMap m, ForestOptions& c) {
     } else if (name == "lognormal") {
       c.dbh_distribution = DiameterDistribution::lognormal;
     } else {
-      m.fail("dbh_distribution", fmt::format("unknown diameter distribution '{}'", name),
+      m.fail("dbh_distribution", fmt::format("unknown diameter distribution {}", quote_excerpt(name)),
              suggestion_for(name, {"uniform", "lognormal"}));
     }
   }
@@ -224,7 +225,7 @@ E read_enum(YamlMap& m, const std::string& key, E value, const std::vector<std::
     if (name == text) return e;
     known.push_back(name);
   }
-  m.fail(key, fmt::format("'{}' cannot be '{}'", m.field(key), text), suggestion_for(text, known));
+  m.fail(key, fmt::format("'{}' cannot be {}", m.field(key), quote_excerpt(text)), suggestion_for(text, known));
 }
 
 void read_dem(YamlMap m, DemOptions& c, const std::filesystem::path& base_dir) {
