@@ -13,7 +13,10 @@
 #include <sstream>
 
 #include "vtb/board/scenario.hpp"
+#include "vtb/board/yaml_input.hpp"
+#include "vtb/core/excerpt.hpp"
 #include "vtb/core/error.hpp"
+#include "vtb/core/input_file.hpp"
 #include "vtb/core/suggest.hpp"
 
 namespace vtb::experiment {
@@ -46,7 +49,7 @@ struct Reader {
     for (const auto& entry : map) {
       const auto key = entry.first.as<std::string>();
       if (std::find(known.begin(), known.end(), key) == known.end()) {
-        fail(entry.first, fmt::format("unknown key '{}' in {}", key, what), suggestion_for(key, known));
+        fail(entry.first, fmt::format("unknown key {} in {}", quote_excerpt(key), what), suggestion_for(key, known));
       }
     }
   }
@@ -74,7 +77,7 @@ struct Reader {
     const auto name = key.as<std::string>();
     const auto dot = name.find('.');
     if (dot == std::string::npos || dot == 0 || dot + 1 == name.size()) {
-      fail(key, fmt::format("a parameter must be named component.param, not '{}'", name), "e.g. laser_noise.sigma_m");
+      fail(key, fmt::format("a parameter must be named component.param, not {}", quote_excerpt(name)), "e.g. laser_noise.sigma_m");
     }
     return name;
   }
@@ -211,10 +214,10 @@ void SweepSpec::validate() const {
 }
 
 std::string SweepSpec::base_fingerprint() const {
-  std::ifstream in(scenario, std::ios::binary);
-  std::stringstream content;
-  content << in.rdbuf();
-  std::uint64_t hash = fnv1a(content.str());
+  // A missing scenario hashes as empty (the run reports it); anything else must be a regular file.
+  std::error_code ec;
+  const std::string content = std::filesystem::exists(scenario, ec) ? read_input_file(scenario, "scenario file") : "";
+  std::uint64_t hash = fnv1a(content);
   hash = fnv1a(duration_s ? fmt::format("duration={}", *duration_s) : std::string("duration=scenario"), hash);
   return fmt::format("{:016x}", hash);
 }
@@ -229,9 +232,13 @@ SweepSpec parse_sweep(const std::string& text, const std::filesystem::path& path
   const Reader r{path.string()};
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError("not valid YAML: " + e.msg, SourceLocation{r.file, e.mark.line + 1, e.mark.column + 1});
+    root = load_yaml(text, r.file);  // unique keys, bounded aliases and depth
+  } catch (const InputError& e) {
+    constexpr std::string_view kSyntax = "YAML syntax error: ";
+    if (!std::string_view(e.message()).starts_with(kSyntax)) throw;  // a duplicate key, a limit
+    std::string message = "not valid YAML: ";
+    message += std::string_view(e.message()).substr(kSyntax.size());
+    throw InputError(message, e.where(), e.suggestion());
   }
   if (!root.IsMap()) throw InputError("a sweep file must be a YAML map", SourceLocation{r.file});
   r.check_keys(root, "the sweep file", kTopKeys);
@@ -280,7 +287,7 @@ SweepSpec parse_sweep(const std::string& text, const std::filesystem::path& path
       const auto g = goal.as<std::string>();
       if (g == "min") spec.goal = Goal::kMinimize;
       else if (g == "max") spec.goal = Goal::kMaximize;
-      else r.fail(goal, fmt::format("rank.goal must be min or max, not '{}'", g), suggestion_for(g, {"min", "max"}));
+      else r.fail(goal, fmt::format("rank.goal must be min or max, not {}", quote_excerpt(g)), suggestion_for(g, {"min", "max"}));
     }
   }
 
@@ -319,11 +326,7 @@ SweepSpec parse_sweep(const std::string& text, const std::filesystem::path& path
 }
 
 SweepSpec load_sweep(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("cannot read the sweep file '{}'", path.string()));
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_sweep(text.str(), path);
+  return parse_sweep(read_input_file(path, "sweep file"), path);
 }
 
 std::vector<RunSpec> expand_runs(const SweepSpec& spec) {
