@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -147,6 +148,47 @@ const Registry& registry() {
   return r;
 }
 
+/// The Visual GPS's parameters: the defaults of these tests, each replaced by the entry of the
+/// same key in `overrides` ("key: value, key: value"; a mapping must not repeat a key).
+std::string vgps_param_text(const std::string& overrides) {
+  std::vector<std::string> entries;
+  std::string current;
+  int depth = 0;
+  bool quoted = false;
+  for (const char c : overrides) {
+    if (c == '"') quoted = !quoted;
+    if (!quoted && c == '[') ++depth;
+    if (!quoted && c == ']') --depth;
+    if (!quoted && depth == 0 && c == ',') {
+      entries.push_back(current);
+      current.clear();
+      continue;
+    }
+    current += c;
+  }
+  if (!current.empty()) entries.push_back(current);
+  const auto key_of = [](const std::string& entry) {
+    const auto b = entry.find_first_not_of(' ');
+    return entry.substr(b, entry.find(':') - b);
+  };
+  std::set<std::string> keys;
+  for (const auto& e : entries) keys.insert(key_of(e));
+  const std::vector<std::string> defaults{"global_particles: 20000", "tracking_particles: 800", "area: [14, 26, 14, 26]",
+                                          "class_map: \"trunk=tree\"", "ignore_classes: robot",
+                                          "min_global_iterations: 10", "threshold_end: 12"};
+  std::string text;
+  for (const auto& d : defaults) {
+    if (keys.count(key_of(d)) != 0) continue;
+    if (!text.empty()) text += ", ";
+    text += d;
+  }
+  for (const auto& e : entries) {
+    if (!text.empty()) text += ",";
+    text += e;
+  }
+  return text;
+}
+
 std::string scenario_text(const std::string& vgps_params, int nan_count = 0, double duration = 40.0,
                           std::optional<double> gps_offset_m = std::nullopt, const std::string& detector_params = "") {
   return "seed: 3\nduration: " + std::to_string(duration) +
@@ -156,8 +198,7 @@ std::string scenario_text(const std::string& vgps_params, int nan_count = 0, dou
          "  - {name: odo, type: test.odometry}\n"
          "  - {name: det, type: test.detector, params: {nan_count: " + std::to_string(nan_count) +
          (detector_params.empty() ? "" : ", " + detector_params) + "}}\n"
-         "  - name: vgps\n    type: localization.visual_gps\n    params: {global_particles: 20000, tracking_particles: 800, area: [14, 26, 14, 26], "
-         "class_map: \"trunk=tree\", ignore_classes: robot, min_global_iterations: 10, threshold_end: 12" + (vgps_params.empty() ? "" : ", " + vgps_params) + "}\n"
+         "  - name: vgps\n    type: localization.visual_gps\n    params: {" + vgps_param_text(vgps_params) + "}\n"
          "  - {name: fixes, type: test.fix_sink}\n"
          "  - {name: stats, type: test.stats_sink}\n"
          "connections:\n"
