@@ -282,7 +282,13 @@ json PreparedRun::execute() {
     // name: the destination keeps what it held. A run that failed before anything was recorded
     // leaves nothing behind.
     if (recorder) {
-      if (const auto kept = recorder->close_partial()) {
+      std::optional<fs::path> kept;
+      try {
+        kept = recorder->close_partial();
+      } catch (...) {
+        // The run's own failure is the error to report; the partial recording stays as it is.
+      }
+      if (kept) {
         made.keep();
         if (options.on_note) {
           options.on_note(fmt::format("the partial recording of the failed run is kept as {} (`vtb log info` reads it; "
