@@ -145,12 +145,16 @@ struct TraceCollector::State {
   void emit_ready(bool at_end) {
     while (!pending.empty()) {
       const TraceFix& f = pending.front();
-      if (!at_end && !(truth.empty() || truth.back().t_s > f.t_s)) break;  // its truth may come
+      if (!at_end && !(!truth.empty() && truth.back().t_s > f.t_s)) break;  // its truth may come
       if (auto row = error_row(f, std::span<const TruthPose2>(truth).subspan(truth_head))) {
         metrics.write(metrics_csv_line(*row));
       }
       pending.pop_front();
     }
+    // Estimates wait for truth at most kTruthKept_s of estimate time (no truth yet, or the truth
+    // has stopped): one that truth more than that late would cover gets no row, so a run without
+    // truth does not pile estimates up.
+    while (!pending.empty() && pending.front().t_s < pending.back().t_s - kTruthKept_s) pending.pop_front();
     // Keep the truth that the waiting estimates and later ones can still need: from the last
     // sample at or before the oldest waiting estimate, and at least the last kTruthKept_s (an
     // estimate is stamped with its measurement time, which may lie before truth that has already
