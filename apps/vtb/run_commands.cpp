@@ -139,10 +139,9 @@ void add_validate_command(CLI::App& app) {
     const experiment::PreparedRun prepared(flags->run, registry);
     const Scenario& scenario = prepared.scenario();
     if (format != GraphFormat::kNone) {
-      make_output_file_parents(*graph_file, "--graph");
       const BoardGraph graph = board_graph(prepared.board(), registry);
-      experiment::write_file_atomic(*graph_file,
-                                    format == GraphFormat::kSvg ? experiment::network_svg(graph) : to_dot(graph));
+      write_output_file(*graph_file, format == GraphFormat::kSvg ? experiment::network_svg(graph) : to_dot(graph),
+                        "--graph");
     }
     fmt::print("{}: ok ({} components, {} connections, {} scheduled changes, {:.1f} s){}\n", scenario.path,
                scenario.components.size(), scenario.connections.size(), scenario.schedule.size(), scenario.duration_s,

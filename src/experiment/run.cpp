@@ -167,10 +167,8 @@ PreparedRun::PreparedRun(const RunOptions& options, const Registry& registry) : 
   options.validate();
   s.options = options;
   if (options.threads > 0) s.thread_limit.emplace(tbb::global_control::max_allowed_parallelism, options.threads);
-  // The run's inputs, so that no output of the run can replace them (output_path.hpp); files the
-  // sections read (maps, DEMs, recordings) note themselves as they are opened.
-  note_input_file(options.scenario_path);
-  if (!options.replay_path.empty()) note_input_file(options.replay_path);
+  // The scenario, the replayed recording and every file the sections read (maps, DEMs) note
+  // themselves as inputs as they are opened (input_file.hpp), so no output of the run can replace them.
   s.scenario = load_with_overrides(options, registry);
   s.resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));  // for playback
   const bool replay = !options.replay_path.empty();

@@ -311,8 +311,4 @@ SweepResults merge_results(const std::vector<SweepResults>& parts) {
   return merged;
 }
 
-void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  write_output_file(path, text, "sweep results");
-}
-
 }  // namespace vtb::experiment

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/output_path.hpp"
 #include "vtb/experiment/sweep_html.hpp"
 
 namespace vtb::experiment {
@@ -119,15 +120,15 @@ void insert_sorted(SweepResults& results, RunRecord record) {
 }
 
 void write_tables(const SweepResults& results, const fs::path& dir) {
-  write_file_atomic(dir / "results.csv", results_csv(results));
-  write_file_atomic(dir / "sweep.json", to_json(results).dump(2) + "\n");
+  write_output_file(dir / "results.csv", results_csv(results), "sweep results");
+  write_output_file(dir / "sweep.json", to_json(results).dump(2) + "\n", "sweep results");
 }
 
 }  // namespace
 
 void write_sweep_outputs(const SweepResults& results, const fs::path& dir) {
   write_tables(results, dir);
-  write_file_atomic(dir / "sweep.html", sweep_html(results));
+  write_output_file(dir / "sweep.html", sweep_html(results), "sweep page");
 }
 
 SweepOutcome run_sweep(const SweepSpec& spec, const RunnerOptions& options) {
@@ -254,7 +255,7 @@ SweepOutcome run_sweep(const SweepSpec& spec, const RunnerOptions& options) {
       w.record.log = (fs::path("runs") / run.id / "log.txt").string();
       w.started = Clock::now();
       w.pid = spawn(worker_args(spec, options, run, w.dir), w.dir / "log.txt");
-      write_file_atomic(w.dir / "worker.pid", std::to_string(w.pid) + "\n");
+      write_output_file(w.dir / "worker.pid", std::to_string(w.pid) + "\n", "worker pid file");
       running.push_back(std::move(w));
       changed = true;
     }

@@ -85,7 +85,4 @@ struct SetRanking {
 /// (fingerprints differ) or a run appears twice with different outcomes.
 [[nodiscard]] SweepResults merge_results(const std::vector<SweepResults>& parts);
 
-/// Writes `text` to `path` through a temporary file and a rename (readers never see half a file).
-void write_file_atomic(const std::filesystem::path& path, const std::string& text);
-
 }  // namespace vtb::experiment
