@@ -4,7 +4,7 @@ vtb_module(board
   DEPS vtb::core nlohmann_json::nlohmann_json yaml-cpp fmt::fmt)
 
 vtb_unit_test(board_test
-  SOURCES test/port_test.cpp test/param_test.cpp test/scenario_test.cpp test/scenario_limits_test.cpp test/board_test.cpp
+  SOURCES test/port_test.cpp test/param_test.cpp test/scenario_test.cpp test/scenario_limits_test.cpp test/schedule_stream_test.cpp test/board_test.cpp
           test/scheduler_test.cpp test/graph_test.cpp test/frames_test.cpp
   DEPS vtb::board)
 

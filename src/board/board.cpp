@@ -14,47 +14,56 @@ namespace vtb {
 
 using nlohmann::json;
 
+json param_json(const ParamBase& param, const CompactValue& value) {
+  if (param.type_name() == "string" && value.scalar) return json(value.text);
+  return value.json;
+}
+
 void assign_param(ParamBase& param, const ScenarioValue& value) {
   try {
-    if (param.type_name() == "string" && value.node.IsScalar()) {
-      param.set_json(json(value.node.Scalar()));
-    } else {
-      param.set_json(yaml_to_json(value.node));
-    }
+    param.set_json(param_json(param, compact_value(value.node)));
   } catch (const InputError& e) {
     throw e.located(value.where);
   }
 }
 
-Board::Board(const Scenario& scenario, const Registry& registry, const Resources* resources) : scenario_(scenario) {
+Board::Board(Scenario scenario, const Registry& registry, const Resources* resources) : scenario_(std::move(scenario)) {
   create_components(registry, resources);
   for (const auto& c : scenario_.connections) connect(c);
   build_frames();
   compute_order();
-  // Scheduled changes must name runtime parameters with valid values: check now, not mid-run.
+  check_schedule();
+}
+
+// Scheduled changes must name runtime parameters with valid values: check now, not mid-run.
+void Board::check_schedule() {
   for (const auto& change : scenario_.schedule) {
-    const auto& a = change.assignment;
-    Component* component = find(a.component);
+    Component* component = find(change.component);
     if (component == nullptr) {
-      throw InputError(fmt::format("schedule: no component named {}", quote_excerpt(a.component)), a.where,
-                       suggestion_for(a.component, [&] {
+      throw InputError(fmt::format("schedule: no component named {}", quote_excerpt(change.component)), change.where(scenario_.path),
+                       suggestion_for(change.component, [&] {
                          std::vector<std::string> names;
                          for (const auto* c : order_) names.push_back(c->name());
                          return names;
                        }()));
     }
-    ParamBase* param = component->find_param(a.param);
+    ParamBase* param = component->find_param(change.param);
     if (param == nullptr) {
-      throw InputError(fmt::format("schedule: component '{}' has no parameter {}", a.component, quote_excerpt(a.param)),
-                       a.where,
-                       suggestion_for(a.param, component->param_names()));
+      throw InputError(
+          fmt::format("schedule: component '{}' has no parameter {}", change.component, quote_excerpt(change.param)),
+          change.where(scenario_.path), suggestion_for(change.param, component->param_names()));
     }
     if (!param->runtime_changeable()) {
-      throw InputError(fmt::format("schedule: parameter '{}.{}' cannot be changed while running", a.component, a.param),
-                       a.where, "`vtb components " + component->type() + "` marks the runtime-changeable ones");
+      throw InputError(
+          fmt::format("schedule: parameter '{}.{}' cannot be changed while running", change.component, change.param),
+          change.where(scenario_.path), "`vtb components " + component->type() + "` marks the runtime-changeable ones");
     }
     const json saved = param->value_json();
-    assign_param(*param, a.value);
+    try {
+      param->set_json(param_json(*param, change.value));
+    } catch (const InputError& e) {
+      throw e.located(change.where(scenario_.path));
+    }
     param->set_json(saved);
   }
 }
@@ -337,7 +346,8 @@ void Board::order_with_passive_edges(IndexOf index_of) {
   }
 }
 
-void Board::set_param(std::string_view component_name, std::string_view param_name, const json& value, TimeNs now) {
+std::pair<Component*, ParamBase*> Board::changeable_param(std::string_view component_name,
+                                                         std::string_view param_name) const {
   Component& component = get(component_name);
   ParamBase* param = component.find_param(param_name);
   if (param == nullptr) {
@@ -347,9 +357,19 @@ void Board::set_param(std::string_view component_name, std::string_view param_na
   if (!param->runtime_changeable()) {
     throw InputError(fmt::format("parameter '{}.{}' cannot be changed while running", component_name, param_name));
   }
+  return {&component, param};
+}
+
+void Board::set_param(std::string_view component_name, std::string_view param_name, const CompactValue& value,
+                      TimeNs now) {
+  set_param(component_name, param_name, param_json(*changeable_param(component_name, param_name).second, value), now);
+}
+
+void Board::set_param(std::string_view component_name, std::string_view param_name, const json& value, TimeNs now) {
+  const auto [component, param] = changeable_param(component_name, param_name);
   const json before = param->value_json();
   param->set_json(value);
-  component.on_param_changed(*param);
+  component->on_param_changed(*param);
   events_->events.publish(now, Event{"param_change",
                                      fmt::format("{}.{}: {} -> {}", component_name, param_name, before.dump(),
                                                  param->value_json().dump()),

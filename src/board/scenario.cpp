@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <exception>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -57,6 +58,12 @@ struct Parser {
     return node.Scalar();
   }
 
+  // The same for nodes read from the event stream (the schedule's entries).
+  SourceLocation at(const YamlLite& node) const { return SourceLocation{file, node.line, node.column}; }
+  [[noreturn]] void fail(const YamlLite& node, const std::string& message, std::string suggestion = {}) const {
+    throw InputError(message, at(node), std::move(suggestion));
+  }
+
   void require_map(const YAML::Node& node, std::string_view what) const {
     if (!node.IsMap()) fail(node, fmt::format("{} must be a mapping (key: value)", what));
   }
@@ -90,17 +97,6 @@ bool split_endpoint(const std::string& text, std::string& component, std::string
   return valid_name(component) && !port.empty();
 }
 
-ParamAssignment parse_assignment_key(const Parser& p, const YAML::Node& key, const YAML::Node& value) {
-  const std::string text = p.string(key, "parameter");
-  ParamAssignment a;
-  if (!split_endpoint(text, a.component, a.param)) {
-    p.fail(key, fmt::format("{} must name a parameter as component.parameter", quote_excerpt(text)));
-  }
-  a.value = ScenarioValue{value, p.at(value)};
-  a.where = p.at(key);
-  return a;
-}
-
 }  // namespace
 
 SourceLocation location_of(const YAML::Node& node, const std::string& file) {
@@ -127,8 +123,11 @@ nlohmann::json yaml_to_json(const YAML::Node& node) {
     case YAML::NodeType::Scalar:
       break;
   }
-  const std::string& s = node.Scalar();
-  if (node.Tag() == "!") return s;  // quoted: always a string
+  return yaml_scalar_to_json(node.Scalar(), node.Tag() == "!");
+}
+
+nlohmann::json yaml_scalar_to_json(const std::string& s, bool quoted) {
+  if (quoted) return s;  // always a string
   if (s == "true" || s == "True" || s == "TRUE") return true;
   if (s == "false" || s == "False" || s == "FALSE") return false;
   if (s == "null" || s == "~") return nullptr;
@@ -159,6 +158,14 @@ nlohmann::json yaml_to_json(const YAML::Node& node) {
     }
   }
   return s;
+}
+
+CompactValue compact_value(const YAML::Node& node) {
+  CompactValue v;
+  v.json = yaml_to_json(node);
+  v.scalar = node.IsScalar();
+  if (v.scalar) v.text = node.Scalar();
+  return v;
 }
 
 const ComponentSpec* Scenario::find_component(std::string_view name) const {
@@ -275,29 +282,75 @@ void parse_connections(const Parser& p, const YAML::Node& root, Scenario& scenar
   for (const auto& entry : connections) scenario.connections.push_back(parse_connection(p, entry));
 }
 
+nlohmann::json lite_to_json(const YamlLite& node) {
+  switch (node.kind) {
+    case YamlLite::Kind::kNull:
+      return nullptr;
+    case YamlLite::Kind::kScalar:
+      return yaml_scalar_to_json(node.scalar, node.quoted);
+    case YamlLite::Kind::kSequence: {
+      nlohmann::json array = nlohmann::json::array();
+      for (const auto& item : node.items) array.push_back(lite_to_json(item));
+      return array;
+    }
+    case YamlLite::Kind::kMap: {
+      nlohmann::json object = nlohmann::json::object();
+      for (std::size_t i = 0; i + 1 < node.items.size(); i += 2) object[node.items[i].scalar] = lite_to_json(node.items[i + 1]);
+      return object;
+    }
+  }
+  return nullptr;
+}
+
 /// One entry of 'schedule' ({at: seconds, set: {component.param: value, ...}}): a change per
-/// assignment.
-void parse_schedule_entry(const Parser& p, const YAML::Node& entry, std::vector<ScheduledChange>& schedule) {
-  p.require_map(entry, "a schedule entry");
-  p.check_keys(entry, {"at", "set"}, "a schedule entry");
-  if (!entry["at"] || !entry["set"]) p.fail(entry, "a schedule entry needs 'at' (seconds) and 'set'");
-  const double at = p.number(entry["at"], "at");
-  if (at < 0.0 || !std::isfinite(at)) p.fail(entry["at"], "'at' must be a time >= 0 in seconds");
+/// assignment. Entries come from the event stream (load_yaml_streaming), or from the tree as
+/// YamlLite where the list stayed in it: one reading either way.
+void parse_schedule_entry(const Parser& p, const YamlLite& entry, std::vector<ScheduledChange>& schedule) {
+  if (!entry.is_map()) p.fail(entry, "a schedule entry must be a mapping (key: value)");
+  static const std::vector<std::string> kEntryKeys{"at", "set"};
+  for (std::size_t i = 0; i + 1 < entry.items.size(); i += 2) {
+    const std::string& key = entry.items[i].scalar;
+    if (std::find(kEntryKeys.begin(), kEntryKeys.end(), key) == kEntryKeys.end()) {
+      p.fail(entry.items[i], fmt::format("unknown key {} in a schedule entry", quote_excerpt(key)),
+             suggestion_for(key, kEntryKeys));
+    }
+  }
+  const YamlLite* at_node = entry.find("at");
+  const YamlLite* set = entry.find("set");
+  if (at_node == nullptr || set == nullptr) p.fail(entry, "a schedule entry needs 'at' (seconds) and 'set'");
+  if (!at_node->is_scalar()) p.fail(*at_node, "'at' must be a number");
+  const nlohmann::json at_json = yaml_scalar_to_json(at_node->scalar, at_node->quoted);
+  if (!at_json.is_number()) p.fail(*at_node, fmt::format("'at' must be a number, got {}", quote_excerpt(at_node->scalar)));
+  const double at = at_json.get<double>();
+  if (at < 0.0 || !std::isfinite(at)) p.fail(*at_node, "'at' must be a time >= 0 in seconds");
   if (at > kMaxScenarioSeconds) {
-    p.fail(entry["at"], fmt::format("'at' must be at most {:g} s (about 31 years of sim time)", kMaxScenarioSeconds),
+    p.fail(*at_node, fmt::format("'at' must be at most {:g} s (about 31 years of sim time)", kMaxScenarioSeconds),
            "sim time is counted in int64 nanoseconds");
   }
-  p.require_map(entry["set"], "'set'");
-  for (auto it = entry["set"].begin(); it != entry["set"].end(); ++it) {
-    schedule.push_back(ScheduledChange{seconds_to_ns(at), parse_assignment_key(p, it->first, it->second)});
+  if (!set->is_map()) p.fail(*set, "'set' must be a mapping (key: value)");
+  for (std::size_t i = 0; i + 1 < set->items.size(); i += 2) {
+    const YamlLite& key = set->items[i];
+    const YamlLite& value = set->items[i + 1];
+    ScheduledChange change;
+    change.at = seconds_to_ns(at);
+    if (!split_endpoint(key.scalar, change.component, change.param)) {
+      p.fail(key, fmt::format("{} must name a parameter as component.parameter", quote_excerpt(key.scalar)));
+    }
+    change.value.json = lite_to_json(value);
+    change.value.scalar = value.is_scalar();
+    if (change.value.scalar) change.value.text = value.scalar;
+    change.line = key.line;
+    change.column = key.column;
+    schedule.push_back(std::move(change));
   }
 }
 
+/// 'schedule' where it stayed in the tree (see parse_scenario).
 void parse_schedule(const Parser& p, const YAML::Node& root, Scenario& scenario) {
   const auto schedule = root["schedule"];
   if (!schedule || schedule.IsNull()) return;
   p.require_sequence(schedule, "'schedule'");
-  for (const auto& entry : schedule) parse_schedule_entry(p, entry, scenario.schedule);
+  for (const auto& entry : schedule) parse_schedule_entry(p, to_lite(entry), scenario.schedule);
 }
 
 /// The sections other modules parse (world, map, robot, record), kept as YAML with their place.
@@ -319,15 +372,32 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   Scenario scenario;
   scenario.path = path;
   scenario.text = text;
-  const YAML::Node root = load_yaml(text, path);  // checked: unique keys, bounded aliases and depth
   const Parser p{path};
+  // The schedule may hold millions of entries: they are read from the event stream as they are
+  // parsed, and the tree holds the rest (checked: unique keys, bounded aliases and depth). An error
+  // in an entry is reported where the schedule is checked, after the sections before it.
+  std::exception_ptr schedule_error;
+  StreamedYaml loaded = load_yaml_streaming(text, path, "schedule", [&](const YamlLite& entry) {
+    if (schedule_error) return;
+    try {
+      parse_schedule_entry(p, entry, scenario.schedule);
+    } catch (const InputError&) {
+      schedule_error = std::current_exception();
+    }
+  });
+  if (!loaded.streamed) {  // the schedule is in the tree (an anchor in it, a flow-style file): read it there
+    scenario.schedule.clear();
+    schedule_error = nullptr;
+  }
+  const YAML::Node root = std::move(loaded.root);
   if (!root.IsDefined() || root.IsNull()) throw InputError("the scenario file is empty", SourceLocation{path, 1, 1});
   p.require_map(root, "the scenario");
   p.check_keys(root, kTopLevelKeys, "the scenario");
   parse_run_settings(p, root, scenario);
   parse_components(p, root, scenario);
   parse_connections(p, root, scenario);
-  parse_schedule(p, root, scenario);
+  if (schedule_error) std::rethrow_exception(schedule_error);
+  if (!loaded.streamed) parse_schedule(p, root, scenario);
   keep_module_sections(p, root, scenario);
   return scenario;
 }

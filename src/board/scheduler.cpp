@@ -58,8 +58,12 @@ RunSummary Scheduler::run() {
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> due_queue;
   for (std::size_t p = 0; p < periodic.size(); ++p) due_queue.emplace(periodic[p].next(start), p);
 
-  std::vector<ScheduledChange> changes = board_.scenario().schedule;
-  std::stable_sort(changes.begin(), changes.end(), [](const auto& a, const auto& b) { return a.at < b.at; });
+  // The scheduled changes in time order (ties in file order), by index: a schedule may be large.
+  const std::vector<ScheduledChange>& schedule = board_.scenario().schedule;
+  std::vector<std::size_t> changes(schedule.size());
+  for (std::size_t k = 0; k < changes.size(); ++k) changes[k] = k;
+  std::stable_sort(changes.begin(), changes.end(),
+                   [&](std::size_t a, std::size_t b) { return schedule[a].at < schedule[b].at; });
   std::size_t next_change = 0;
 
   // Requested wakeups: (time, position in the order).
@@ -93,7 +97,7 @@ RunSummary Scheduler::run() {
       TimeNs t = kTimeMax;
       if (!due_queue.empty()) t = due_queue.top().first;
       if (!wake_queue.empty()) t = std::min(t, wake_queue.top().first);
-      if (next_change < changes.size()) t = std::min(t, start + changes[next_change].at);
+      if (next_change < changes.size()) t = std::min(t, start + schedule[changes[next_change]].at);
       if (summary.instants == 0) t = std::min(t, start);
       if (t > end || t == kTimeMax) break;
       now = t;
@@ -104,12 +108,12 @@ RunSummary Scheduler::run() {
         std::this_thread::sleep_until(target);
       }
 
-      for (; next_change < changes.size() && start + changes[next_change].at == t; ++next_change) {
-        const auto& a = changes[next_change].assignment;
+      for (; next_change < changes.size() && start + schedule[changes[next_change]].at == t; ++next_change) {
+        const ScheduledChange& change = schedule[changes[next_change]];
         try {
-          board_.set_param(a.component, a.param, yaml_to_json(a.value.node), t);
+          board_.set_param(change.component, change.param, change.value, t);
         } catch (const InputError& e) {
-          throw e.located(a.where);
+          throw e.located(change.where(board_.scenario().path));
         }
       }
       while (!due_queue.empty() && due_queue.top().first == t) {

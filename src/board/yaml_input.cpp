@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <sstream>
+#include <functional>
+#include <istream>
+#include <streambuf>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
@@ -139,17 +141,187 @@ class YamlChecker final : public YAML::EventHandler {
   std::size_t alias_nodes_ = 0;
 };
 
-}  // namespace
+/// Hands the entries of the list under one top-level key of a block mapping to a callback as they
+/// are parsed (load_yaml_streaming), and notes the bytes the list spans so that the tree can be
+/// built without them. Every event goes to the checker first.
+class ListStreamer final : public YAML::EventHandler {
+ public:
+  ListStreamer(YamlChecker& checker, std::string_view key, const std::function<void(const YamlLite&)>& on_entry)
+      : checker_(checker), key_(key), on_entry_(on_entry) {}
 
-YAML::Node load_yaml(const std::string& text, const std::string& path) {
-  try {
-    {
-      std::istringstream stream(text);
-      YAML::Parser parser(stream);
-      YamlChecker checker(path);
-      parser.HandleNextDocument(checker);
+  void OnDocumentStart(const YAML::Mark& mark) override { checker_.OnDocumentStart(mark); }
+  void OnDocumentEnd() override {
+    checker_.OnDocumentEnd();
+    if (phase_ == Phase::kListDone) phase_ = Phase::kDone;  // the list ran to the end of the document
+  }
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    checker_.OnNull(mark, anchor);
+    leaf(mark, anchor, YamlLite::Kind::kNull, false, std::string());
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor, const std::string& value) override {
+    checker_.OnScalar(mark, tag, anchor, value);
+    leaf(mark, anchor, YamlLite::Kind::kScalar, tag == "!", value);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    checker_.OnAlias(mark, anchor);
+    if (depth_ >= 2 && phase_ == Phase::kInList) abandoned_ = true;
+    leaf(mark, 0, YamlLite::Kind::kNull, false, std::string());
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value style) override {
+    checker_.OnSequenceStart(mark, tag, anchor, style);
+    open(mark, anchor, YamlLite::Kind::kSequence, style);
+  }
+  void OnSequenceEnd() override {
+    checker_.OnSequenceEnd();
+    close();
+  }
+  void OnMapStart(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value style) override {
+    checker_.OnMapStart(mark, tag, anchor, style);
+    open(mark, anchor, YamlLite::Kind::kMap, style);
+  }
+  void OnMapEnd() override {
+    checker_.OnMapEnd();
+    close();
+  }
+
+  /// Whether the list went to the callback; then [begin, end) of `text` is the list's text.
+  [[nodiscard]] bool streamed(const std::string& text, std::size_t& begin, std::size_t& end) const {
+    if (!root_block_map_ || abandoned_ || phase_ != Phase::kDone) return false;
+    begin = begin_;
+    end = end_ == std::string::npos ? text.size() : end_;
+    // The marks count bytes of the text as given (a byte-order mark would shift them): the list
+    // starts with its first '-' or its '[', and the key after it is a key of the same mapping.
+    if (begin >= end || end > text.size() || (text[begin] != '-' && text[begin] != '[')) return false;
+    return end_ == std::string::npos || end_column_ == key_column_;
+  }
+
+ private:
+  enum class Phase : std::uint8_t { kBefore, kAwaitValue, kInList, kListDone, kDone, kNotStreamed };
+
+  static YamlLite node(const YAML::Mark& mark, YamlLite::Kind kind, bool quoted, std::string scalar) {
+    YamlLite n;
+    n.kind = kind;
+    n.quoted = quoted;
+    n.line = mark.line + 1;
+    n.column = mark.column + 1;
+    n.scalar = std::move(scalar);
+    return n;
+  }
+
+  /// A complete node inside the list: into its parent, or to the callback when it is an entry.
+  void add(YamlLite&& n) {
+    if (stack_.empty()) {
+      on_entry_(n);
+    } else {
+      stack_.back().items.push_back(std::move(n));
     }
-    return YAML::Load(text);
+  }
+
+  /// A complete node directly in the root mapping (a key or a value).
+  void root_child_done() { expect_key_ = !expect_key_; }
+
+  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor, YamlLite::Kind kind, bool quoted, const std::string& value) {
+    if (depth_ == 1) {
+      if (expect_key_) {
+        if (phase_ == Phase::kListDone) {
+          end_ = static_cast<std::size_t>(mark.pos);
+          end_column_ = mark.column;
+          phase_ = Phase::kDone;
+        }
+        if (phase_ == Phase::kBefore && kind == YamlLite::Kind::kScalar && value == key_) {
+          phase_ = Phase::kAwaitValue;
+          key_column_ = mark.column;
+        }
+      } else if (phase_ == Phase::kAwaitValue) {
+        phase_ = Phase::kNotStreamed;  // a scalar or null: the tree holds it
+      }
+      root_child_done();
+      return;
+    }
+    if (depth_ < 2 || phase_ != Phase::kInList || abandoned_) return;
+    if (anchor != 0) {
+      abandoned_ = true;
+      return;
+    }
+    add(node(mark, kind, quoted, value));
+  }
+
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor, YamlLite::Kind kind, YAML::EmitterStyle::value style) {
+    const int at = depth_++;
+    if (at == 0) {
+      root_block_map_ = kind == YamlLite::Kind::kMap && style == YAML::EmitterStyle::Block;
+      return;
+    }
+    if (at == 1) {
+      if (phase_ == Phase::kAwaitValue) {
+        if (kind == YamlLite::Kind::kSequence && anchor == 0) {
+          phase_ = Phase::kInList;
+          begin_ = static_cast<std::size_t>(mark.pos);
+        } else {
+          phase_ = Phase::kNotStreamed;
+        }
+      }
+      return;
+    }
+    if (phase_ != Phase::kInList || abandoned_) return;
+    if (anchor != 0) {
+      abandoned_ = true;
+      return;
+    }
+    stack_.push_back(node(mark, kind, false, std::string()));
+  }
+
+  void close() {
+    const int at = --depth_;
+    if (at == 1) {
+      if (phase_ == Phase::kInList) phase_ = Phase::kListDone;
+      root_child_done();
+      return;
+    }
+    if (at < 2 || phase_ != Phase::kInList || abandoned_) return;
+    YamlLite done = std::move(stack_.back());
+    stack_.pop_back();
+    add(std::move(done));
+  }
+
+  YamlChecker& checker_;
+  std::string_view key_;
+  const std::function<void(const YamlLite&)>& on_entry_;
+  int depth_ = 0;  // open sequences and mappings
+  bool root_block_map_ = false;
+  bool expect_key_ = true;  // in the root mapping
+  bool abandoned_ = false;  // an anchor or alias in the list: the tree must hold it
+  Phase phase_ = Phase::kBefore;
+  std::size_t begin_ = 0;
+  std::size_t end_ = std::string::npos;  // npos: to the end of the text
+  int key_column_ = -1;
+  int end_column_ = -1;
+  std::vector<YamlLite> stack_;  // the open nodes of the entry being read
+};
+
+/// An input stream over a string without copying it (a scenario may be tens of MB).
+class StringView final : public std::streambuf {
+ public:
+  explicit StringView(const std::string& text) {
+    char* begin = const_cast<char*>(text.data());  // only read: std::streambuf wants char*
+    setg(begin, begin, begin + text.size());
+  }
+};
+
+/// yaml-cpp's tree of the first document of `text`.
+YAML::Node load_tree(const std::string& text) {
+  StringView view(text);
+  std::istream stream(&view);
+  return YAML::Load(stream);
+}
+
+/// Runs `load` and turns yaml-cpp's syntax errors into InputErrors at `path`:line:column.
+template <typename Load>
+auto with_yaml_errors(const std::string& text, const std::string& path, Load&& load) {
+  try {
+    return load();
   } catch (const YAML::ParserException& e) {
     // An error found at the end of the file (an unclosed bracket or quote) belongs to the last
     // line with text on it, not to the empty line after it.
@@ -165,6 +337,86 @@ YAML::Node load_yaml(const std::string& text, const std::string& path) {
     throw InputError(message, SourceLocation{path, line, column},
                      "check indentation, colons and quotes on this line and the one before");
   }
+}
+
+}  // namespace
+
+YAML::Node load_yaml(const std::string& text, const std::string& path) {
+  return with_yaml_errors(text, path, [&] {
+    {
+      StringView view(text);
+      std::istream stream(&view);
+      YAML::Parser parser(stream);
+      YamlChecker checker(path);
+      parser.HandleNextDocument(checker);
+    }
+    return load_tree(text);
+  });
+}
+
+StreamedYaml load_yaml_streaming(const std::string& text, const std::string& path, std::string_view key,
+                                 const std::function<void(const YamlLite&)>& on_entry) {
+  return with_yaml_errors(text, path, [&] {
+    std::size_t begin = 0;
+    std::size_t end = 0;
+    bool streamed = false;
+    {
+      StringView view(text);
+      std::istream stream(&view);
+      YAML::Parser parser(stream);
+      YamlChecker checker(path);
+      ListStreamer streamer(checker, key, on_entry);
+      parser.HandleNextDocument(streamer);
+      streamed = streamer.streamed(text, begin, end);
+    }
+    if (!streamed) return StreamedYaml{load_tree(text), false};
+    // The same text with the list blanked out (line breaks kept, so every other node keeps its
+    // line and column): the key reads as null in the tree.
+    std::string rest = text;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (rest[i] != '\n' && rest[i] != '\r') rest[i] = ' ';
+    }
+    return StreamedYaml{load_tree(rest), true};
+  });
+}
+
+const YamlLite* YamlLite::find(std::string_view key) const {
+  if (kind != Kind::kMap) return nullptr;
+  for (std::size_t i = 0; i + 1 < items.size(); i += 2) {
+    if (items[i].kind == Kind::kScalar && items[i].scalar == key) return &items[i + 1];
+  }
+  return nullptr;
+}
+
+YamlLite to_lite(const YAML::Node& node) {
+  YamlLite n;
+  const YAML::Mark mark = node.Mark();
+  if (!mark.is_null()) {
+    n.line = mark.line + 1;
+    n.column = mark.column + 1;
+  }
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+    case YAML::NodeType::Undefined:
+      break;
+    case YAML::NodeType::Scalar:
+      n.kind = YamlLite::Kind::kScalar;
+      n.quoted = node.Tag() == "!";
+      n.scalar = node.Scalar();
+      break;
+    case YAML::NodeType::Sequence:
+      n.kind = YamlLite::Kind::kSequence;
+      for (const auto& item : node) n.items.push_back(to_lite(item));
+      break;
+    case YAML::NodeType::Map:
+      n.kind = YamlLite::Kind::kMap;
+      for (auto it = node.begin(); it != node.end(); ++it) {
+        n.items.push_back(to_lite(it->first));
+        n.items.push_back(to_lite(it->second));
+      }
+      break;
+  }
+  return n;
 }
 
 }  // namespace vtb

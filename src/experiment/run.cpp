@@ -153,7 +153,6 @@ struct PreparedRun::State {
   RunOptions options;
   std::chrono::steady_clock::time_point wall_start = std::chrono::steady_clock::now();
   std::optional<tbb::global_control> thread_limit;
-  Scenario scenario;
   Resources resources;
   SchedulerOptions sched;
   std::vector<std::string> replaced;
@@ -169,19 +168,19 @@ PreparedRun::PreparedRun(const RunOptions& options, const Registry& registry) : 
   if (options.threads > 0) s.thread_limit.emplace(tbb::global_control::max_allowed_parallelism, options.threads);
   // The scenario, the replayed recording and every file the sections read (maps, DEMs) note
   // themselves as inputs as they are opened (input_file.hpp), so no output of the run can replace them.
-  s.scenario = load_with_overrides(options, registry);
+  Scenario scenario = load_with_overrides(options, registry);
   s.resources.put(std::shared_ptr<const Registry>(&registry, [](const Registry*) {}));  // for playback
   const bool replay = !options.replay_path.empty();
   if (replay) {
     s.resources.put(std::shared_ptr<const Attachments>(
         std::make_shared<const record::RecordingAttachments>(options.replay_path)));
   }
-  apply_sections(registry, s.scenario, s.resources);
+  apply_sections(registry, scenario, s.resources);
 
-  s.sched.duration = seconds_to_ns(s.scenario.duration_s);
-  s.sched.realtime_factor = s.scenario.realtime_factor;
+  s.sched.duration = seconds_to_ns(scenario.duration_s);
+  s.sched.realtime_factor = scenario.realtime_factor;
   if (replay) {
-    s.replaced = record::apply_replay(s.scenario, options.replay_path.string(), registry);
+    s.replaced = record::apply_replay(scenario, options.replay_path.string(), registry);
     record::RecordingReader reader(options.replay_path, registry);
     const auto run = reader.metadata("vtb.run");
     const auto it = run.find("sim_start_ns");
@@ -189,7 +188,7 @@ PreparedRun::PreparedRun(const RunOptions& options, const Registry& registry) : 
     if (!options.duration_s) s.sched.duration = reader.end_time() - s.sched.start_time;
   }
   s.sched.validate();
-  s.board = std::make_unique<Board>(s.scenario, registry, &s.resources);
+  s.board = std::make_unique<Board>(std::move(scenario), registry, &s.resources);
 
   if (!options.out_dir.empty()) {
     check_output_directory(options.out_dir);

@@ -46,6 +46,11 @@ std::string first_difference(const std::string& a, const std::string& b) {
   return "line " + std::to_string(line) + ":\n  " + excerpt(a) + "\n  " + excerpt(b);
 }
 
+// The recordings and their text (~650 MB for all cases) are kept only when they differ, for a look.
+void remove_unless_failed(const fs::path& dir) {
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
 struct Case {
   std::string scenario;  ///< scenarios/NAME.yaml
   double duration_s;     ///< sim time per run
@@ -70,6 +75,7 @@ TEST_P(Determinism, SameSeedSameBytesWithOneAndTwoThreads) {
   ASSERT_GT(texts[0].size(), 1000u) << "the recording holds the board's outputs";
   EXPECT_TRUE(texts[0] == texts[1]) << "1 vs 2 threads differ at " << first_difference(texts[0], texts[1]);
   EXPECT_TRUE(texts[1] == texts[2]) << "two runs differ at " << first_difference(texts[1], texts[2]);
+  remove_unless_failed(dir);
 }
 
 // Every scenario of scenarios/ that runs on its own (the MRCLAM ones replay data, below).
@@ -120,6 +126,7 @@ TEST(Determinism, MrclamReplaysWithOneAndTwoThreads) {
     EXPECT_TRUE(texts[0] == texts[1]) << scenario << ": 1 vs 2 threads differ at " << first_difference(texts[0], texts[1]);
     EXPECT_TRUE(texts[1] == texts[2]) << scenario << ": two runs differ at " << first_difference(texts[1], texts[2]);
   }
+  remove_unless_failed(dir);
 }
 
 }  // namespace

@@ -30,8 +30,9 @@ class BoardEvents final : public Component {
 
 class Board {
  public:
-  /// Builds the board for `scenario` (throws InputError with file:line:col on any problem).
-  Board(const Scenario& scenario, const Registry& registry, const Resources* resources = nullptr);
+  /// Builds the board for `scenario` (throws InputError with file:line:col on any problem). The
+  /// board keeps the scenario: move it in where the caller has no further use for it.
+  Board(Scenario scenario, const Registry& registry, const Resources* resources = nullptr);
   ~Board();
   Board(const Board&) = delete;
   Board& operator=(const Board&) = delete;
@@ -56,12 +57,18 @@ class Board {
   /// Changes a runtime-changeable parameter while running; publishes an Event stamped `now`.
   /// Throws InputError if the parameter does not exist, is not runtime-changeable, or the value is invalid.
   void set_param(std::string_view component, std::string_view param, const nlohmann::json& value, TimeNs now);
+  /// The same with a value from the scenario (a scheduled change), read by the parameter's type as
+  /// at the start (param_json).
+  void set_param(std::string_view component, std::string_view param, const CompactValue& value, TimeNs now);
 
   /// True once a component asked the run to stop.
   [[nodiscard]] const Component* stop_requester() const;
 
  private:
   void create_components(const Registry& registry, const Resources* resources);
+  void check_schedule();
+  /// The runtime-changeable parameter, or an InputError.
+  [[nodiscard]] std::pair<Component*, ParamBase*> changeable_param(std::string_view component, std::string_view param) const;
   void connect(const ConnectionSpec& connection);
   void build_frames();
   void compute_order();
@@ -78,6 +85,10 @@ class Board {
   FrameTree frames_;
   std::vector<MovingFrame> moving_frames_;
 };
+
+/// A scenario's value for `param` as JSON: a string parameter takes a scalar's text as written,
+/// every other type the value as yaml_to_json reads it.
+[[nodiscard]] nlohmann::json param_json(const ParamBase& param, const CompactValue& value);
 
 /// Sets a parameter from a scenario value (the type decides how the YAML is read); errors are
 /// placed at the value's location.

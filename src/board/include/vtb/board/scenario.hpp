@@ -63,9 +63,25 @@ struct ParamAssignment {
   SourceLocation where;  ///< of the key "component.param"
 };
 
+/// A parameter's value, held compactly (a schedule may have millions of them): the value as JSON
+/// (as yaml_to_json reads it) and, for a scalar, the text as written, which a string parameter takes
+/// as it is (`label: 007` sets "007", not 7).
+struct CompactValue {
+  nlohmann::json json;
+  std::string text;
+  bool scalar = false;
+};
+
+/// A change of one parameter at a sim time (`schedule:`).
 struct ScheduledChange {
-  TimeNs at = 0;
-  ParamAssignment assignment;
+  TimeNs at = 0;  ///< from the start of the run
+  std::string component;
+  std::string param;
+  CompactValue value;
+  int line = 0;    ///< of the key "component.param" in the scenario file (1-based)
+  int column = 0;  ///< (the file is the scenario's path: not repeated in every change)
+
+  [[nodiscard]] SourceLocation where(const std::string& file) const { return SourceLocation{file, line, column}; }
 };
 
 struct Scenario {
@@ -102,5 +118,10 @@ void add_override(Scenario& scenario, const std::string& assignment);
 /// A YAML scalar/sequence/map as JSON. Quoted scalars stay strings; plain scalars become
 /// numbers or booleans where they read as one.
 [[nodiscard]] nlohmann::json yaml_to_json(const YAML::Node& node);
+/// A YAML scalar's text as JSON, by the rule of yaml_to_json.
+[[nodiscard]] nlohmann::json yaml_scalar_to_json(const std::string& text, bool quoted);
+
+/// A value of the scenario as a CompactValue.
+[[nodiscard]] CompactValue compact_value(const YAML::Node& node);
 
 }  // namespace vtb
