@@ -25,8 +25,12 @@ json number_or_null(const std::optional<double>& v) {
 
 LocalizationMetricsComponent::LocalizationMetricsComponent(const ComponentContext& ctx) : Component(ctx) {}
 
+MetricsOptions LocalizationMetricsComponent::options() const {
+  return MetricsOptions{rpe_delta_.value(), rpe_tolerance_.value(), correct_fix_m_.value(), wrong_pose_m_.value()};
+}
+
 void LocalizationMetricsComponent::configure() {
-  accumulator_.emplace(MetricsOptions{rpe_delta_.value(), rpe_tolerance_.value()});  // validates
+  accumulator_.emplace(options());  // validates
   if (row_sink_) accumulator_->set_row_sink(row_sink_);
 }
 
@@ -111,7 +115,7 @@ void LocalizationMetricsComponent::stop() {
 LocalizationMetrics LocalizationMetricsComponent::metrics() const {
   const std::lock_guard lock(mutex_);
   if (final_) return *final_;
-  if (!accumulator_) return LocalizationAccumulator(MetricsOptions{rpe_delta_.value(), rpe_tolerance_.value()}).result();
+  if (!accumulator_) return LocalizationAccumulator(options()).result();
   return accumulator_->result();
 }
 
@@ -130,6 +134,9 @@ json LocalizationMetricsComponent::report() const {
   metrics[p + "nees_mean"] = number_or_null(m.nees_mean);
   metrics[p + "mode_fraction_tracking"] = number_or_null(m.mode_fraction_tracking);
   metrics[p + "mode_fraction_search"] = number_or_null(m.mode_fraction_search);
+  metrics[p + "time_to_correct_fix_s"] = number_or_null(m.time_to_correct_fix_s);
+  metrics[p + "wrong_converged_s"] = number_or_null(m.wrong_converged_s);
+  metrics[p + "longest_wrong_converged_s"] = number_or_null(m.longest_wrong_converged_s);
   metrics[p + "estimate_samples"] = m.estimate_samples;
   if (!m.reason.empty()) metrics[p + "metrics_reason"] = m.reason;
   json report{{"metrics", metrics},

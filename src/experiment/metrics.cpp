@@ -120,6 +120,13 @@ void MetricsOptions::validate() const {
   if (!(rpe_tolerance >= 0.0) || !std::isfinite(rpe_tolerance)) {
     throw InputError(fmt::format("rpe_tolerance must be >= 0, got {}", rpe_tolerance));
   }
+  if (!(correct_fix_m > 0.0) || !std::isfinite(correct_fix_m)) {
+    throw InputError(fmt::format("correct_fix_m must be a distance > 0 m, got {}", correct_fix_m));
+  }
+  if (!(wrong_pose_m >= correct_fix_m) || !std::isfinite(wrong_pose_m)) {
+    throw InputError(fmt::format("wrong_pose_m must be a distance >= correct_fix_m ({} m), got {}", correct_fix_m,
+                                 wrong_pose_m));
+  }
 }
 
 LocalizationMetrics compute_localization_metrics(std::vector<TruthPose2> truth, std::vector<EstimatePose2> estimates,
@@ -295,6 +302,17 @@ void LocalizationAccumulator::drain(State& s, const MetricsOptions& options, Run
     row.converged = e.converged;
     row.scored = scored;
     row.nees = nees_2d(e.x_m - t.x_m, e.y_m - t.y_m, e.cov_xx, e.cov_xy, e.cov_yy);
+    // Fix times: the previous matched sample held until this one.
+    if (s.matched > 0 && s.row_wrong) {
+      const double held = e.t_s - s.row_t;
+      s.wrong_s += held;
+      s.wrong_run_s += held;
+      s.longest_wrong_s = std::max(s.longest_wrong_s, s.wrong_run_s);
+    }
+    s.row_wrong = e.converged && row.error_m > options.wrong_pose_m;
+    if (!s.row_wrong) s.wrong_run_s = 0.0;
+    s.row_t = e.t_s;
+    if (!s.t_correct && e.converged && row.error_m <= options.correct_fix_m) s.t_correct = e.t_s;
     ++s.matched;
     if (row.scored) {
       ++s.scored;
@@ -384,6 +402,11 @@ LocalizationMetrics LocalizationAccumulator::metrics_of(const State& s, const Me
   m.matched_samples = s.matched;
   m.scored_samples = s.scored;
   m.nees_skipped = s.nees_skipped;
+  if (s.matched > 0) {
+    m.wrong_converged_s = s.wrong_s;
+    m.longest_wrong_converged_s = s.longest_wrong_s;
+    if (s.t_correct) m.time_to_correct_fix_s = *s.t_correct - s.t_first;
+  }
   if (s.truth_samples > 0 && m.matched_samples == 0) {
     add_reason(m.reason, "no estimate lies within the truth's time range");
   } else if (s.truth_samples > 0 && s.t_converged && m.scored_samples == 0) {

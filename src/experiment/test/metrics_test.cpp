@@ -2,6 +2,8 @@
 
 #include "vtb/experiment/metrics.hpp"
 
+#include "vtb/core/error.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -172,6 +174,45 @@ TEST(Metrics, AllMetricsOnAHandComputedRun) {
   EXPECT_NE(m.reason.find("rpe"), std::string::npos) << m.reason;
 }
 
+// Fix times: converged 40 m off from t = 2 to 6 (a wrong place), lost at 6, converged 20 m off
+// at 8 and 9, right (0.3 m) from 10 on; an estimate far off but searching never counts.
+TEST(Metrics, TimeConvergedOnAWrongPoseAndTimeToACorrectFix) {
+  const auto truth = straight_line(20.0, 0.1);
+  std::vector<EstimatePose2> est;
+  for (int i = 0; i <= 14; ++i) {
+    const bool converged = (i >= 2 && i < 6) || i >= 8;
+    const double dy = i < 6 ? 40.0 : i < 10 ? 20.0 : 0.3;
+    est.push_back({.t_s = static_cast<double>(i), .x_m = static_cast<double>(i), .y_m = dy, .converged = converged});
+  }
+  const LocalizationMetrics m = compute_localization_metrics(truth, est);
+  // Wrong: [2, 6) and [8, 10): 4 + 2 s; the longest stretch 4 s.
+  EXPECT_DOUBLE_EQ(*m.wrong_converged_s, 6.0);
+  EXPECT_DOUBLE_EQ(*m.longest_wrong_converged_s, 4.0);
+  EXPECT_DOUBLE_EQ(*m.time_to_correct_fix_s, 10.0);
+  EXPECT_DOUBLE_EQ(*m.convergence_time_s, 2.0) << "converging is not being right";
+
+  MetricsOptions loose;
+  loose.correct_fix_m = 25.0;
+  loose.wrong_pose_m = 30.0;
+  const LocalizationMetrics l = compute_localization_metrics(truth, est, loose);
+  EXPECT_DOUBLE_EQ(*l.wrong_converged_s, 4.0);
+  EXPECT_DOUBLE_EQ(*l.time_to_correct_fix_s, 8.0);
+
+  // Never right: no time to a correct fix; searching only: nothing wrong either.
+  est.resize(10);
+  const LocalizationMetrics never = compute_localization_metrics(truth, est);
+  EXPECT_FALSE(never.time_to_correct_fix_s);
+  EXPECT_DOUBLE_EQ(*never.wrong_converged_s, 5.0);  // [2, 6) and [8, 9): the last holds no time
+  for (auto& e : est) e.converged = false;
+  const LocalizationMetrics unsure = compute_localization_metrics(truth, est);
+  EXPECT_DOUBLE_EQ(*unsure.wrong_converged_s, 0.0);
+  EXPECT_FALSE(unsure.time_to_correct_fix_s);
+
+  MetricsOptions bad;
+  bad.wrong_pose_m = 0.5;  // below correct_fix_m
+  EXPECT_THROW(bad.validate(), InputError);
+}
+
 TEST(Metrics, MissingDataGivesReasonsNotNumbers) {
   const auto truth = straight_line(10.0, 1.0);
   const auto none = compute_localization_metrics(truth, {});
@@ -303,6 +344,27 @@ LocalizationMetrics reference_metrics(std::vector<TruthPose2> truth, std::vector
     }
     m.trace.push_back(row);
   }
+  // Fix times, from the whole trace.
+  if (!m.trace.empty()) {
+    double wrong = 0.0, longest = 0.0, stretch = 0.0;
+    for (std::size_t i = 0; i < m.trace.size(); ++i) {
+      const TraceRow& r = m.trace[i];
+      if (!m.time_to_correct_fix_s && r.converged && r.error_m <= options.correct_fix_m) {
+        m.time_to_correct_fix_s = r.t_s - t_first;
+      }
+      if (!(r.converged && r.error_m > options.wrong_pose_m)) {
+        stretch = 0.0;
+        continue;
+      }
+      if (i + 1 == m.trace.size()) continue;  // the last holds no time
+      const double held = m.trace[i + 1].t_s - r.t_s;
+      wrong += held;
+      stretch += held;
+      longest = std::max(longest, stretch);
+    }
+    m.wrong_converged_s = wrong;
+    m.longest_wrong_converged_s = longest;
+  }
   if (!truth.empty() && m.matched_samples == 0) {
     reference_reason(m.reason, "no estimate lies within the truth's time range");
   } else if (!truth.empty() && t_converged && m.scored_samples == 0) {
@@ -353,6 +415,9 @@ void expect_identical(const LocalizationMetrics& a, const LocalizationMetrics& b
   EXPECT_EQ(a.mode_fraction_search, b.mode_fraction_search);
   EXPECT_EQ(a.rpe_rmse_m, b.rpe_rmse_m);
   EXPECT_EQ(a.nees_mean, b.nees_mean);
+  EXPECT_EQ(a.time_to_correct_fix_s, b.time_to_correct_fix_s);
+  EXPECT_EQ(a.wrong_converged_s, b.wrong_converged_s);
+  EXPECT_EQ(a.longest_wrong_converged_s, b.longest_wrong_converged_s);
   EXPECT_EQ(a.reason, b.reason);
   if (!rows) return;
   ASSERT_EQ(rows->size(), a.trace.size());
@@ -431,6 +496,8 @@ RandomRun random_run(std::mt19937_64& rng) {
   std::stable_sort(r.estimates.begin(), r.estimates.end(), [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
   r.options.rpe_delta_m = uniform(0.3, 5.0);
   r.options.rpe_tolerance = uniform(0.0, 0.5);
+  r.options.correct_fix_m = uniform(0.05, 2.0);
+  r.options.wrong_pose_m = r.options.correct_fix_m + uniform(0.0, 3.0);
   return r;
 }
 

@@ -15,7 +15,8 @@
 // report() = {"metrics": {...}} with the names of metrics.hpp (prefixed by the `prefix` param):
 // ate_rmse_m, median_error_m, max_error_m, final_error_m, heading_rmse_rad, convergence_time_s,
 // converged_fraction, rpe_10m_rmse_m, nees_mean, mode_fraction_tracking, mode_fraction_search,
-// estimate_samples. A metric that cannot be computed is null, and `<prefix>metrics_reason` says
+// time_to_correct_fix_s, wrong_converged_s, longest_wrong_converged_s (correct_fix_m and
+// wrong_pose_m set their distances), estimate_samples. A metric that cannot be computed is null, and `<prefix>metrics_reason` says
 // why; never NaN. A status other than kNoFix counts as tracking / converged (a real GPS fed in as
 // the estimate is "converged" whenever it has a fix).
 
@@ -53,6 +54,7 @@ class LocalizationMetricsComponent final : public Component {
 
  private:
   void drain();
+  [[nodiscard]] MetricsOptions options() const;
 
   Input<GpsFix>& estimate_ = input<GpsFix>("estimate", InputKind::kTrigger,
                                            "the localizer's pose (Visual GPS output, frame map)", 256);
@@ -68,6 +70,16 @@ class LocalizationMetricsComponent final : public Component {
   Param<double>& rpe_tolerance_ = param<double>("rpe_tolerance", 0.1)
                                       .range(0.0, 10.0)
                                       .doc("an RPE pair may span up to (1 + this) * rpe_delta_m of travel");
+  Param<double>& correct_fix_m_ = param<double>("correct_fix_m", 1.0)
+                                      .unit("m")
+                                      .range(1e-3, 1e6)
+                                      .doc("a converged estimate this close to the truth is a correct fix "
+                                           "(time_to_correct_fix_s)");
+  Param<double>& wrong_pose_m_ = param<double>("wrong_pose_m", 5.0)
+                                     .unit("m")
+                                     .range(1e-3, 1e6)
+                                     .doc("a converged estimate further from the truth is on a wrong pose "
+                                          "(wrong_converged_s), >= correct_fix_m");
 
   mutable std::mutex mutex_;  // report() may come from another thread
   std::optional<LocalizationAccumulator> accumulator_;  // made in configure()

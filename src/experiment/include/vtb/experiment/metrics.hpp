@@ -24,6 +24,13 @@
 //   time fractions       = each estimate sample holds until the next one; fractions of the time
 //                          from the first to the last estimate (by count if they share one time)
 //   convergence time     = t(first converged sample) - t(first estimate sample)
+//   fix times            = on the matched samples, each holding until the next matched one:
+//                          time converged on a wrong pose = the time the estimate was converged
+//                          and more than wrong_pose_m from the truth (in total, and the longest
+//                          stretch); time to a correct fix = t(first converged matched sample
+//                          within correct_fix_m of the truth) - t(first estimate sample). A
+//                          localizer may be unsure for as long as it must; it must not be sure of
+//                          a wrong place.
 //
 // The *scored* samples are the estimates from the first converged one on (all statuses: after
 // the first convergence, a lost filter's errors count), within the truth's time range.
@@ -89,6 +96,8 @@ struct EstimatePose2 {
 struct MetricsOptions {
   double rpe_delta_m = 10.0;   // travelled truth distance of an RPE pair [m]
   double rpe_tolerance = 0.1;  // pairs may span up to (1 + this) * rpe_delta_m of travel
+  double correct_fix_m = 1.0;  // a converged estimate this close to the truth is a correct fix [m]
+  double wrong_pose_m = 5.0;   // a converged estimate further from the truth is on a wrong pose [m]
   void validate() const;
 };
 
@@ -116,6 +125,8 @@ struct LocalizationMetrics {
   std::optional<double> ate_rmse_m, median_error_m, max_error_m, final_error_m, heading_rmse_rad;
   std::optional<double> convergence_time_s, converged_fraction, mode_fraction_tracking, mode_fraction_search;
   std::optional<double> rpe_rmse_m, nees_mean;
+  /// Fix times (see the header): none without a matched sample; no correct fix, none.
+  std::optional<double> time_to_correct_fix_s, wrong_converged_s, longest_wrong_converged_s;
   /// Why metrics are missing (empty when all are present); the first reason found.
   std::string reason;
   /// The matched rows (compute_localization_metrics only; a LocalizationAccumulator hands them to
@@ -216,6 +227,11 @@ class LocalizationAccumulator {
     double heading_sq_sum = 0.0;
     std::size_t nees_count = 0;
     double nees_sum = 0.0;
+    // Fix times: the last matched sample, whether it was converged on a wrong pose.
+    bool row_wrong = false;
+    double row_t = 0.0;
+    double wrong_s = 0.0, wrong_run_s = 0.0, longest_wrong_s = 0.0;
+    std::optional<double> t_correct;
     // RPE: scored samples from the oldest without a partner on; rpe_j = its candidate partner.
     std::deque<Scored> rpe;
     std::size_t rpe_j = 0;
