@@ -144,7 +144,7 @@ std::vector<std::string> apply_replay(Scenario& scenario, const std::string& rec
                      "connect inputs to recorded topics (component.port names), or record the scenario's sources");
   }
   // Overrides and schedule entries that name replaced components no longer apply.
-  std::erase_if(scenario.overrides, [&](const ParamAssignment& a) { return replaced.count(a.component) > 0; });
+  remove_overrides_if(scenario, [&](const ParamAssignment& a) { return replaced.count(a.component) > 0; });
   std::erase_if(scenario.schedule, [&](const ScheduledChange& s) { return replaced.count(s.component) > 0; });
 
   ComponentSpec playback;

@@ -25,17 +25,13 @@ namespace {
 
 // `--set world.mars.rocks.k=0.1`: sets the field in the section before it is read.
 void apply_world_overrides(YAML::Node section, Scenario& scenario) {
-  auto& overrides = scenario.overrides;
-  for (auto it = overrides.begin(); it != overrides.end();) {
-    if (it->component != "world") {
-      ++it;
-      continue;
-    }
+  for (const ParamAssignment& o : scenario.overrides) {
+    if (o.component != "world") continue;
     std::vector<std::string> keys;
     std::size_t begin = 0;
     for (;;) {
-      const std::size_t dot = it->param.find('.', begin);
-      keys.push_back(it->param.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
+      const std::size_t dot = o.param.find('.', begin);
+      keys.push_back(o.param.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
       if (dot == std::string::npos) break;
       begin = dot + 1;
     }
@@ -43,14 +39,15 @@ void apply_world_overrides(YAML::Node section, Scenario& scenario) {
     YAML::Node node;
     node.reset(section);
     for (std::size_t k = 0; k + 1 < keys.size(); ++k) {
-      if (keys[k].empty()) throw InputError("an empty key in the override", it->where);
+      if (keys[k].empty()) throw InputError("an empty key in the override", o.where);
       if (!node[keys[k]] || !node[keys[k]].IsMap()) node[keys[k]] = YAML::Node(YAML::NodeType::Map);
       YAML::Node child = node[keys[k]];
       node.reset(child);
     }
-    node[keys.back()] = it->value.node;
-    it = overrides.erase(it);
+    // A copy: the section must not share a node with the override (see ScenarioValue).
+    node[keys.back()] = YAML::Clone(o.value.node);
   }
+  remove_overrides_if(scenario, [](const ParamAssignment& o) { return o.component == "world"; });
 }
 
 }  // namespace

@@ -237,6 +237,35 @@ TEST(RoverComponent, UnknownKeysInTheSectionsSuggest) {
   }
 }
 
+// `--set world.X` overrides change the world section and leave the others alone, whatever their
+// order: the world's overrides were erased from the list one by one, and yaml-cpp's Node
+// assignment in the vector's shift wrote each later override's value into the world section (with
+// size_x_m, size_y_m and one more override, the world's size_y_m became that override's value).
+TEST(RoverComponent, WorldOverridesKeepTheirValuesAndTheOthersStay) {
+  static const Registry registry = robot_registry();
+  Built b;
+  b.scenario = parse_scenario(kFlatScenario, "rover.yaml");
+  add_override(b.scenario, "world.flat.size_x_m=80");
+  add_override(b.scenario, "rover.speed_mps=0.25");
+  add_override(b.scenario, "world.flat.size_y_m=70");
+  add_override(b.scenario, "rover.loop=true");
+  add_override(b.scenario, "world.flat.resolution_m=1");
+  add_override(b.scenario, "rover.track_width_m=4");
+  apply_sections(registry, b.scenario, b.resources);
+  const auto* built = b.resources.find<const world::World>();
+  ASSERT_NE(built, nullptr);
+  EXPECT_NEAR(built->extents().width(), 80.0, 1.0);
+  EXPECT_NEAR(built->extents().max_y - built->extents().min_y, 70.0, 1.0);
+  ASSERT_EQ(b.scenario.overrides.size(), 3u) << "the world's overrides are applied to the section";
+  EXPECT_EQ(b.scenario.overrides[0].param, "speed_mps");
+  EXPECT_EQ(yaml_to_json(b.scenario.overrides[0].value.node), 0.25);
+  EXPECT_EQ(yaml_to_json(b.scenario.overrides[1].value.node), true);
+  EXPECT_EQ(yaml_to_json(b.scenario.overrides[2].value.node), 4);
+  b.board = std::make_unique<Board>(b.scenario, registry, &b.resources);
+  EXPECT_EQ(b.board->get("rover").find_param("speed_mps")->value_json(), 0.25);
+  EXPECT_EQ(b.board->get("rover").find_param("track_width_m")->value_json(), 4.0);
+}
+
 TEST(RoverComponent, SameSeedSamePath) {
   auto run = [] {
     auto b = build(kFlatScenario);

@@ -27,6 +27,11 @@
 namespace vtb {
 
 /// A value from the scenario file (or the command line) with the place it came from.
+///
+/// Careful with assignment: yaml-cpp's `Node::operator=` (also what a move falls back to) writes
+/// through the node it is assigned to instead of re-pointing it, so values must not be shifted
+/// around by assignment (std::vector::erase, std::erase_if, sorting): remove_overrides_if keeps
+/// the remaining ones by copy construction, which re-points.
 struct ScenarioValue {
   YAML::Node node;
   SourceLocation where;
@@ -111,6 +116,18 @@ struct Scenario {
 
 /// Adds a `--set name.param=value` override (validated when the board is built).
 void add_override(Scenario& scenario, const std::string& assignment);
+
+/// Removes the overrides for which `drop(assignment)` is true, keeping the others in their order
+/// and with their values (see ScenarioValue: not by shifting them with assignments).
+template <class Drop>
+void remove_overrides_if(Scenario& scenario, Drop drop) {
+  std::vector<ParamAssignment> kept;
+  kept.reserve(scenario.overrides.size());
+  for (const ParamAssignment& a : scenario.overrides) {
+    if (!drop(a)) kept.push_back(a);
+  }
+  scenario.overrides.swap(kept);
+}
 
 /// The location of a YAML node in `file` (1-based line and column).
 [[nodiscard]] SourceLocation location_of(const YAML::Node& node, const std::string& file);
