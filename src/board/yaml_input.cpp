@@ -189,6 +189,10 @@ class ListStreamer final : public YAML::EventHandler {
   /// Whether the list went to the callback; then [begin, end) of `text` is the list's text.
   [[nodiscard]] bool streamed(const std::string& text, std::size_t& begin, std::size_t& end) const {
     if (!root_block_map_ || abandoned_ || phase_ != Phase::kDone) return false;
+    // yaml-cpp's marks count the bytes it decoded: streamed only for UTF-8 text without a
+    // byte-order mark (not UTF-16/32, which start with a zero byte or 0xFE/0xFF).
+    const auto byte = [&](std::size_t i) { return i < text.size() ? static_cast<unsigned char>(text[i]) : 0x20U; };
+    if (text.starts_with("\xEF\xBB\xBF") || byte(0) == 0 || byte(1) == 0 || byte(0) >= 0xFE) return false;
     begin = begin_;
     end = end_ == std::string::npos ? text.size() : end_;
     // The marks count bytes of the text as given (a byte-order mark would shift them): the list
