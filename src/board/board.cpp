@@ -362,21 +362,26 @@ std::pair<Component*, ParamBase*> Board::changeable_param(std::string_view compo
 
 void Board::set_param(std::string_view component_name, std::string_view param_name, const CompactValue& value,
                       TimeNs now) {
-  set_param(component_name, param_name, param_json(*changeable_param(component_name, param_name).second, value), now);
+  const auto [component, param] = changeable_param(component_name, param_name);
+  change_param(*component, *param, param_json(*param, value), now);
 }
 
 void Board::set_param(std::string_view component_name, std::string_view param_name, const json& value, TimeNs now) {
   const auto [component, param] = changeable_param(component_name, param_name);
-  const json before = param->value_json();
-  param->set_json(value);
-  component->on_param_changed(*param);
+  change_param(*component, *param, value, now);
+}
+
+void Board::change_param(Component& component, ParamBase& param, const json& value, TimeNs now) {
+  const json before = param.value_json();
+  param.set_json(value);
+  component.on_param_changed(param);
   events_->events.publish(now, Event{"param_change",
-                                     fmt::format("{}.{}: {} -> {}", component_name, param_name, before.dump(),
-                                                 param->value_json().dump()),
-                                     json{{"component", component_name},
-                                          {"param", param_name},
+                                     fmt::format("{}.{}: {} -> {}", component.name(), param.name(), before.dump(),
+                                                 param.value_json().dump()),
+                                     json{{"component", component.name()},
+                                          {"param", param.name()},
                                           {"old", before},
-                                          {"new", param->value_json()}}});
+                                          {"new", param.value_json()}}});
 }
 
 const Component* Board::stop_requester() const {

@@ -105,26 +105,39 @@ SourceLocation location_of(const YAML::Node& node, const std::string& file) {
   return SourceLocation{file, mark.line + 1, mark.column + 1};
 }
 
-nlohmann::json yaml_to_json(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Null:
-    case YAML::NodeType::Undefined:
+namespace {
+
+nlohmann::json lite_to_json(const YamlLite& node) {
+  switch (node.kind) {
+    case YamlLite::Kind::kNull:
       return nullptr;
-    case YAML::NodeType::Sequence: {
+    case YamlLite::Kind::kScalar:
+      return yaml_scalar_to_json(node.scalar, node.quoted);
+    case YamlLite::Kind::kSequence: {
       nlohmann::json array = nlohmann::json::array();
-      for (const auto& item : node) array.push_back(yaml_to_json(item));
+      for (const auto& item : node.items) array.push_back(lite_to_json(item));
       return array;
     }
-    case YAML::NodeType::Map: {
+    case YamlLite::Kind::kMap: {
       nlohmann::json object = nlohmann::json::object();
-      for (auto it = node.begin(); it != node.end(); ++it) object[it->first.as<std::string>()] = yaml_to_json(it->second);
+      for (std::size_t i = 0; i + 1 < node.items.size(); i += 2) object[node.items[i].scalar] = lite_to_json(node.items[i + 1]);
       return object;
     }
-    case YAML::NodeType::Scalar:
-      break;
   }
-  return yaml_scalar_to_json(node.Scalar(), node.Tag() == "!");
+  return nullptr;
 }
+
+CompactValue compact_value(const YamlLite& node) {
+  CompactValue v;
+  v.json = lite_to_json(node);
+  v.scalar = node.is_scalar();
+  if (v.scalar) v.text = node.scalar;
+  return v;
+}
+
+}  // namespace
+
+nlohmann::json yaml_to_json(const YAML::Node& node) { return lite_to_json(to_lite(node)); }
 
 nlohmann::json yaml_scalar_to_json(const std::string& s, bool quoted) {
   if (quoted) return s;  // always a string
@@ -160,13 +173,7 @@ nlohmann::json yaml_scalar_to_json(const std::string& s, bool quoted) {
   return s;
 }
 
-CompactValue compact_value(const YAML::Node& node) {
-  CompactValue v;
-  v.json = yaml_to_json(node);
-  v.scalar = node.IsScalar();
-  if (v.scalar) v.text = node.Scalar();
-  return v;
-}
+CompactValue compact_value(const YAML::Node& node) { return compact_value(to_lite(node)); }
 
 const ComponentSpec* Scenario::find_component(std::string_view name) const {
   for (const auto& c : components) {
@@ -282,26 +289,6 @@ void parse_connections(const Parser& p, const YAML::Node& root, Scenario& scenar
   for (const auto& entry : connections) scenario.connections.push_back(parse_connection(p, entry));
 }
 
-nlohmann::json lite_to_json(const YamlLite& node) {
-  switch (node.kind) {
-    case YamlLite::Kind::kNull:
-      return nullptr;
-    case YamlLite::Kind::kScalar:
-      return yaml_scalar_to_json(node.scalar, node.quoted);
-    case YamlLite::Kind::kSequence: {
-      nlohmann::json array = nlohmann::json::array();
-      for (const auto& item : node.items) array.push_back(lite_to_json(item));
-      return array;
-    }
-    case YamlLite::Kind::kMap: {
-      nlohmann::json object = nlohmann::json::object();
-      for (std::size_t i = 0; i + 1 < node.items.size(); i += 2) object[node.items[i].scalar] = lite_to_json(node.items[i + 1]);
-      return object;
-    }
-  }
-  return nullptr;
-}
-
 /// One entry of 'schedule' ({at: seconds, set: {component.param: value, ...}}): a change per
 /// assignment. Entries come from the event stream (load_yaml_streaming), or from the tree as
 /// YamlLite where the list stayed in it: one reading either way.
@@ -336,9 +323,7 @@ void parse_schedule_entry(const Parser& p, const YamlLite& entry, std::vector<Sc
     if (!split_endpoint(key.scalar, change.component, change.param)) {
       p.fail(key, fmt::format("{} must name a parameter as component.parameter", quote_excerpt(key.scalar)));
     }
-    change.value.json = lite_to_json(value);
-    change.value.scalar = value.is_scalar();
-    if (change.value.scalar) change.value.text = value.scalar;
+    change.value = compact_value(value);
     change.line = key.line;
     change.column = key.column;
     schedule.push_back(std::move(change));

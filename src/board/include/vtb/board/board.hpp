@@ -69,6 +69,8 @@ class Board {
   void check_schedule();
   /// The runtime-changeable parameter, or an InputError.
   [[nodiscard]] std::pair<Component*, ParamBase*> changeable_param(std::string_view component, std::string_view param) const;
+  /// Sets the value and tells the component and the board's event output.
+  void change_param(Component& component, ParamBase& param, const nlohmann::json& value, TimeNs now);
   void connect(const ConnectionSpec& connection);
   void build_frames();
   void compute_order();

@@ -9,6 +9,8 @@
 //     converted (yaml_to_json) or quoted; an alias inside its own anchor is refused;
 //   - nesting is at most kMaxYamlDepth levels deep (counting through aliases);
 //   - every mapping key is a scalar (a list, mapping, alias or empty key has no name to read).
+// load_yaml_streaming does the same and hands one top-level list (a scenario's schedule) over
+// entry by entry instead of putting it into the tree.
 
 #include <cstddef>
 #include <cstdint>
