@@ -1,4 +1,5 @@
 #include "vtb/localization/ambiguity_monitor.hpp"
+#include "vtb/localization/rigid_fit.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -49,29 +50,12 @@ Matching match_transformed(std::span<const Landmark> lms, const Pose2& t, double
   return r;
 }
 
-// The rigid transform that best maps the matched landmarks m onto their partners q (2-D Procrustes).
+// The rigid transform that best maps the matched landmarks m onto their partners q.
 Pose2 procrustes(std::span<const Landmark> lms, const std::vector<std::pair<std::size_t, std::size_t>>& pairs) {
-  double sx = 0, sy = 0, dx = 0, dy = 0;
-  for (auto [m, q] : pairs) {
-    sx += lms[m].x;
-    sy += lms[m].y;
-    dx += lms[q].x;
-    dy += lms[q].y;
-  }
-  const double np = static_cast<double>(pairs.size());
-  sx /= np, sy /= np, dx /= np, dy /= np;
-  double sxx = 0, sxy = 0;
-  for (auto [m, q] : pairs) {
-    const double ux = lms[m].x - sx, uy = lms[m].y - sy, vx = lms[q].x - dx, vy = lms[q].y - dy;
-    sxx += ux * vx + uy * vy;
-    sxy += ux * vy - uy * vx;
-  }
-  Pose2 t;
-  t.theta = std::atan2(sxy, sxx);
-  const double c = std::cos(t.theta), s = std::sin(t.theta);
-  t.x = dx - (c * sx - s * sy);
-  t.y = dy - (s * sx + c * sy);
-  return t;
+  std::vector<PointPair> points;
+  points.reserve(pairs.size());
+  for (auto [m, q] : pairs) points.push_back({lms[m].x, lms[m].y, lms[q].x, lms[q].y});
+  return fit_rigid(points);
 }
 
 struct Candidate {

@@ -115,6 +115,7 @@ struct LandmarkLikelihood::Scorer {
   double mx, my, c, s;
   double r2 = o.gate_radius_m * o.gate_radius_m;
   double best = 0.0;
+  double best_m2 = 0.0;
   std::uint32_t best_index = 0;
 
   [[gnu::always_inline]] void operator()(const LandmarkIndex::Entry& e) {
@@ -160,6 +161,7 @@ struct LandmarkLikelihood::Scorer {
     const double value = density * norm;
     if (value > best) {
       best = value;
+      best_m2 = m2;
       best_index = e.index;
     }
   }
@@ -291,16 +293,28 @@ std::optional<LandmarkLikelihood::Match> LandmarkLikelihood::best_match(const Pr
   return Match{index, ratio};
 }
 
-std::size_t LandmarkLikelihood::matched(const PreparedObservations& z, double x, double y, double theta) const {
+LandmarkLikelihood::Consistency LandmarkLikelihood::consistency(const PreparedObservations& z, double x, double y,
+                                                                double theta) const {
   const double c = std::cos(theta);
   const double s = std::sin(theta);
-  std::size_t count = 0;
+  Consistency r;
+  double nis = 0.0;
   for (const auto& o : z.items) {
     const double mx = x + c * o.x - s * o.y;
     const double my = y + s * o.x + c * o.y;
-    if (best_ratio(o, mx, my, c, s) > 1.0) ++count;
+    Scorer scorer{*this, o, mx, my, c, s};
+    index_.for_each_near(o.class_id, mx, my, o.gate_radius_m, scorer);
+    if (scorer.best * match_scale_ > 1.0) {
+      ++r.matched;
+      nis += scorer.best_m2;
+    }
   }
-  return count;
+  r.mean_nis = r.matched ? nis / static_cast<double>(r.matched) : 0.0;
+  return r;
+}
+
+std::size_t LandmarkLikelihood::matched(const PreparedObservations& z, double x, double y, double theta) const {
+  return consistency(z, x, y, theta).matched;
 }
 
 }  // namespace vtb::localization

@@ -49,6 +49,15 @@ std::string_view to_string(FilterMode mode) {
   return "?";
 }
 
+std::string_view to_string(LocalizationState state) {
+  switch (state) {
+    case LocalizationState::searching: return "searching";
+    case LocalizationState::ambiguous: return "ambiguous";
+    case LocalizationState::converged: return "converged";
+  }
+  return "?";
+}
+
 // --- Options ----------------------------------------------------------------------------------------
 
 void MotionNoise::validate() const {
@@ -60,6 +69,18 @@ void MotionNoise::validate() const {
   require_nonnegative("motion.heading_var_per_m", heading_var_per_m);
   require_nonnegative("motion.xy_var_per_s", xy_var_per_s);
   require_nonnegative("motion.heading_var_per_s", heading_var_per_s);
+}
+
+void EvidenceOptions::validate() const {
+  using detail::bad_option, detail::require_count, detail::require_nonnegative, detail::require_positive;
+  require_positive("evidence.mode_radius_m", mode_radius_m);
+  if (!(min_mode_mass > 0.0 && min_mode_mass <= 1.0)) throw bad_option("evidence.min_mode_mass", min_mode_mass, "in (0, 1]");
+  require_count("evidence.window", window);
+  if (!(min_matched_fraction >= 0.0 && min_matched_fraction <= 1.0))
+    throw bad_option("evidence.min_matched_fraction", min_matched_fraction, "in [0, 1]");
+  require_positive("evidence.max_mean_nis", max_mean_nis);
+  require_positive("evidence.min_log_ratio", min_log_ratio);
+  require_nonnegative("evidence.reachable_margin_m", reachable_margin_m);
 }
 
 void ParticleFilterOptions::validate() const {
@@ -97,13 +118,15 @@ void ParticleFilterOptions::validate() const {
   range_bias.validate();
   turn_rate_calibration.validate();
   ambiguity.validate();
+  candidates.validate();
+  evidence.validate();
 }
 
 std::string ParticleFilterSummary::brief() const {
   return fmt::format(
-      "mode {}, N {}, ESS {:.0f} ({:.0f}%), spread {:.3f} m / {:.3f} rad, updates {}, global iterations {}, "
+      "{}, mode {}, N {}, ESS {:.0f} ({:.0f}%), spread {:.3f} m / {:.3f} rad, updates {}, global iterations {}, "
       "resamplings {}, kidnaps {}, matched {}, quality {:.2f}/{:.2f}, {:.2f} ms/update",
-      to_string(mode), particle_count, ess, 100.0 * ess_fraction, spread_xy_m, spread_heading_rad, updates,
+      to_string(state), to_string(mode), particle_count, ess, 100.0 * ess_fraction, spread_xy_m, spread_heading_rad, updates,
       global_search_iterations, resamplings, kidnaps, last_matched, quality_fast, quality_slow,
       1e3 * mean_update_time_s());
 }
@@ -117,7 +140,8 @@ ParticleFilter::ParticleFilter(const LandmarkMap& map, ParticleFilterOptions opt
       pause_(options_.pause_recovery),
       range_bias_(options_.range_bias),
       turn_rate_(options_.turn_rate_calibration, options_.omega_scale_mean),
-      ambiguity_(map, options_.ambiguity, derive_seed(options_.seed, "ambiguity_shadows"), shadow_motion(options_)) {}
+      ambiguity_(map, options_.ambiguity, derive_seed(options_.seed, "ambiguity_shadows"), shadow_motion(options_)),
+      candidates_(map, options_.candidates) {}
 
 // --- Initialization -------------------------------------------------------------------------------
 
@@ -146,6 +170,8 @@ void ParticleFilter::initialize_uniform(const AreaOfInterest& a) {
     if (options_.estimate_omega_scale) omega_scale_[i] = options_.omega_scale_mean + options_.omega_scale_sigma * rng_.normal();
   }
   area_ = a;
+  window_ = SearchWindow{a.x_min, a.x_max, a.y_min, a.y_max, 0.5 * (a.heading_min_rad + a.heading_max_rad),
+                         0.5 * (a.heading_max_rad - a.heading_min_rad)};
   start_global_search();
 }
 
@@ -167,6 +193,9 @@ void ParticleFilter::initialize_around(const PosePrior& prior) {
     if (options_.estimate_omega_scale) omega_scale_[i] = options_.omega_scale_mean + options_.omega_scale_sigma * rng_.normal();
   }
   area_.reset();
+  const double r = 4.0 * prior.sigma_xy_m;
+  window_ = SearchWindow{prior.pose.x - r, prior.pose.x + r, prior.pose.y - r, prior.pose.y + r, prior.pose.theta,
+                         heading_known ? 4.0 * prior.sigma_heading_rad : std::numbers::pi};
   start_global_search();
 }
 
@@ -174,6 +203,13 @@ void ParticleFilter::initialize_around(const PosePrior& prior) {
 void ParticleFilter::start_global_search() {
   ambiguity_.reset();
   mode_ = FilterMode::global_search;
+  state_ = LocalizationState::searching;
+  modes_.clear();
+  rival_.reset();
+  rival_evidence_ = 0.0;
+  window_matched_.clear();
+  window_nis_.clear();
+  inconsistent_run_ = 0;
   global_iteration_ = 0;
   kidnap_.reset();
   turn_rate_.restart();
@@ -207,6 +243,9 @@ void ParticleFilter::predict(const Pose2& delta_odometry, double dt_s) {
   const bool calibrated = turn_rate_.enabled();
   const Pose2 delta = calibrated ? turn_rate_.calibrated(delta_odometry, dt_s) : delta_odometry;
   ambiguity_.move(delta, dt_s);
+  if (rival_) rival_ = *rival_ * delta;
+  for (auto& c : last_candidates_) c.pose = c.pose * delta;
+  driven_since_converged_m_ += std::hypot(delta.x, delta.y);
   move_particles(delta, dt_s, calibrated ? 1.0 / options_.omega_scale_mean : 1.0);
 }
 
@@ -268,6 +307,10 @@ UpdateReport ParticleFilter::update(std::span<const LocalLandmark> local_map) {
         mode_ == FilterMode::tracking && ambiguity_.active() ? std::optional(estimate().pose) : std::nullopt;
     // recover
     if (pause_.recover(x_, y_, theta_, mode_ == FilterMode::tracking, rng_)) ++summary_.pause_recoveries;
+    // candidates (the first global-search iterations)
+    if (mode_ == FilterMode::global_search && options_.candidates.enabled &&
+        global_iteration_ < options_.candidates.search_iterations)
+      seed_candidates(z);
     // weight
     const double predictive = weigh(z, report);
     // monitor
@@ -367,6 +410,30 @@ void ParticleFilter::reinitialize() {
   }
 }
 
+// The candidate search's poses seeded into the cloud: seed_fraction of the particles, shared
+// equally among the candidates, replace the least likely ones (before the first local map, when
+// all are equal, the last ones) and start at the best particle's log-weight; the local map then
+// weighs them with the rest.
+void ParticleFilter::seed_candidates(const PreparedObservations& z) {
+  last_candidates_ = candidates_.search(z, likelihood_, window_);
+  if (last_candidates_.empty()) return;
+  const CandidateSearchOptions& o = options_.candidates;
+  const std::size_t n = x_.size();
+  const auto count = std::min(n, static_cast<std::size_t>(std::ceil(o.seed_fraction * static_cast<double>(n))));
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = n - 1 - i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return log_weight_[a] < log_weight_[b]; });
+  const double top = *std::max_element(log_weight_.begin(), log_weight_.end());
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t i = order[k];
+    const Pose2& c = last_candidates_[k % last_candidates_.size()].pose;
+    x_[i] = c.x + o.seed_sigma_xy_m * rng_.normal();
+    y_[i] = c.y + o.seed_sigma_xy_m * rng_.normal();
+    theta_[i] = wrap_angle(c.theta + o.seed_sigma_heading_rad * rng_.normal());
+    log_weight_[i] = top;
+  }
+}
+
 // Eliminate below the rising threshold, regenerate around the survivors, until the particles
 // gather in one place.
 void ParticleFilter::global_search_iteration(UpdateReport& report) {
@@ -443,6 +510,19 @@ bool ParticleFilter::particles_gathered() const {
 }
 
 void ParticleFilter::enter_tracking() {
+  // The rival: the strongest other place the search saw, the cloud's second mode or a candidate
+  // (moved with the odometry since its search), scored against the estimate from now on.
+  cluster_modes();
+  const Pose2 here = estimate().pose;
+  const auto distinct = [&](const Pose2& p) {
+    return std::hypot(p.x - here.x, p.y - here.y) > options_.evidence.mode_radius_m;
+  };
+  rival_.reset();
+  for (std::size_t k = 1; k < modes_.size() && !rival_; ++k)
+    if (distinct(modes_[k].pose)) rival_ = modes_[k].pose;
+  for (const auto& c : last_candidates_)
+    if (!rival_ && distinct(c.pose)) rival_ = c.pose;
+  rival_evidence_ = 0.0;
   resample_to(options_.tracking_particle_count, ResamplingScheme::systematic, false);
   mode_ = FilterMode::tracking;
   kidnap_.reset();
@@ -496,15 +576,147 @@ void ParticleFilter::estimate_and_learn(const PreparedObservations& z, UpdateRep
     if (turn_rate_.update(new_belief, tracking, pose.theta, summary_.spread_heading_rad))
       ++summary_.turn_rate_calibration_samples;
     if (tracking && !new_belief) range_bias_.learn(z, pose, summary_.spread_xy_m, likelihood_);
-    report.matched = likelihood_.matched(z, pose.x, pose.y, pose.theta);
+    judge(z, report);
   }
   report.ess = summary_.ess;
   report.mode = mode_;
+  report.state = state_;
+  summary_.state = state_;
+  summary_.rival_evidence = rival_ ? rival_evidence_ : 0.0;
+  estimate_.state = state_;
+  estimate_.confident = confident();
   summary_.observations_used += report.used;
   summary_.observations_nonfinite += report.skipped_nonfinite;
   summary_.observations_unknown_class += report.skipped_unknown_class;
   summary_.last_matched = report.matched;
   ++summary_.updates;
+}
+
+// The evidence's verdict on this local map (see LocalizationState): consistency at the estimate
+// over the window, the rival's log-likelihood ratio while tracking, the cloud's modes during the
+// search; an estimate that stopped fitting for lost_after maps starts a search over the area
+// reachable since the last converged estimate.
+void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) {
+  const EvidenceOptions& o = options_.evidence;
+  const Pose2 pose = estimate_.pose;
+  const auto fit = likelihood_.consistency(z, pose.x, pose.y, pose.theta);
+  report.matched = fit.matched;
+  report.matched_fraction = static_cast<double>(fit.matched) / static_cast<double>(z.size());
+  report.mean_nis = fit.mean_nis;
+  const bool fits = report.matched_fraction >= o.min_matched_fraction && fit.matched > 0 && fit.mean_nis <= o.max_mean_nis;
+  window_matched_.push_back(report.matched_fraction);
+  window_nis_.push_back(fit.matched > 0 ? fit.mean_nis : 2.0 * o.max_mean_nis);
+  if (window_matched_.size() > o.window) {
+    window_matched_.erase(window_matched_.begin());
+    window_nis_.erase(window_nis_.begin());
+  }
+  const auto mean = [](const std::vector<double>& v) {
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    return sum / static_cast<double>(v.size());
+  };
+  const bool consistent = mean(window_matched_) >= o.min_matched_fraction && mean(window_nis_) <= o.max_mean_nis;
+
+  if (mode_ != FilterMode::tracking) {
+    cluster_modes();
+    const auto plausible = std::count_if(modes_.begin(), modes_.end(),
+                                         [&](const BeliefMode& m) { return m.mass >= o.min_mode_mass; });
+    state_ = plausible >= 2 ? LocalizationState::ambiguous : LocalizationState::searching;
+    return;
+  }
+  if (rival_) {
+    const Pose2 main = CandidateSearch::refine(z, likelihood_, pose, 2);
+    rival_ = CandidateSearch::refine(z, likelihood_, *rival_, 2);
+    rival_evidence_ += likelihood_.log_likelihood(z, main.x, main.y, main.theta) -
+                       likelihood_.log_likelihood(z, rival_->x, rival_->y, rival_->theta);
+  }
+  modes_.assign(1, BeliefMode{pose, 1.0});
+  if (rival_) modes_.push_back(BeliefMode{*rival_, 0.0});
+  inconsistent_run_ = fits ? 0 : inconsistent_run_ + 1;
+  // The rival explains the maps clearly better: it takes over (with require_evidence; else the
+  // AmbiguityMonitor alone switches, as before the evidence state).
+  if (o.require_evidence && rival_ && rival_evidence_ < -o.min_log_ratio) {
+    switch_to_alternative(*rival_);
+    report.kidnapped = true;
+    refresh_summary();
+    return;
+  }
+  if (o.lost_after > 0 && inconsistent_run_ >= o.lost_after) {
+    ++summary_.lost;
+    report.kidnapped = true;
+    if (last_converged_) {
+      const double r = driven_since_converged_m_ + o.reachable_margin_m;
+      AreaOfInterest reach{last_converged_->x - r, last_converged_->x + r, last_converged_->y - r, last_converged_->y + r};
+      if (area_) {
+        reach.x_min = std::max(reach.x_min, area_->x_min);
+        reach.x_max = std::min(reach.x_max, area_->x_max);
+        reach.y_min = std::max(reach.y_min, area_->y_min);
+        reach.y_max = std::min(reach.y_max, area_->y_max);
+        reach.heading_min_rad = area_->heading_min_rad;
+        reach.heading_max_rad = area_->heading_max_rad;
+        if (!(reach.x_min < reach.x_max) || !(reach.y_min < reach.y_max)) reach = *area_;
+      }
+      const auto area = area_;
+      initialize_uniform(reach);
+      area_ = area;
+    } else {
+      reinitialize();
+    }
+    refresh_summary();
+    return;
+  }
+  if (!consistent) {
+    state_ = LocalizationState::searching;
+  } else if (rival_ && rival_evidence_ < o.min_log_ratio) {
+    state_ = LocalizationState::ambiguous;
+  } else {
+    state_ = LocalizationState::converged;
+    last_converged_ = pose;
+    driven_since_converged_m_ = 0.0;
+  }
+}
+
+// The cloud's places: particles by weight (the heaviest 4096), each joining the first mode whose
+// first particle is within mode_radius_m, at most 32 modes; heaviest first.
+void ParticleFilter::cluster_modes() {
+  constexpr std::size_t kTop = 4096, kMaxModes = 32;
+  modes_.clear();
+  const std::size_t n = x_.size();
+  if (n == 0) return;
+  const std::vector<double> w = normalized_weights();
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  const auto heavier = [&](std::size_t a, std::size_t b) { return w[a] != w[b] ? w[a] > w[b] : a < b; };
+  const std::size_t top = std::min(n, kTop);
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(top), order.end(), heavier);
+  struct Acc {
+    double x0, y0, sw, sx, sy, sc, ss;
+  };
+  std::vector<Acc> acc;
+  const double r2 = options_.evidence.mode_radius_m * options_.evidence.mode_radius_m;
+  for (std::size_t k = 0; k < top; ++k) {
+    const std::size_t i = order[k];
+    Acc* into = nullptr;
+    for (auto& a : acc) {
+      if ((x_[i] - a.x0) * (x_[i] - a.x0) + (y_[i] - a.y0) * (y_[i] - a.y0) <= r2) {
+        into = &a;
+        break;
+      }
+    }
+    if (!into) {
+      if (acc.size() >= kMaxModes) continue;
+      acc.push_back({x_[i], y_[i], 0, 0, 0, 0, 0});
+      into = &acc.back();
+    }
+    into->sw += w[i];
+    into->sx += w[i] * x_[i];
+    into->sy += w[i] * y_[i];
+    into->sc += w[i] * std::cos(theta_[i]);
+    into->ss += w[i] * std::sin(theta_[i]);
+  }
+  for (const auto& a : acc)
+    if (a.sw > 0.0) modes_.push_back(BeliefMode{Pose2{a.sx / a.sw, a.sy / a.sw, std::atan2(a.ss, a.sc)}, a.sw});
+  std::stable_sort(modes_.begin(), modes_.end(), [](const BeliefMode& a, const BeliefMode& b) { return a.mass > b.mass; });
 }
 
 // --- Estimate ---------------------------------------------------------------------------------------
@@ -518,9 +730,15 @@ std::vector<double> ParticleFilter::normalized_weights() const {
   return w;
 }
 
+bool ParticleFilter::confident() const {
+  return options_.evidence.require_evidence ? state_ == LocalizationState::converged : mode_ == FilterMode::tracking;
+}
+
 PoseEstimate ParticleFilter::estimate() const {
   PoseEstimate e;
   e.mode = mode_;
+  e.state = state_;
+  e.confident = confident();
   const std::size_t n = x_.size();
   if (n == 0) {
     e.covariance = Mat3::Zero();

@@ -69,7 +69,8 @@ GpsFix fix_from_estimate(const PoseEstimate& e, double map_variance_m2) {
     fix.heading_variance_rad2 = 1e6;
     return fix;
   }
-  fix.status = e.mode == FilterMode::tracking ? GpsFix::Status::kEstimate : GpsFix::Status::kNoFix;
+  // A pose only when the filter is confident (require_evidence: converged; else tracking).
+  fix.status = e.confident ? GpsFix::Status::kEstimate : GpsFix::Status::kNoFix;
   fix.position = {e.pose.x, e.pose.y, 0.0};
   fix.covariance = {e.covariance(0, 0) + map_variance_m2, e.covariance(0, 1), 0.0, e.covariance(1, 0),
                     e.covariance(1, 1) + map_variance_m2, 0.0, 0.0, 0.0, 1e6};  // z is not estimated
@@ -254,6 +255,52 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context) : Compon
       .range(0, 1e6)
       .doc("> 0: each self-similar alternative is a tracked cloud of this many particles (scored as fairly as "
            "the main cloud); 0 = a fixed 5x5x5 grid around the transformed estimate");
+  bind("candidate_search", options_.filter.candidates.enabled)
+      .doc("global search: pose candidates from pairs of detected landmarks looked up in an index of the map's "
+           "pairs, verified on the whole local map and seeded into the cloud (scales with the map)");
+  bind("candidate_pair_min_m", options_.filter.candidates.pair_min_m)
+      .unit("m")
+      .range(1e-3, 1e4)
+      .doc("distance band of the indexed landmark pairs: shortest");
+  bind("candidate_pair_max_m", options_.filter.candidates.pair_max_m)
+      .unit("m")
+      .range(1e-3, 1e4)
+      .doc("distance band of the indexed landmark pairs: longest (index memory grows with its area)");
+  bind("candidate_query_pairs", options_.filter.candidates.query_pairs)
+      .range(1, 1e4)
+      .doc("local landmark pairs looked up per search");
+  bind("candidate_refine_count", options_.filter.candidates.refine_count)
+      .range(1, 1e6)
+      .doc("best hypotheses (after the prefilter) refined and verified on the whole local map");
+  bind("candidate_max", options_.filter.candidates.max_candidates)
+      .range(1, 1e4)
+      .doc("distinct candidates kept and seeded");
+  bind("candidate_search_iterations", options_.filter.candidates.search_iterations)
+      .range(1, 1e6)
+      .doc("global-search iterations (local maps) that search for candidates");
+  bind("candidate_seed_fraction", options_.filter.candidates.seed_fraction)
+      .range(1e-9, 1.0)
+      .doc("share of the particles seeded around the candidates");
+  bind("require_evidence", options_.filter.evidence.require_evidence)
+      .doc("give the estimate as a fix only when the evidence says converged (matches consistent with their "
+           "covariances over the window, clearly better than the rival); else whenever the filter tracks");
+  bind("evidence_max_mean_nis", options_.filter.evidence.max_mean_nis)
+      .range(1e-6, 1e6)
+      .doc("consistent: mean normalized innovation squared of the matched sightings at most this (about 2 "
+           "where the model holds)");
+  bind("evidence_min_matched_fraction", options_.filter.evidence.min_matched_fraction)
+      .range(0.0, 1.0)
+      .doc("consistent: at least this share of the sightings matched at the estimate");
+  bind("evidence_window", options_.filter.evidence.window)
+      .range(1, 1e6)
+      .doc("local maps averaged by the consistency test");
+  bind("evidence_min_log_ratio", options_.filter.evidence.min_log_ratio)
+      .range(1e-6, 1e6)
+      .doc("converged: the estimate explains the maps since convergence this much better than its rival [nats]");
+  bind("evidence_lost_after", options_.filter.evidence.lost_after)
+      .range(0, 1e9)
+      .doc("tracking but inconsistent for this many local maps in a row: search again over the area reachable "
+           "since the last converged estimate; 0 = never");
   bind("global_search_covariance_scale", options_.filter.global_search_covariance_scale)
       .range(1.0, 1e6)
       .doc("global search only: observation covariances times this (a tempered "
@@ -455,7 +502,11 @@ void VisualGpsComponent::on_landmarks(const Sample<LandmarkObservations>& sample
   const UpdateReport r = filter_->update(converted.local);
   ++updates_;
   observations_used_ += r.used;
-  if (r.mode == FilterMode::tracking && !convergence_time_s_) convergence_time_s_ = t - first_input_s_.value_or(t);
+  if (filter_->confident() && !convergence_time_s_) convergence_time_s_ = t - first_input_s_.value_or(t);
+  // Time in each state: each update's state holds until the next update.
+  if (last_update_s_) state_time_s_[static_cast<std::size_t>(last_state_)] += t - *last_update_s_;
+  last_update_s_ = t;
+  last_state_ = r.state;
   publish_fix(sample.stamp, nullptr);
   publish_statistics(sample.stamp, r, converted.skipped());
 }
@@ -496,6 +547,13 @@ void VisualGpsComponent::publish_statistics(TimeNs stamp, const UpdateReport& r,
   fs.updates = updates_;
   fs.kidnaps = s.kidnaps + s.mode_switches;
   fs.jumps = jumps_->jumps();
+  fs.state = std::string(to_string(r.state));
+  fs.mean_nis = r.mean_nis;
+  fs.rival_evidence = s.rival_evidence;
+  for (const auto& m : filter_->modes()) {
+    if (fs.modes.size() >= 8) break;
+    fs.modes.push_back({m.pose.x, m.pose.y, m.pose.theta, m.mass});
+  }
   stats_out_.publish(stamp, std::move(fs));
 }
 
@@ -531,6 +589,10 @@ json VisualGpsComponent::report() const {
   r["nonfinite_estimates"] = nonfinite_estimates_;
   // since the first odometry sample (the first local map without odometry)
   r["convergence_time_s"] = convergence_time_s_ ? json(*convergence_time_s_) : json(nullptr);
+  r["state"] = filter_ ? std::string(to_string(filter_->state())) : std::string("searching");
+  r["time_searching_s"] = state_time_s_[0];
+  r["time_ambiguous_s"] = state_time_s_[1];
+  r["time_converged_s"] = state_time_s_[2];
   return r;
 }
 

@@ -404,9 +404,22 @@ TEST(VisualGpsComponent, FilterStatisticsRoundTripsThroughJson) {
   s.spread_xy_m = 0.04;
   s.kidnaps = 2;
   s.jumps = 1;
+  s.state = "ambiguous";
+  s.mean_nis = 1.75;
+  s.rival_evidence = -3.5;
+  s.modes = {{10.0, -2.0, 0.5, 0.6}, {-40.0, 7.5, -2.5, 0.375}};
   using Traits = PayloadTraits<::vtb::FilterStatistics>;
   EXPECT_EQ(Traits::from_json(Traits::to_json(s)), s);
   EXPECT_THROW((void)Traits::from_json(nlohmann::json{{"mode", 3}}), InputError);
+  // A recording made before the state existed still reads: no state, no modes.
+  nlohmann::json old = Traits::to_json(s);
+  for (const char* key : {"state", "mean_nis", "rival_evidence", "modes"}) old.erase(key);
+  const auto read = Traits::from_json(old);
+  EXPECT_EQ(read.state, "");
+  EXPECT_TRUE(read.modes.empty());
+  EXPECT_EQ(read.particle_count, 3000U);
+  old["modes"] = 3;
+  EXPECT_THROW((void)Traits::from_json(old), InputError);
 }
 
 }  // namespace

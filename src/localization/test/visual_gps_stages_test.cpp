@@ -233,9 +233,11 @@ TEST(JumpMonitor, EstimatesFarFromGpsOrCompassAreJumps) {
   EXPECT_THROW(JumpMonitor(JumpOptions{0.0}), InputError);
 }
 
+// A fix for a confident estimate (tracking, or converged with require_evidence), else a no-fix.
 TEST(VisualGpsFix, TrackingEstimateWithTheMapErrorAddedAndNoFixOtherwise) {
   PoseEstimate e;
   e.mode = FilterMode::tracking;
+  e.confident = true;
   e.pose = Pose2{1.0, 2.0, 0.3};
   e.covariance << 0.01, 0.002, 0.0, 0.002, 0.02, 0.0, 0.0, 0.0, 0.001;
   const GpsFix f = fix_from_estimate(e, 0.05);
@@ -246,10 +248,10 @@ TEST(VisualGpsFix, TrackingEstimateWithTheMapErrorAddedAndNoFixOtherwise) {
   EXPECT_EQ(f.covariance[1], 0.002);
   EXPECT_EQ(f.heading_rad, 0.3);
   EXPECT_TRUE(f.has_heading);
-  e.mode = FilterMode::global_search;
+  e.confident = false;  // e.g. tracking but not converged, with require_evidence
   EXPECT_EQ(fix_from_estimate(e, 0.0).status, GpsFix::Status::kNoFix);
   e.pose.x = std::numeric_limits<double>::quiet_NaN();
-  e.mode = FilterMode::tracking;
+  e.confident = true;
   const GpsFix bad = fix_from_estimate(e, 0.0);
   EXPECT_EQ(bad.status, GpsFix::Status::kNoFix);
   EXPECT_EQ(bad.covariance[0], 1e6);

@@ -107,6 +107,16 @@ class LandmarkLikelihood {
   /// Number of observations that a pose explains better than clutter (matched landmarks).
   [[nodiscard]] std::size_t matched(const PreparedObservations& z, double x, double y, double theta) const;
 
+  /// How a pose's matches fit their covariances: the matched observations (as matched()) and the
+  /// mean of their normalized innovation squared (position Mahalanobis distance squared to the
+  /// landmark that explains them best, against S = observation + map covariance; about 2 where
+  /// the model holds, larger where the matches are chance neighbours within the gate).
+  struct Consistency {
+    std::size_t matched = 0;
+    double mean_nis = 0.0;  ///< 0 when nothing matched
+  };
+  [[nodiscard]] Consistency consistency(const PreparedObservations& z, double x, double y, double theta) const;
+
   /// log(floor): the value of one unmatched observation.
   [[nodiscard]] double log_floor() const { return log_floor_; }
   [[nodiscard]] const LikelihoodOptions& options() const { return options_; }

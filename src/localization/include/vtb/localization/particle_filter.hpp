@@ -11,6 +11,9 @@
 //             TurnRateCalibration (optional) supplies the calibrated turn;
 //   recover   PauseRecovery (optional): after a sighting pause, part of the cloud is spread by
 //             what the odometry may have got wrong in it;
+//   candidates CandidateSearch (optional): during the first global-search iterations, poses from
+//             the local map's landmark pairs looked up in the map's pair index, verified on the
+//             whole local map, seeded into the cloud;
 //   weight    each particle scores the local map against the global map (LandmarkLikelihood);
 //             during the global search optionally on a tempered likelihood
 //             (global_search_covariance_scale);
@@ -25,7 +28,10 @@
 //   tracking  resample (scheme by name) when the effective sample size is low;
 //   estimate  weighted mean, circular mean heading, 3x3 covariance; at the estimate the stages
 //             learn: PauseRecovery's pivot, TurnRateCalibration's heading sample and
-//             RangeBiasLearner's per-landmark range bias (optional, pushed into the likelihood).
+//             RangeBiasLearner's per-landmark range bias (optional, pushed into the likelihood);
+//   judge     the evidence's verdict (LocalizationState): the cloud's modes while searching; while
+//             tracking the matches' consistency at the estimate and the log-likelihood ratio
+//             over the rival place; optionally a new search when the estimate stopped fitting.
 //
 // Ownership: the filter owns its particles, its likelihood model (with its own copy of the map's
 // geometry in a spatial index), its stages (plain values) and its random streams; it keeps no
@@ -47,6 +53,7 @@
 #include "vtb/core/geometry.hpp"
 #include "vtb/core/random.hpp"
 #include "vtb/localization/ambiguity_monitor.hpp"
+#include "vtb/localization/candidate_search.hpp"
 #include "vtb/localization/kidnap_monitor.hpp"
 #include "vtb/localization/landmark_map.hpp"
 #include "vtb/localization/likelihood.hpp"
@@ -61,6 +68,46 @@ namespace vtb::localization {
 
 enum class FilterMode { uninitialized, global_search, tracking };
 [[nodiscard]] std::string_view to_string(FilterMode mode);
+
+/// What the evidence says about the estimate (the filter's answer, beside its mechanics' mode):
+/// searching (no supported place yet, or the estimate stopped fitting), ambiguous (two or more
+/// places remain plausible: the candidates, never one confident pose), converged (one place, its
+/// matches consistent with their covariances and clearly better than any rival).
+enum class LocalizationState { searching, ambiguous, converged };
+[[nodiscard]] std::string_view to_string(LocalizationState state);
+
+/// One place the belief holds: a cluster of particles (or a rival hypothesis) and its mass.
+struct BeliefMode {
+  Pose2 pose;
+  double mass = 0.0;  ///< share of the particle weight (0 for a rival outside the cloud)
+};
+
+/// When the evidence calls the estimate converged (EvidenceOptions of ParticleFilterOptions).
+struct EvidenceOptions {
+  /// The estimate is given as a fix only when converged (else: whenever the filter tracks). The
+  /// state is computed and published either way. Off by default: the consistency thresholds
+  /// below are calibrated on the forest's laser tree detections (NIS ~1.5-2 at the truth, 4-5 at
+  /// a wrong place); the Mars rock detections fit their covariances less well (NIS 3-4 at the
+  /// truth) and would never be called converged.
+  bool require_evidence = false;
+  double mode_radius_m = 2.0;          ///< particles within this of a mode's first particle join it [m], > 0
+  double min_mode_mass = 0.05;         ///< a mode with this share of the weight is plausible, (0, 1]
+  std::size_t window = 5;              ///< local maps of the consistency averages, > 0
+  double min_matched_fraction = 0.3;   ///< of the used observations, matched at the estimate, [0, 1]
+  /// Mean NIS of the matched ones: about 2 where the model holds (2 degrees of freedom, a little
+  /// less for the gate), 4-5 for chance neighbours at a wrong place in a dense stand. > 0.
+  double max_mean_nis = 3.0;
+  /// Evidence over the rival place [nats], > 0; with require_evidence a rival that wins by as much
+  /// takes over (a new search around it).
+  double min_log_ratio = 10.0;
+  /// Tracking and inconsistent for this many local maps in a row: a new global search over the
+  /// area reachable since the last converged estimate (0 = never).
+  std::size_t lost_after = 0;
+  double reachable_margin_m = 5.0;     ///< added to the distance driven since the last converged estimate [m], >= 0
+
+  /// Throws InputError naming the first bad field ("evidence.<field>").
+  void validate() const;
+};
 
 /// Rectangle (map frame) and heading interval for a global initialization.
 struct AreaOfInterest {
@@ -119,6 +166,10 @@ struct ParticleFilterOptions {
   /// identities, the true mode against a well-placed mirror image). Tracking uses the covariances
   /// as given. 1 = off.
   double global_search_covariance_scale = 1.0;
+  /// Pose candidates from the local map's landmark constellations, seeded into the cloud during
+  /// the first global-search iterations (see CandidateSearch; off by default).
+  CandidateSearchOptions candidates;
+  EvidenceOptions evidence;  ///< see LocalizationState
 
   // --- Tracking
   ResamplingScheme resampling = ResamplingScheme::systematic;  ///< parse_resampling_scheme()
@@ -145,6 +196,9 @@ struct PoseEstimate {
   double omega_scale = 1.0;  ///< weighted mean angular-rate scale (calibrated scale included)
   double omega_bias_radps = 0.0;  ///< calibrated angular-rate bias (TurnRateCalibration)
   FilterMode mode = FilterMode::uninitialized;
+  LocalizationState state = LocalizationState::searching;
+  /// Given as a pose (a fix): converged with EvidenceOptions::require_evidence, else tracking.
+  bool confident = false;
 };
 
 /// What one update did.
@@ -159,14 +213,18 @@ struct UpdateReport {
   bool resampled = false;
   bool eliminated = false;    ///< global search elimination happened
   bool converged = false;     ///< switched global search -> tracking in this update
-  bool kidnapped = false;     ///< re-initialized in this update (kidnap or self-similar alternative)
+  bool kidnapped = false;     ///< re-initialized in this update (kidnap, rival or self-similar alternative)
   FilterMode mode = FilterMode::uninitialized;  ///< after the update
+  LocalizationState state = LocalizationState::searching;  ///< after the update
+  double matched_fraction = 0.0;  ///< matched / used at the estimate
+  double mean_nis = 0.0;          ///< of the matched observations at the estimate
 };
 
 /// The filter's running summary (Ceres-style): counts, the state after the latest update, timings.
 /// (The recorded payload vtb::FilterStatistics is made from it by the Visual GPS component.)
 struct ParticleFilterSummary {
   FilterMode mode = FilterMode::uninitialized;
+  LocalizationState state = LocalizationState::searching;
   std::size_t particle_count = 0;
   double ess = 0.0;
   double ess_fraction = 0.0;
@@ -179,7 +237,9 @@ struct ParticleFilterSummary {
   std::size_t resamplings = 0;
   std::size_t convergences = 0;
   std::size_t kidnaps = 0;
-  std::size_t mode_switches = 0;  ///< re-initializations around a self-similar alternative
+  std::size_t mode_switches = 0;  ///< re-initializations around a self-similar alternative or a rival
+  std::size_t lost = 0;           ///< new searches after the estimate stopped fitting (EvidenceOptions::lost_after)
+  double rival_evidence = 0.0;    ///< log-likelihood ratio of the estimate over its rival [nats], 0 = none
   std::size_t pause_recoveries = 0;  ///< updates after a sighting pause that spread the cloud
   std::size_t turn_rate_calibration_samples = 0;  ///< used by the turn-rate calibration
   std::size_t observations_used = 0;
@@ -233,6 +293,16 @@ class ParticleFilter {
   [[nodiscard]] const RangeBiasLearner& range_bias_learner() const { return range_bias_; }
   [[nodiscard]] const TurnRateCalibration& turn_rate_calibration() const { return turn_rate_; }
   [[nodiscard]] const AmbiguityMonitor& ambiguity_monitor() const { return ambiguity_; }
+  [[nodiscard]] const CandidateSearch& candidate_search() const { return candidates_; }
+  /// The candidates of the latest search (best first; empty when none ran in the latest update).
+  [[nodiscard]] std::span<const PoseCandidate> candidates() const { return last_candidates_; }
+  /// The evidence's verdict after the latest update.
+  [[nodiscard]] LocalizationState state() const { return state_; }
+  /// The estimate is given as a pose (PoseEstimate::confident).
+  [[nodiscard]] bool confident() const;
+  /// The places the belief holds, heaviest first (the cloud's clusters; while tracking with a
+  /// rival, the rival follows with mass 0).
+  [[nodiscard]] std::span<const BeliefMode> modes() const { return modes_; }
 
   /// Read-only particle view (structure of arrays) for tests and viewers.
   struct ParticlesView {
@@ -254,6 +324,7 @@ class ParticleFilter {
                UpdateReport& report);
   void switch_to_alternative(const Pose2& alternative);
   void reinitialize();
+  void seed_candidates(const PreparedObservations& z);
   void global_search_iteration(UpdateReport& report);
   void eliminate_and_regenerate(UpdateReport& report);
   [[nodiscard]] bool particles_gathered() const;
@@ -261,6 +332,8 @@ class ParticleFilter {
   void tracking_step(UpdateReport& report);
   void resample_to(std::size_t count, ResamplingScheme scheme, bool roughen);
   void estimate_and_learn(const PreparedObservations& z, UpdateReport& report);
+  void judge(const PreparedObservations& z, UpdateReport& report);  // sets report.matched
+  void cluster_modes();
   // --- Estimate
   [[nodiscard]] std::vector<double> normalized_weights() const;
   void refresh_summary();
@@ -277,10 +350,22 @@ class ParticleFilter {
   RangeBiasLearner range_bias_;
   TurnRateCalibration turn_rate_;
   AmbiguityMonitor ambiguity_;  // owns the shadow clouds' stream
+  CandidateSearch candidates_;
 
   // Belief.
   FilterMode mode_ = FilterMode::uninitialized;
   std::optional<AreaOfInterest> area_;
+  SearchWindow window_;  // where the candidate search looks (the initialization's area or prior)
+  std::vector<PoseCandidate> last_candidates_;
+  // Evidence.
+  LocalizationState state_ = LocalizationState::searching;
+  std::vector<BeliefMode> modes_;
+  std::optional<Pose2> rival_;           // while tracking: the strongest other place, moved by odometry
+  double rival_evidence_ = 0.0;          // sum of log p(z | estimate) - log p(z | rival)
+  std::vector<double> window_matched_, window_nis_;  // last EvidenceOptions::window local maps
+  std::size_t inconsistent_run_ = 0;     // local maps in a row that did not fit
+  std::optional<Pose2> last_converged_;  // estimate at the latest converged update
+  double driven_since_converged_m_ = 0.0;
   std::vector<double> x_, y_, theta_, omega_scale_, log_weight_, log_likelihood_;
   std::size_t global_iteration_ = 0;  // iterations since the last (re)initialization
   PoseEstimate estimate_;             // at the latest update / initialization

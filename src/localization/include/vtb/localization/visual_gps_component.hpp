@@ -34,6 +34,7 @@
 // Parameters bind to the fields of VisualGpsOptions (one declaration each; the defaults are the
 // Options structs' own).
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -140,7 +141,10 @@ class VisualGpsComponent final : public Component {
   std::uint64_t fixes_ = 0;
   std::uint64_t nonfinite_estimates_ = 0;
   std::optional<double> first_input_s_;       // first odometry (or local map) time
-  std::optional<double> convergence_time_s_;  // since first_input_s_
+  std::optional<double> convergence_time_s_;  // since first_input_s_ (first converged update)
+  std::optional<double> last_update_s_;
+  LocalizationState last_state_ = LocalizationState::searching;
+  std::array<double, 3> state_time_s_{};      // searching, ambiguous, converged (until the latest update)
 };
 
 /// Adds localization.visual_gps and the `map:` scenario section.

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "vtb/board/payload.hpp"
 
@@ -24,6 +25,17 @@ struct FilterStatistics {
   std::uint64_t updates = 0;               ///< updates so far
   std::uint64_t kidnaps = 0;               ///< re-initializations so far (kidnap + ambiguity switches)
   std::uint64_t jumps = 0;                 ///< estimates inconsistent with GPS / compass so far
+  /// The evidence's verdict: "searching", "ambiguous" or "converged" (empty in recordings made
+  /// before it existed).
+  std::string state;
+  double mean_nis = 0.0;        ///< mean normalized innovation squared of the matched observations
+  double rival_evidence = 0.0;  ///< log-likelihood ratio of the estimate over its rival [nats], 0 = none
+  /// The places the belief holds (map frame), heaviest first: one pose per mode with its mass.
+  struct Mode {
+    double x_m = 0.0, y_m = 0.0, heading_rad = 0.0, mass = 0.0;
+    friend bool operator==(const Mode&, const Mode&) = default;
+  };
+  std::vector<Mode> modes;
   friend bool operator==(const FilterStatistics&, const FilterStatistics&) = default;
 };
 

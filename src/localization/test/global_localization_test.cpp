@@ -1,0 +1,237 @@
+// Global localization on a stand too large for uniform particles: the candidate search, the
+// evidence state (searching / ambiguous / converged) and "never confidently wrong".
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <tbb/global_control.h>
+
+#include "vtb/core/error.hpp"
+#include "vtb/core/random.hpp"
+#include "vtb/localization/candidate_search.hpp"
+#include "vtb/localization/particle_filter.hpp"
+
+using namespace vtb;
+using namespace vtb::localization;
+
+namespace {
+
+// A dense stand: trees about every 2.5 m (uniform over the square), the map's positions off by
+// 0.3 m, 5 % of the trees missing from it; a 360-degree sensor of 15 m range.
+struct Stand {
+  struct Tree {
+    double x, y, diameter;
+  };
+  std::vector<Tree> trees;
+  LandmarkMap map;
+  double extent;
+  static constexpr double kRange = 15.0;
+
+  explicit Stand(double extent_m, std::uint64_t seed = 3) : extent(extent_m) {
+    RandomStream rng(seed);
+    map.intern_class("tree");
+    const auto count = static_cast<int>(extent * extent / 6.25);
+    std::uint32_t id = 1;
+    for (int i = 0; i < count; ++i) {
+      const Tree t{rng.uniform(0, extent), rng.uniform(0, extent), rng.uniform(0.15, 0.5)};
+      trees.push_back(t);
+      if (rng.bernoulli(0.05)) continue;
+      map.add(Landmark{id++, 0, t.x + 0.3 * rng.normal(), t.y + 0.3 * rng.normal(), 0.0,
+                       std::max(0.05, t.diameter * (1.0 + 0.1 * rng.normal())), 0.0, 0.3});
+    }
+  }
+
+  LocalLandmarkMap observe(const Pose2& pose, RandomStream& rng) const {
+    LocalLandmarkMap local;
+    const Pose2 inv = pose.inverse();
+    for (const auto& t : trees) {
+      const Vec2 p = inv * Vec2(t.x, t.y);
+      const double r = p.norm();
+      if (r > kRange || r < 0.5 || !rng.bernoulli(0.9)) continue;
+      auto o = LocalLandmark::from_range_bearing(0, r + 0.03 * rng.normal(), std::atan2(p.y(), p.x()) + 0.003 * rng.normal(),
+                                                 0.03, 0.003);
+      o.diameter = std::max(0.05, t.diameter + 0.03 * rng.normal());
+      o.sigma_diameter = 0.03;
+      local.push_back(o);
+    }
+    return local;
+  }
+};
+
+ParticleFilterOptions options(bool candidates) {
+  ParticleFilterOptions o;
+  o.global_particle_count = 20000;
+  o.tracking_particle_count = 1000;
+  o.seed = 11;
+  o.likelihood.clutter_density_per_m2 = 1.0 / 700.0;  // about one over the sensed area
+  o.candidates.enabled = candidates;
+  o.evidence.require_evidence = true;
+  return o;
+}
+
+double distance(const Pose2& a, const Pose2& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+}  // namespace
+
+// The true pose is among the candidates, first, to within the map's error, whatever the heading;
+// the same candidates with one and two threads and on a second call.
+TEST(CandidateSearch, FindsTheTruePoseFirstWithoutAHeadingPrior) {
+  const Stand stand(200.0);
+  CandidateSearchOptions co;
+  co.enabled = true;
+  CandidateSearch search(stand.map, co);
+  EXPECT_GT(search.pair_count(), stand.map.size());
+  const LandmarkLikelihood likelihood(stand.map, options(true).likelihood);
+  RandomStream rng(5);
+  int first = 0;
+  for (const Pose2 truth : {Pose2{60.0, 70.0, 2.0}, Pose2{150.0, 40.0, -1.0}, Pose2{100.0, 160.0, 0.2}}) {
+    const auto z = likelihood.prepare(stand.observe(truth, rng));
+    ASSERT_GT(z.size(), 50U);
+    std::vector<PoseCandidate> one, two;
+    {
+      tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+      one = search.search(z, likelihood, SearchWindow{});
+    }
+    {
+      tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+      two = search.search(z, likelihood, SearchWindow{});
+    }
+    ASSERT_FALSE(one.empty());
+    ASSERT_EQ(one.size(), two.size());
+    for (std::size_t k = 0; k < one.size(); ++k) {
+      EXPECT_EQ(one[k].pose, two[k].pose);
+      EXPECT_EQ(one[k].log_likelihood, two[k].log_likelihood);
+    }
+    EXPECT_GT(search.last_stats().hypotheses, search.last_stats().verified);
+    // Stated tolerance: 0.3 m map error -> within 0.3 m and 0.02 rad.
+    if (distance(one[0].pose, truth) < 0.3 && std::abs(wrap_angle(one[0].pose.theta - truth.theta)) < 0.02) ++first;
+    // The true pose's matches fit their covariances; the runner-up's are chance neighbours.
+    EXPECT_LT(one[0].mean_nis, 2.5);
+    if (one.size() > 1) {
+      EXPECT_GT(one[0].log_likelihood - one[1].log_likelihood, 20.0);
+    }
+  }
+  EXPECT_EQ(first, 3);
+}
+
+// A heading window that excludes the truth finds nothing at the true position; a position
+// window elsewhere finds nothing there either.
+TEST(CandidateSearch, WindowsBoundWhereCandidatesLie) {
+  const Stand stand(120.0);
+  CandidateSearchOptions co;
+  co.enabled = true;
+  CandidateSearch search(stand.map, co);
+  const LandmarkLikelihood likelihood(stand.map, options(true).likelihood);
+  RandomStream rng(6);
+  const Pose2 truth{50.0, 60.0, 0.5};
+  const auto z = likelihood.prepare(stand.observe(truth, rng));
+  const auto right = search.search(z, likelihood, SearchWindow{0, 120, 0, 120, 0.5, 0.3});
+  ASSERT_FALSE(right.empty());
+  EXPECT_LT(distance(right[0].pose, truth), 0.3);
+  for (const auto& c : right) EXPECT_LE(std::abs(wrap_angle(c.pose.theta - 0.5)), 0.3 + 0.05);
+  for (const auto& c : search.search(z, likelihood, SearchWindow{0, 120, 0, 120, 0.5 + std::numbers::pi, 0.3}))
+    EXPECT_GT(distance(c.pose, truth), 1.0);
+  for (const auto& c : search.search(z, likelihood, SearchWindow{80, 120, 0, 40, 0.0, std::numbers::pi})) {
+    EXPECT_GE(c.pose.x, 80.0);
+    EXPECT_LE(c.pose.y, 40.0);
+  }
+}
+
+// Maps and local maps too small for a pair: no candidates, no exception, no NaN; disabled: none.
+TEST(CandidateSearch, DegenerateInputGivesNoCandidates) {
+  CandidateSearchOptions co;
+  co.enabled = true;
+  for (int n : {1, 2}) {
+    LandmarkMap map;
+    map.intern_class("tree");
+    for (int i = 0; i < n; ++i) map.add(Landmark{static_cast<std::uint32_t>(i + 1), 0, 5.0 * i, 0.0, 0.0, 0.3, 0.0, 0.3});
+    CandidateSearch search(map, co);
+    const LandmarkLikelihood likelihood(map, LikelihoodOptions{});
+    for (std::size_t m : {0U, 1U, 2U}) {
+      LocalLandmarkMap local;
+      for (std::size_t i = 0; i < m; ++i) local.push_back(LocalLandmark::at(0, 2.0 + 5.0 * static_cast<double>(i), 1.0, 0.1));
+      for (const auto& c : search.search(likelihood.prepare(local), likelihood, SearchWindow{})) {
+        EXPECT_TRUE(std::isfinite(c.pose.x) && std::isfinite(c.pose.y) && std::isfinite(c.pose.theta));
+        EXPECT_TRUE(std::isfinite(c.log_likelihood));
+      }
+    }
+  }
+  const Stand stand(40.0);
+  co.enabled = false;
+  CandidateSearch off(stand.map, co);
+  EXPECT_EQ(off.pair_count(), 0U);
+  const LandmarkLikelihood likelihood(stand.map, LikelihoodOptions{});
+  RandomStream rng(1);
+  EXPECT_TRUE(off.search(likelihood.prepare(stand.observe(Pose2{20, 20, 0}, rng)), likelihood, SearchWindow{}).empty());
+  co.pair_max_m = co.pair_min_m;
+  EXPECT_THROW(CandidateSearch(stand.map, co), vtb::InputError);
+}
+
+// A 250 m stand, 20 000 particles (one per 3 m^2), heading known to +-0.3 rad: with candidates
+// the filter is converged within 0.3 m after a few local maps; with or without them, whenever it
+// says converged (its fix) it is right (< 1 m): never confidently wrong.
+TEST(ParticleFilter, CandidateSearchFindsALargeStandAndTheStateIsNeverConfidentlyWrong) {
+  const Stand stand(250.0);
+  for (const bool candidates : {true, false}) {
+    ParticleFilter f(stand.map, options(candidates));
+    Pose2 truth{120.0, 90.0, 0.7};
+    f.initialize_uniform(AreaOfInterest{0, 250, 0, 250, 0.4, 1.0});
+    RandomStream rng(21);
+    int converged_at = -1, confident_wrong = 0;
+    for (int k = 0; k < 25; ++k) {
+      const Pose2 step{0.5, 0.0, 0.02};
+      truth = truth * step;
+      f.predict(step, 0.5);
+      (void)f.update(stand.observe(truth, rng));
+      const auto e = f.estimate();
+      EXPECT_EQ(e.confident, f.state() == LocalizationState::converged);
+      if (e.confident && distance(e.pose, truth) > 1.0) ++confident_wrong;
+      if (e.confident && converged_at < 0) converged_at = k;
+    }
+    EXPECT_EQ(confident_wrong, 0) << "candidates " << candidates << ": " << f.summary().brief();
+    if (candidates) {
+      ASSERT_GE(converged_at, 0) << f.summary().brief();
+      EXPECT_LE(converged_at, 5);
+      EXPECT_LT(distance(f.estimate().pose, truth), 0.3) << f.summary().brief();
+      EXPECT_EQ(f.state(), LocalizationState::converged);
+      ASSERT_FALSE(f.modes().empty());
+      EXPECT_DOUBLE_EQ(f.modes()[0].mass, 1.0);
+    }
+  }
+}
+
+// Tracking a wrong place (a tight prior 25 m off): the matches are chance neighbours, the state
+// never says converged there and no fix is given; with lost_after the filter searches again
+// (around the prior it was given: the truth is outside, so it stays searching). Around the truth it is
+// converged from the first tracking update on (the global search takes min_global_iterations).
+TEST(ParticleFilter, ATrackedWrongPlaceIsNotConverged) {
+  const Stand stand(150.0);
+  for (const double offset : {0.0, 25.0}) {
+    auto o = options(true);
+    o.evidence.lost_after = 5;
+    ParticleFilter f(stand.map, o);
+    Pose2 truth{70.0, 70.0, 0.0};
+    f.initialize_around(PosePrior{Pose2{truth.x + offset, truth.y, 0.0}, 0.05, 0.005});
+    RandomStream rng(8);
+    int converged = 0, confident_wrong = 0;
+    for (int k = 0; k < 16; ++k) {
+      const Pose2 step{0.5, 0.0, 0.0};
+      truth = truth * step;
+      f.predict(step, 0.5);
+      (void)f.update(stand.observe(truth, rng));
+      if (f.state() == LocalizationState::converged) ++converged;
+      if (f.estimate().confident && distance(f.estimate().pose, truth) > 1.0) ++confident_wrong;
+    }
+    EXPECT_EQ(confident_wrong, 0) << f.summary().brief();
+    if (offset == 0.0) {
+      EXPECT_EQ(converged, 16 - static_cast<int>(o.min_global_iterations) + 1) << f.summary().brief();
+      EXPECT_EQ(f.summary().lost, 0U);
+    } else {
+      EXPECT_EQ(converged, 0) << f.summary().brief();
+      EXPECT_GE(f.summary().lost, 1U) << f.summary().brief();
+    }
+  }
+}
