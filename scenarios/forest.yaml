@@ -102,8 +102,10 @@ components:
   # 3 sigma of the compass), then tracking on every local tree map.
   - name: visual_gps
     type: localization.visual_gps
+    # Candidates from pairs of trees find the stand at any size; the fix is given only when the
+    # evidence says converged, and a pose that stops fitting for 20 local maps is searched again.
     params: {init: compass, prior_sigma_heading_rad: 0.1, global_particles: 200000, tracking_particles: 2000,
-             min_global_iterations: 10}
+             min_global_iterations: 10, candidate_search: true, require_evidence: true, evidence_lost_after: 20}
   - name: metrics
     type: experiment.localization_metrics
 connections:

@@ -227,6 +227,30 @@ std::string error_plots(const RunTrace& trace, const std::vector<ErrorRow>& rows
   return pos.render() + (any_heading ? head.render() : std::string());
 }
 
+// Under the error plot: what the localization said when (searching grey, ambiguous orange,
+// converged green), from the statistics' "state" (each sample holds until the next).
+std::string state_timeline(const RunTrace& trace) {
+  std::string out;
+  for (const auto& series : trace.statistics) {
+    const auto it = series.fields.find("state");
+    if (it == series.fields.end() || it->second.size() < 2) continue;
+    const auto& v = it->second;
+    SvgPlot plot({.title = fmt::format("{} — state: searching (grey), ambiguous (orange), converged (green)", series.topic),
+                  .x_label = "sim time [s]", .y_label = "", .width_px = 880, .height_px = 150});
+    static const char* kColour[] = {"#999999", "#ff9900", "#2ca02c"};
+    static const char* kName[] = {"searching", "ambiguous", "converged"};
+    bool named[3] = {false, false, false};
+    for (std::size_t k = 0; k + 1 < v.size(); ++k) {
+      const int code = std::clamp(static_cast<int>(v[k].second), 0, 2);
+      plot.band(v[k].first, v[k + 1].first, kColour[code], 0.8, named[code] ? std::string() : std::string(kName[code]));
+      named[code] = true;
+    }
+    plot.set_range(v.front().first, v.back().first, 0.0, 1.0);
+    out += plot.render();
+  }
+  return out;
+}
+
 std::string statistics_plots(const RunTrace& trace) {
   // The fields a person looks at first; others are left to metrics.csv / the recording.
   static const std::vector<std::pair<std::string, std::string>> kFields{
@@ -395,7 +419,7 @@ std::string render_report(const ReportInputs& in) {
                       trace.truth_topic.empty() ? std::string("(none)") : xml_escape(trace.truth_topic));
   const auto rows = error_rows(trace);
   if (!rows.empty()) {
-    html += "<h2>Error against time</h2><div class=\"plots\">" + error_plots(trace, rows) + "</div>";
+    html += "<h2>Error against time</h2><div class=\"plots\">" + error_plots(trace, rows) + state_timeline(trace) + "</div>";
   }
   const std::string stats = statistics_plots(trace);
   if (!stats.empty()) html += "<h2>Filter statistics</h2><div class=\"plots\">" + stats + "</div>";

@@ -260,6 +260,13 @@ TraceCollector::TraceCollector(Board& board, TimeNs start_time, const fs::path& 
           const nlohmann::json j = s.to_json();
           for (const auto& [key, value] : j.items())
             if (value.is_number()) state->trace.write(fmt::format("S\t{}\t{}\t{}\t{}\n", k, t, field_text(key), value.get<double>()));
+          // The evidence's verdict as a number (0 searching, 1 ambiguous, 2 converged), for the
+          // report's state timeline.
+          if (const auto it = j.find("state"); it != j.end() && it->is_string()) {
+            const std::string& v = it->get_ref<const std::string&>();
+            const int code = v == "converged" ? 2 : v == "ambiguous" ? 1 : v == "searching" ? 0 : -1;
+            if (code >= 0) state->trace.write(fmt::format("S\t{}\t{}\tstate\t{}\n", k, t, code));
+          }
         });
       }
     }

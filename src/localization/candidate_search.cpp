@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -107,8 +108,16 @@ Pose2 CandidateSearch::refine(const PreparedObservations& z, const LandmarkLikel
         matches.push_back({o.x, o.y, mx, my});
       }
     }
-    if (matches.size() < 2) break;
-    const Pose2 next = fit_rigid(matches);
+    if (matches.empty()) break;
+    Pose2 next = pose;
+    if (matches.size() == 1) {  // one match fixes the position, not the heading
+      const auto& m = matches.front();
+      const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+      next.x = m.to_x - (c * m.from_x - s * m.from_y);
+      next.y = m.to_y - (s * m.from_x + c * m.from_y);
+    } else {
+      next = fit_rigid(matches);
+    }
     const bool settled = std::hypot(next.x - pose.x, next.y - pose.y) < 1e-4 && std::abs(wrap_angle(next.theta - pose.theta)) < 1e-6;
     pose = Pose2{next.x, next.y, wrap_angle(next.theta)};
     if (settled) break;
@@ -128,6 +137,9 @@ std::vector<PoseCandidate> CandidateSearch::search(const PreparedObservations& z
   // The prefilter's observations: the most precise ones.
   PreparedObservations subset;
   for (std::size_t q = 0; q < std::min(order.size(), options_.verify_observations); ++q) subset.items.push_back(z.items[order[q]]);
+  constexpr std::size_t kQuick = 4;
+  PreparedObservations quick;
+  quick.items.assign(subset.items.begin(), subset.items.begin() + static_cast<std::ptrdiff_t>(std::min(kQuick, subset.size())));
 
   // Local pairs in the band among the most precise landmarks, each landmark used once while that
   // is possible (so that one false detection spoils few pairs).
@@ -190,11 +202,20 @@ std::vector<PoseCandidate> CandidateSearch::search(const PreparedObservations& z
     }
     stats_.hypotheses += poses.size();
     scores.assign(poses.size(), 0.0);
+    // A quick test first: of the kQuick most precise sightings, at least all but one must be
+    // matched (a wrong pose in a dense stand passes it about one time in ten); then the prefilter score.
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, poses.size(), 512), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t h = r.begin(); h < r.end(); ++h)
-        scores[h] = likelihood.log_likelihood(subset, poses[h].x, poses[h].y, poses[h].theta);
+      for (std::size_t h = r.begin(); h < r.end(); ++h) {
+        const Pose2& p = poses[h];
+        scores[h] = likelihood.consistency(quick, p.x, p.y, p.theta).matched + 1 < quick.size()
+                        ? -std::numeric_limits<double>::infinity()
+                        : likelihood.log_likelihood(subset, p.x, p.y, p.theta);
+      }
     });
-    for (std::size_t h = 0; h < poses.size(); ++h) best.push_back({scores[h], sequence++, poses[h]});
+    for (std::size_t h = 0; h < poses.size(); ++h) {
+      if (scores[h] > -std::numeric_limits<double>::infinity()) best.push_back({scores[h], sequence, poses[h]});
+      ++sequence;
+    }
     if (best.size() > 4 * options_.refine_count) {
       std::nth_element(best.begin(), best.begin() + static_cast<std::ptrdiff_t>(options_.refine_count), best.end(), better);
       best.resize(options_.refine_count);

@@ -511,7 +511,8 @@ bool ParticleFilter::particles_gathered() const {
 
 void ParticleFilter::enter_tracking() {
   // The rival: the strongest other place the search saw, the cloud's second mode or a candidate
-  // (moved with the odometry since its search), scored against the estimate from now on.
+  // (moved with the odometry since its search), else the estimate's image in a self-similar map;
+  // scored against the estimate from now on.
   cluster_modes();
   const Pose2 here = estimate().pose;
   const auto distinct = [&](const Pose2& p) {
@@ -522,6 +523,10 @@ void ParticleFilter::enter_tracking() {
     if (distinct(modes_[k].pose)) rival_ = modes_[k].pose;
   for (const auto& c : last_candidates_)
     if (!rival_ && distinct(c.pose)) rival_ = c.pose;
+  // A self-similar map (find_self_similarities): the estimate's strongest image is the rival, so
+  // the state stays ambiguous until the motion shows the two apart.
+  for (const Pose2& t : ambiguity_.self_similarities())
+    if (!rival_ && distinct(t * here)) rival_ = t * here;
   rival_evidence_ = 0.0;
   resample_to(options_.tracking_particle_count, ResamplingScheme::systematic, false);
   mode_ = FilterMode::tracking;

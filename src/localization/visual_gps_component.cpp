@@ -593,6 +593,11 @@ json VisualGpsComponent::report() const {
   r["time_searching_s"] = state_time_s_[0];
   r["time_ambiguous_s"] = state_time_s_[1];
   r["time_converged_s"] = state_time_s_[2];
+  // The same as run metrics (summary.json "metrics", sweeps' results.csv).
+  const std::string p = name() + "_";
+  r["metrics"] = json{{p + "time_searching_s", state_time_s_[0]},
+                      {p + "time_ambiguous_s", state_time_s_[1]},
+                      {p + "time_converged_s", state_time_s_[2]}};
   return r;
 }
 

@@ -14,6 +14,7 @@
 #include "vtb/core/base64.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/suggest.hpp"
+#include "vtb/sensors/filter_statistics.hpp"
 #include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -123,6 +124,38 @@ json landmarks_view(const AnySample& s) {
               {"arrows", json::array()}, {"cubes", json::array()}, {"spheres", json::array()},
               {"cylinders", cylinders}, {"lines", json::array()}, {"triangles", json::array()},
               {"texts", json::array()}, {"models", json::array()}};
+  return json{{"deletions", json::array()}, {"entities", json::array({entity})}};
+}
+
+// The places the Visual GPS's belief holds (map frame): one arrow per mode, its length growing
+// with the mode's mass, and a label with the mass and the filter's state; nothing drawn (an empty
+// scene) before the first mode.
+json modes_view(const AnySample& s) {
+  const auto& st = *static_cast<const FilterStatistics*>(s.payload.get());
+  json arrows = json::array(), texts = json::array();
+  for (std::size_t k = 0; k < st.modes.size(); ++k) {
+    const auto& m = st.modes[k];
+    const bool first = k == 0;
+    const json color = first && st.state == "converged" ? json{{"r", 0.1}, {"g", 0.8}, {"b", 0.2}, {"a", 0.9}}
+                                                         : json{{"r", 1.0}, {"g", 0.7}, {"b", 0.0}, {"a", 0.9}};
+    arrows.push_back({{"pose", yaw_pose(m.x_m, m.y_m, 1.0, m.heading_rad)},
+                      {"shaft_length", 1.0 + 4.0 * m.mass},
+                      {"shaft_diameter", 0.2},
+                      {"head_length", 0.6},
+                      {"head_diameter", 0.5},
+                      {"color", color}});
+    texts.push_back({{"pose", yaw_pose(m.x_m, m.y_m, 2.0, 0.0)},
+                     {"billboard", true},
+                     {"font_size", 14.0},
+                     {"scale_invariant", true},
+                     {"color", color},
+                     {"text", fmt::format("{}{:.0f} %", first ? st.state + " " : std::string(), 100.0 * m.mass)}});
+  }
+  json entity{{"timestamp", timestamp(s.stamp)}, {"frame_id", "map"}, {"id", "modes"},
+              {"lifetime", {{"sec", 0}, {"nsec", 0}}}, {"frame_locked", false}, {"metadata", json::array()},
+              {"arrows", arrows}, {"cubes", json::array()}, {"spheres", json::array()},
+              {"cylinders", json::array()}, {"lines", json::array()}, {"triangles", json::array()},
+              {"texts", texts}, {"models", json::array()}};
   return json{{"deletions", json::array()}, {"entities", json::array({entity})}};
 }
 
@@ -425,6 +458,11 @@ std::optional<FoxgloveView> foxglove_view(const AnySample& first) {
                                                yaw_pose(f.position[0], f.position[1], f.position[2],
                                                         f.has_heading ? f.heading_rad : 0.0));
                         }};
+  }
+  if (&type == &payload_type<FilterStatistics>()) {
+    return FoxgloveView{std::string(kViewSuffix), "foxglove.SceneUpdate",
+                        titled("foxglove.SceneUpdate", {{"deletions", {{"type", "array"}}}, {"entities", {{"type", "array"}}}}),
+                        modes_view};
   }
   if (&type == &payload_type<LandmarkObservations>()) {
     return FoxgloveView{std::string(kViewSuffix), "foxglove.SceneUpdate",

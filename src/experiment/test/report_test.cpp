@@ -96,6 +96,27 @@ TEST(Report, SelfContainedWithPlotsAndMetrics) {
   EXPECT_EQ(html.find("no data"), std::string::npos);
 }
 
+// The filter's state as a timeline under the error plot: one band per interval in the state's
+// colour (searching 0-2 s grey, ambiguous 2-3 s orange, converged 3-10 s green); none without a
+// "state" series.
+TEST(Report, DrawsTheStateTimelineUnderTheErrorPlot) {
+  RunTrace trace = straight_line_trace();
+  trace.statistics[0].fields["state"] = {{0.0, 0.0}, {1.0, 0.0}, {2.0, 1.0}, {3.0, 2.0}, {10.0, 2.0}};
+  ReportInputs in;
+  in.summary = {{"scenario", "scenarios/test.yaml"}, {"metrics", nlohmann::json::object()}};
+  in.trace = &trace;
+  const std::string html = render_report(in);
+  const auto title = html.find("vgps.statistics — state: searching (grey), ambiguous (orange), converged (green)");
+  ASSERT_NE(title, std::string::npos);
+  EXPECT_GT(title, html.find("Error against time"));
+  EXPECT_LT(title, html.find("Filter statistics"));
+  const std::string svg = html.substr(title, html.find("</svg>", title) - title);
+  for (const char* colour : {"#999999", "#ff9900", "#2ca02c"}) EXPECT_NE(svg.find(colour), std::string::npos) << colour;
+  for (const char* name : {">searching<", ">ambiguous<", ">converged<"}) EXPECT_NE(svg.find(name), std::string::npos) << name;
+  trace.statistics[0].fields.erase("state");
+  EXPECT_EQ(render_report(in).find("— state:"), std::string::npos);
+}
+
 TEST(Report, RunWithoutEstimateStillRenders) {
   RunTrace trace;
   ReportInputs in;

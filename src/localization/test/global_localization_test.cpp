@@ -13,53 +13,13 @@
 #include "vtb/core/random.hpp"
 #include "vtb/localization/candidate_search.hpp"
 #include "vtb/localization/particle_filter.hpp"
+#include "synthetic_stand.hpp"
 
 using namespace vtb;
 using namespace vtb::localization;
+using vtb::localization::synthetic::Stand;
 
 namespace {
-
-// A dense stand: trees about every 2.5 m (uniform over the square), the map's positions off by
-// 0.3 m, 5 % of the trees missing from it; a 360-degree sensor of 15 m range.
-struct Stand {
-  struct Tree {
-    double x, y, diameter;
-  };
-  std::vector<Tree> trees;
-  LandmarkMap map;
-  double extent;
-  static constexpr double kRange = 15.0;
-
-  explicit Stand(double extent_m, std::uint64_t seed = 3) : extent(extent_m) {
-    RandomStream rng(seed);
-    map.intern_class("tree");
-    const auto count = static_cast<int>(extent * extent / 6.25);
-    std::uint32_t id = 1;
-    for (int i = 0; i < count; ++i) {
-      const Tree t{rng.uniform(0, extent), rng.uniform(0, extent), rng.uniform(0.15, 0.5)};
-      trees.push_back(t);
-      if (rng.bernoulli(0.05)) continue;
-      map.add(Landmark{id++, 0, t.x + 0.3 * rng.normal(), t.y + 0.3 * rng.normal(), 0.0,
-                       std::max(0.05, t.diameter * (1.0 + 0.1 * rng.normal())), 0.0, 0.3});
-    }
-  }
-
-  LocalLandmarkMap observe(const Pose2& pose, RandomStream& rng) const {
-    LocalLandmarkMap local;
-    const Pose2 inv = pose.inverse();
-    for (const auto& t : trees) {
-      const Vec2 p = inv * Vec2(t.x, t.y);
-      const double r = p.norm();
-      if (r > kRange || r < 0.5 || !rng.bernoulli(0.9)) continue;
-      auto o = LocalLandmark::from_range_bearing(0, r + 0.03 * rng.normal(), std::atan2(p.y(), p.x()) + 0.003 * rng.normal(),
-                                                 0.03, 0.003);
-      o.diameter = std::max(0.05, t.diameter + 0.03 * rng.normal());
-      o.sigma_diameter = 0.03;
-      local.push_back(o);
-    }
-    return local;
-  }
-};
 
 ParticleFilterOptions options(bool candidates) {
   ParticleFilterOptions o;
@@ -232,6 +192,62 @@ TEST(ParticleFilter, ATrackedWrongPlaceIsNotConverged) {
     } else {
       EXPECT_EQ(converged, 0) << f.summary().brief();
       EXPECT_GE(f.summary().lost, 1U) << f.summary().brief();
+    }
+  }
+}
+
+// A point-symmetric map (hidden identities): the estimate's mirror image is its rival, so the
+// state is ambiguous, never converged, however long the robot looks; one landmark off the
+// symmetry, in view, lets the evidence pick the true pose (converged, and right).
+TEST(ParticleFilter, ASymmetricMapStaysAmbiguousUntilTheSightingsTellTheMirrorApart) {
+  for (const bool off_symmetry : {false, true}) {
+    std::vector<std::pair<double, double>> pts = {{1, 1}, {9, 5}, {2, 5}, {8, 1}, {4, 0}, {6, 6}};
+    if (off_symmetry) pts.emplace_back(5, 2.5);
+    LandmarkMap map;
+    map.intern_class("tube");
+    std::uint32_t id = 1;
+    for (auto [x, y] : pts) map.add(Landmark{id++, 0, x, y, 0.0, 0.0, 0.0, 0.02});
+    ParticleFilterOptions o;
+    o.global_particle_count = 2000;
+    o.tracking_particle_count = 500;
+    o.seed = 4;
+    o.ambiguity.check = true;
+    o.kidnap.detection = false;
+    o.evidence.require_evidence = true;
+    ParticleFilter f(map, o);
+    ASSERT_FALSE(f.ambiguity_monitor().self_similarities().empty());
+    Pose2 truth{3.0, 3.0, 0.0};
+    f.initialize_around(PosePrior{truth, 0.05, 0.02});
+    RandomStream rng(8);
+    int converged = 0, ambiguous = 0, confident_wrong = 0;
+    for (int k = 0; k < 40; ++k) {  // turning on the spot, a local map every 0.5 s
+      for (int s = 0; s < 5; ++s) {
+        truth = truth * Pose2{0.0, 0.0, 0.02};
+        f.predict(0.0, 0.2, 0.1);
+      }
+      LocalLandmarkMap local;
+      const Pose2 inv = truth.inverse();
+      for (auto [x, y] : pts) {
+        const Vec2 p = inv * Vec2(x, y);
+        const double b = std::atan2(p.y(), p.x());
+        if (std::abs(b) > 1.0) continue;
+        local.push_back(LocalLandmark::from_range_bearing(0, p.norm() + 0.05 * rng.normal(), b + 0.01 * rng.normal(), 0.05, 0.01));
+      }
+      if (local.empty()) continue;
+      (void)f.update(local);
+      converged += f.state() == LocalizationState::converged;
+      ambiguous += f.state() == LocalizationState::ambiguous;
+      if (f.estimate().confident && distance(f.estimate().pose, truth) > 0.5) ++confident_wrong;
+    }
+    EXPECT_EQ(confident_wrong, 0) << f.summary().brief();
+    if (!off_symmetry) {
+      EXPECT_EQ(converged, 0) << f.summary().brief();
+      EXPECT_GT(ambiguous, 20) << f.summary().brief();
+      ASSERT_EQ(f.modes().size(), 2U);  // the estimate and its mirror image
+    } else {
+      EXPECT_EQ(f.state(), LocalizationState::converged) << f.summary().brief();
+      EXPECT_GT(converged, 10);
+      EXPECT_GT(f.summary().rival_evidence, o.evidence.min_log_ratio);
     }
   }
 }

@@ -14,6 +14,7 @@
 #include "vtb/record/foxglove.hpp"
 #include "vtb/record/recorder.hpp"
 #include "vtb/record/recording.hpp"
+#include "vtb/sensors/filter_statistics.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::record {
@@ -223,6 +224,35 @@ Image test_image(const std::string& encoding) {
 }
 
 std::vector<std::uint8_t> decode_base64_json(const nlohmann::json& j) { return base64_decode(j.get<std::string>()); }
+
+// The Visual GPS's candidates: one arrow per mode in the map frame (length growing with the mass),
+// a label with the state and the mass; the first mode green when converged, all orange else.
+TEST(FoxgloveViews, FilterStatisticsGiveOneArrowPerModeWithItsMass) {
+  FilterStatistics st;
+  st.mode = "global_search";
+  st.state = "ambiguous";
+  st.modes = {{10.0, 20.0, 0.5, 0.6}, {-30.0, 5.0, -2.0, 0.4}};
+  const auto first = AnySample::from(make_sample(1'500'000'000, Frame("vgps"), st));
+  const auto views = foxglove_views(first, TopicFrames{}, FoxgloveOptions{});
+  ASSERT_EQ(views.size(), 1U);
+  EXPECT_EQ(views[0].schema_name, "foxglove.SceneUpdate");
+  const nlohmann::json m = views[0].convert(first);
+  const auto& e = m["entities"][0];
+  EXPECT_EQ(e["frame_id"], "map");
+  ASSERT_EQ(e["arrows"].size(), 2U);
+  EXPECT_DOUBLE_EQ(e["arrows"][0]["pose"]["position"]["x"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(e["arrows"][1]["pose"]["position"]["y"].get<double>(), 5.0);
+  EXPECT_DOUBLE_EQ(e["arrows"][0]["shaft_length"].get<double>(), 1.0 + 4.0 * 0.6);
+  EXPECT_EQ(e["texts"][0]["text"], "ambiguous 60 %");
+  EXPECT_EQ(e["texts"][1]["text"], "40 %");
+  EXPECT_EQ(e["arrows"][0]["color"]["r"], 1.0);  // not converged: orange
+  st.state = "converged";
+  st.modes.resize(1);
+  const auto converged = AnySample::from(make_sample(2'000'000'000, Frame("vgps"), st));
+  EXPECT_EQ(views[0].convert(converged)["entities"][0]["arrows"][0]["color"]["g"], 0.8);
+  st.modes.clear();
+  EXPECT_TRUE(views[0].convert(AnySample::from(make_sample(3, Frame("vgps"), st)))["entities"][0]["arrows"].empty());
+}
 
 TEST(FoxgloveViews, ImageGivesRawImageInTheOpticalFrame) {
   const Image image = test_image("rgb8");

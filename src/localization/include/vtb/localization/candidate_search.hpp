@@ -10,7 +10,8 @@
 //             each global pair within the tolerance gives two poses (either assignment) that put
 //             the local pair onto it; classes, diameters, the heading window and the position
 //             window prune them;
-//   prefilter each pose is scored on the `verify_observations` most precise local landmarks;
+//   prefilter each pose must match 3 of the 4 most precise sightings and is scored on the
+//             `verify_observations` most precise;
 //   verify    the best `refine_count` are refined on the whole local map (matches by the
 //             likelihood's own gate, rigid least-squares fit, a few rounds) and scored with the
 //             full log-likelihood; distinct ones (min_separation) are the candidates, best first.
@@ -88,10 +89,15 @@ class CandidateSearch {
 
   [[nodiscard]] const CandidateSearchStats& last_stats() const { return stats_; }
   [[nodiscard]] std::size_t pair_count() const { return pairs_.size(); }
+  /// Memory held by the index (pairs and the landmarks' copy) [bytes].
+  [[nodiscard]] std::size_t index_bytes() const {
+    return pairs_.capacity() * sizeof(Pair) + landmarks_.capacity() * sizeof(Point);
+  }
   [[nodiscard]] const CandidateSearchOptions& options() const { return options_; }
 
   /// A pose refined on the whole local map: `rounds` of matching each observation to the map
-  /// landmark that explains it best and a rigid least-squares fit of the matches.
+  /// landmark that explains it best and a rigid least-squares fit of the matches (one match:
+  /// the position alone; none: the pose as given).
   [[nodiscard]] static Pose2 refine(const PreparedObservations& z, const LandmarkLikelihood& likelihood, Pose2 pose,
                                     std::size_t rounds);
 

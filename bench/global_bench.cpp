@@ -1,0 +1,113 @@
+// Global localization against the map's size (synthetic dense stands of 200 m, 400 m, 1 km and
+// 2 km, trees every ~2.5 m, map error 0.3 m; a 360-degree sensor of 15 m; the heading known to
+// +-0.3 rad as from a compass): local maps every 0.5 m of driving until the estimate is converged
+// within 0.5 m of the truth (at most 20).
+//
+//   BM_TimeToCorrectFix/SIZE/METHOD   METHOD 0 = uniform particles alone (200 000, the baseline),
+//                                     1 = the candidate search (20 000 particles + candidates).
+//     real_time = wall time per run (filter construction with its indices + the updates);
+//     counters: updates (to the fix; 21 = none in 20), fixed (1/0), wrong (updates converged
+//     > 5 m off), index_MiB (the candidate search's pair index), particles_MiB.
+//   BM_CandidateSearch/SIZE           one search on one local map, no heading prior:
+//     hypotheses_per_s (poses proposed and prefiltered), verified_per_s (refined and scored on
+//     the whole local map).
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "synthetic_stand.hpp"
+#include "vtb/localization/candidate_search.hpp"
+#include "vtb/localization/particle_filter.hpp"
+
+using namespace vtb;
+using namespace vtb::localization;
+using vtb::localization::synthetic::Stand;
+
+namespace {
+
+const Stand& stand(int size) {
+  static std::map<int, std::unique_ptr<Stand>> stands;
+  auto& s = stands[size];
+  if (!s) s = std::make_unique<Stand>(static_cast<double>(size), 3);
+  return *s;
+}
+
+ParticleFilterOptions options(bool candidates) {
+  ParticleFilterOptions o;
+  o.global_particle_count = candidates ? 20000 : 200000;
+  o.tracking_particle_count = 1000;
+  o.seed = 11;
+  o.likelihood.clutter_density_per_m2 = 1.0 / 700.0;
+  o.candidates.enabled = candidates;
+  o.evidence.require_evidence = true;
+  return o;
+}
+
+void BM_TimeToCorrectFix(benchmark::State& state) {
+  const int size = static_cast<int>(state.range(0));
+  const bool candidates = state.range(1) != 0;
+  const Stand& s = stand(size);
+  double updates = 0, fixed = 0, wrong = 0, index_mib = 0;
+  for (auto _ : state) {
+    ParticleFilter f(s.map, options(candidates));
+    const double e = s.extent;
+    Pose2 truth{0.45 * e, 0.55 * e, 0.7};
+    f.initialize_uniform(AreaOfInterest{0, e, 0, e, 0.4, 1.0});
+    RandomStream rng(21);
+    updates = 21, fixed = 0, wrong = 0;
+    for (int k = 1; k <= 20; ++k) {
+      const Pose2 step{0.5, 0.0, 0.02};
+      truth = truth * step;
+      f.predict(step, 0.5);
+      (void)f.update(s.observe(truth, rng));
+      const auto est = f.estimate();
+      const double err = std::hypot(est.pose.x - truth.x, est.pose.y - truth.y);
+      if (est.confident && err > 5.0) ++wrong;
+      if (est.confident && err <= 0.5) {
+        updates = k;
+        fixed = 1;
+        break;
+      }
+    }
+    index_mib = static_cast<double>(f.candidate_search().index_bytes()) / (1024.0 * 1024.0);
+  }
+  state.counters["updates"] = updates;
+  state.counters["fixed"] = fixed;
+  state.counters["wrong"] = wrong;
+  state.counters["index_MiB"] = index_mib;
+  state.counters["particles_MiB"] = static_cast<double>(options(candidates).global_particle_count) * 6 * 8 / (1024.0 * 1024.0);
+  state.counters["landmarks"] = static_cast<double>(s.map.size());
+}
+
+void BM_CandidateSearch(benchmark::State& state) {
+  const Stand& s = stand(static_cast<int>(state.range(0)));
+  CandidateSearchOptions co;
+  co.enabled = true;
+  CandidateSearch search(s.map, co);
+  const LandmarkLikelihood likelihood(s.map, options(true).likelihood);
+  RandomStream rng(5);
+  const auto z = likelihood.prepare(s.observe(Pose2{0.45 * s.extent, 0.55 * s.extent, 0.7}, rng));
+  double hypotheses = 0, verified = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(search.search(z, likelihood, SearchWindow{}));
+    hypotheses += static_cast<double>(search.last_stats().hypotheses);
+    verified += static_cast<double>(search.last_stats().verified);
+  }
+  state.counters["hypotheses_per_s"] = benchmark::Counter(hypotheses, benchmark::Counter::kIsRate);
+  state.counters["verified_per_s"] = benchmark::Counter(verified, benchmark::Counter::kIsRate);
+  state.counters["hypotheses"] = hypotheses / static_cast<double>(state.iterations());
+  state.counters["index_MiB"] = static_cast<double>(search.index_bytes()) / (1024.0 * 1024.0);
+}
+
+}  // namespace
+
+BENCHMARK(BM_TimeToCorrectFix)
+    ->ArgsProduct({{200, 400, 1000, 2000}, {0, 1}})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(BM_CandidateSearch)->Arg(200)->Arg(400)->Arg(1000)->Arg(2000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_MAIN();
