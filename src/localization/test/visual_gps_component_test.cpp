@@ -7,6 +7,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -274,6 +275,18 @@ TEST(VisualGpsComponent, ConvergesFromUniformInitAndTracks) {
   EXPECT_EQ(r.report["observations_ignored"].get<std::uint64_t>(), r.fixes.size());
   EXPECT_EQ(r.report["observations_nonfinite"].get<std::uint64_t>(), 0u);
   EXPECT_EQ(r.report["kidnaps"].get<std::uint64_t>(), 0u);
+  // The time in each state is the statistics' state held from one update to the next, in the
+  // report and as run metrics; this run (a consistent model) ends converged.
+  std::map<std::string, double> held;
+  for (std::size_t k = 0; k + 1 < r.stats.size(); ++k)
+    held[r.stats[k].payload->state] += ns_to_seconds(r.stats[k + 1].stamp) - ns_to_seconds(r.stats[k].stamp);
+  for (const char* state : {"searching", "ambiguous", "converged"}) {
+    EXPECT_NEAR(r.report[std::string("time_") + state + "_s"].get<double>(), held[state], 1e-9) << state;
+    EXPECT_EQ(r.report["metrics"][std::string("vgps_time_") + state + "_s"], r.report[std::string("time_") + state + "_s"]);
+  }
+  EXPECT_EQ(r.stats.back().payload->state, "converged");
+  EXPECT_EQ(r.report["state"], "converged");
+  EXPECT_GT(held["converged"], 0.5 * (ns_to_seconds(r.stats.back().stamp) - ns_to_seconds(r.stats.front().stamp)));
 }
 
 TEST(VisualGpsComponent, IdentityModeUsesTheObservationsIdentity) {
