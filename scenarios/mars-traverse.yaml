@@ -82,24 +82,38 @@ components:
     type: sim.inclinometer
     params: {rate_hz: 10, z_m: 0.4}
   # Rock detector on the 3D lidar (its mount comes from the frame tree, by the scan's frame),
-  # scored against the truth catalogue: a rock counts as in view when it is at least 0.3 m across,
-  # within 20 m and hit by 4 ideal beams at least 0.1 m above its base (hits at its foot cannot be
-  # told from the ground).
+  # scored against the truth catalogue: a rock counts as in view when it is at least 0.5 m across
+  # (the map's rocks, which the detector is set up for), within 20 m and hit by 4 ideal beams at
+  # least 0.2 m above its base (its height threshold; hits at its foot cannot be told from the
+  # ground).
   - name: lidar_noise
     type: error.range_noise
     params: {sigma_m: 0.02, sigma_per_m: 0.0005}
+  # Rocks at least 0.2 m high: the orbital map holds rocks of 0.5 m and more, and this world's rocks
+  # stand half as high as they are wide (mars.rocks.height_ratio 0.5), so a 0.5 m rock is 0.25 m
+  # high; 0.2 m leaves room for the detector's height error. Lower, most detections are rocks too
+  # small for the map (at 0.1 m 16 % of the detections are map rocks, at 0.2 m 53 %; seed 3).
   - name: rocks_lidar
     type: perception.laser_rock_detector
-    params: {max_range_m: 20}
+    params: {max_range_m: 20, min_height_m: 0.2}
   - name: score_rocks_lidar
     type: experiment.detection_score
-    params: {classes: rock, gate_m: 1.0, min_beams: 4, min_diameter_m: 0.3, max_range_m: 20,
-             min_hit_height_m: 0.1}
-  # The Visual GPS on the detected rocks; odometry carries the pose between them.
+    params: {classes: rock, gate_m: 1.0, min_beams: 4, min_diameter_m: 0.5, max_range_m: 20,
+             min_hit_height_m: 0.2}
+  # The Visual GPS on the detected rocks; odometry carries the pose between them. The candidate
+  # search looks at the rocks of the last 15 m of driving (one scan holds 2-6 map rocks among
+  # 5-15 detections: too few to single out a place in the map); the fix is given only when the
+  # evidence says converged (sightings consistent, the estimate 10 nats ahead of the best other
+  # place the search finds on those 15 m), and a search starts again over the reachable area
+  # after 20 local maps that do not fit. Without a start pose (no GPS, no compass):
+  #   vtb run scenarios/mars-traverse.yaml --duration 60 --set visual_gps.init=uniform
+  # (sweeps/global-init-mars.yaml runs it on 20 seeds; docs/visual-gps.md has the figures).
   - name: visual_gps
     type: localization.visual_gps
     params: {init: pose, initial_pose: [-80, -40, 0], prior_sigma_xy_m: 2.0, prior_sigma_heading_rad: 0.1,
-             global_particles: 20000, tracking_particles: 2000}
+             global_particles: 20000, tracking_particles: 2000,
+             candidate_search: true, candidate_submap_m: 15, candidate_query_pairs: 12,
+             require_evidence: true, evidence_lost_after: 20}
   - name: metrics
     type: experiment.localization_metrics
 connections:

@@ -62,9 +62,14 @@ components:
       global_search_covariance_scale: 10.0
       ambiguity_check: true
       ambiguity_switch_margin: 8.0
-      # each mirrored alternative a tracked cloud of 300 particles (as mrclam_eval), not the fixed
-      # grid, which is too coarse for the sharp sighting model
-      ambiguity_shadow_particles: 300
+      # each self-similar alternative a tracked cloud of 3000 particles, not the fixed grid, which
+      # is too coarse for the sharp sighting model (300, as mrclam_eval has, often missed the peak
+      # of the true pose when the filter had converged on the mirror image: robot 1, seed 2 stayed
+      # on the mirror until 188 s)
+      ambiguity_shadow_particles: 3000
+      # the fix only when the evidence says converged: consistent sightings and the estimate ahead
+      # of every tracked alternative by 10 nats (while the mirror is not ruled out: ambiguous)
+      require_evidence: true
   # Scores the fixes against the recording's Vicon truth (interpolated to the fix times) into
   # summary.json's metrics, report.html and metrics.csv.
   - name: metrics

@@ -6,7 +6,7 @@
 vtb_module(localization
   SOURCES landmark_map.cpp landmark_index.cpp resampling.cpp likelihood.cpp particle_filter.cpp
           kidnap_monitor.cpp pause_recovery.cpp range_bias_learner.cpp turn_rate_calibration.cpp ambiguity_monitor.cpp
-          candidate_search.cpp
+          candidate_search.cpp local_submap.cpp
           init_policy.cpp jump_monitor.cpp observation_adapter.cpp
           map_from_world.cpp map_section.cpp odometry_input.cpp visual_gps_component.cpp
   DEPS vtb::core vtb::world vtb::board vtb::sensors TBB::tbb Eigen3::Eigen
@@ -31,4 +31,5 @@ vtb_unit_test(localization_test
           test/visual_gps_component_test.cpp test/map_section_test.cpp test/map_to_odom_test.cpp test/kidnap_monitor_test.cpp
           test/pause_recovery_test.cpp test/range_bias_learner_test.cpp test/turn_rate_calibration_test.cpp
           test/ambiguity_monitor_test.cpp test/visual_gps_stages_test.cpp test/global_localization_test.cpp
+          test/local_submap_test.cpp
   DEPS vtb::localization vtb_localization_mrclam vtb::record TBB::tbb)

@@ -21,16 +21,22 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 struct Matching {
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
   double residual_m2 = 0.0;  // sum of the squared match distances
-  bool identity = true;      // every match is a landmark onto itself
+  std::size_t landmarks = 0;
+  std::size_t stay = 0;  // landmarks the transform moves by less than the tolerance
+  // (Nearly) the identity: at least half of the landmarks stay where they are (a small shift or
+  // turn that also lands a few landmarks on close neighbours moves no place far).
+  [[nodiscard]] bool identity() const { return 2 * stay >= landmarks; }
 };
 
 Matching match_transformed(std::span<const Landmark> lms, const Pose2& t, double tol) {
   const std::size_t n = lms.size();
   const double c = std::cos(t.theta), s = std::sin(t.theta);
   Matching r;
+  r.landmarks = n;
   for (std::size_t m = 0; m < n; ++m) {
     const double px = t.x + c * lms[m].x - s * lms[m].y;
     const double py = t.y + s * lms[m].x + c * lms[m].y;
+    if (std::hypot(lms[m].x - px, lms[m].y - py) < tol) ++r.stay;
     double best = kInf;
     std::size_t bi = 0;
     for (std::size_t q = 0; q < n; ++q) {
@@ -44,7 +50,6 @@ Matching match_transformed(std::span<const Landmark> lms, const Pose2& t, double
     if (best < tol) {
       r.pairs.emplace_back(m, bi);
       r.residual_m2 += best * best;
-      if (bi != m) r.identity = false;
     }
   }
   return r;
@@ -71,7 +76,7 @@ std::vector<Candidate> candidates(std::span<const Landmark> lms, std::size_t a, 
   const std::size_t n = lms.size();
   const double tol = o.match_tolerance_m;
   const auto enough = [&](const Matching& m) {
-    return !m.identity && !(static_cast<double>(m.pairs.size()) < o.min_matched_fraction * static_cast<double>(n));
+    return !m.identity() && !(static_cast<double>(m.pairs.size()) < o.min_matched_fraction * static_cast<double>(n));
   };
   std::vector<Candidate> found;
   const double phi_ab = std::atan2(lms[b].y - lms[a].y, lms[b].x - lms[a].x);
@@ -199,6 +204,10 @@ std::optional<Pose2> AmbiguityMonitor::check(const PreparedObservations& z, cons
   if (!winner) return std::nullopt;
   const std::size_t h = *winner;
   return shadows && h < shadows_.size() && !shadows_[h].x.empty() ? mean(shadows_[h]) : self_similar_[h] * prior_pose;
+}
+
+Pose2 AmbiguityMonitor::alternative(std::size_t h, const Pose2& estimate) const {
+  return h < shadows_.size() && !shadows_[h].x.empty() ? mean(shadows_[h]) : self_similar_.at(h) * estimate;
 }
 
 double AmbiguityMonitor::grid_predictive(const PreparedObservations& z, const Pose2& alt,

@@ -54,6 +54,7 @@ void CandidateSearchOptions::validate() const {
   require_rate("candidates.seed_fraction", seed_fraction);
   require_positive("candidates.seed_sigma_xy_m", seed_sigma_xy_m);
   require_positive("candidates.seed_sigma_heading_rad", seed_sigma_heading_rad);
+  submap.validate();
 }
 
 CandidateSearch::CandidateSearch(const LandmarkMap& map, CandidateSearchOptions options) : options_(options) {
@@ -126,13 +127,15 @@ Pose2 CandidateSearch::refine(const PreparedObservations& z, const LandmarkLikel
 }
 
 std::vector<PoseCandidate> CandidateSearch::search(const PreparedObservations& z, const LandmarkLikelihood& likelihood,
-                                                   const SearchWindow& w) {
+                                                   const SearchWindow& w, Ranking ranking) {
   stats_ = {};
   std::vector<PoseCandidate> result;
   if (!options_.enabled || z.size() < 2 || pairs_.empty()) return result;
   const double k = options_.pair_tolerance_sigma;
   const LikelihoodOptions& lo = likelihood.options();
-  const auto order = by_precision(z);
+  std::vector<std::size_t> order(z.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (ranking == Ranking::precision) order = by_precision(z);
 
   // The prefilter's observations: the most precise ones.
   PreparedObservations subset;

@@ -19,6 +19,7 @@ namespace {
 
 constexpr std::size_t kMotionBlock = 1024;  // particles per motion task, each with its own stream
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDistinctHeadingRad = 0.3;  // two poses closer in heading (and within mode_radius_m) are one place
 
 // Seed of the motion stream of (step, block): splitmix64 finalizer over a mix of the three.
 std::uint64_t block_seed(std::uint64_t base, std::uint64_t step, std::uint64_t block) {
@@ -141,7 +142,8 @@ ParticleFilter::ParticleFilter(const LandmarkMap& map, ParticleFilterOptions opt
       range_bias_(options_.range_bias),
       turn_rate_(options_.turn_rate_calibration, options_.omega_scale_mean),
       ambiguity_(map, options_.ambiguity, derive_seed(options_.seed, "ambiguity_shadows"), shadow_motion(options_)),
-      candidates_(map, options_.candidates) {}
+      candidates_(map, options_.candidates),
+      submap_(options_.candidates.submap) {}
 
 // --- Initialization -------------------------------------------------------------------------------
 
@@ -207,6 +209,7 @@ void ParticleFilter::start_global_search() {
   modes_.clear();
   rival_.reset();
   rival_evidence_ = 0.0;
+  lead_evidence_ = kInf;
   window_matched_.clear();
   window_nis_.clear();
   inconsistent_run_ = 0;
@@ -235,6 +238,7 @@ void ParticleFilter::predict(const Pose2& delta_odometry, double dt_s) {
   }
   if (dt_s < 0.0) throw InputError(fmt::format("predict: dt = {} s is negative", dt_s));
   ++summary_.predictions;
+  submap_.move(delta_odometry);
   if (mode_ == FilterMode::uninitialized || x_.empty()) return;
   pause_.on_motion(delta_odometry, dt_s);
   turn_rate_.integrate(delta_odometry, dt_s);
@@ -301,6 +305,7 @@ UpdateReport ParticleFilter::update(std::span<const LocalLandmark> local_map) {
   const auto t0 = std::chrono::steady_clock::now();
   UpdateReport report;
   const PreparedObservations z = prepare(local_map, report);
+  submap_.add(local_map);
   if (!z.empty()) {
     // The self-similar alternatives are judged around the estimate before this local map.
     const std::optional<Pose2> estimate_before =
@@ -334,21 +339,22 @@ UpdateReport ParticleFilter::update(std::span<const LocalLandmark> local_map) {
 PreparedObservations ParticleFilter::prepare(std::span<const LocalLandmark> local_map,
                                              UpdateReport& report) const {
   report.observations = local_map.size();
-  std::vector<LocalLandmark> tempered;
-  if (mode_ == FilterMode::global_search && options_.global_search_covariance_scale != 1.0) {
-    tempered.assign(local_map.begin(), local_map.end());
-    for (auto& o : tempered) {
-      o.cov_xx *= options_.global_search_covariance_scale;
-      o.cov_xy *= options_.global_search_covariance_scale;
-      o.cov_yy *= options_.global_search_covariance_scale;
-    }
-    local_map = tempered;
-  }
-  PreparedObservations z = likelihood_.prepare(local_map);
+  PreparedObservations z = mode_ == FilterMode::global_search ? prepare_for_search(local_map) : likelihood_.prepare(local_map);
   report.used = z.size();
   report.skipped_nonfinite = z.skipped_nonfinite;
   report.skipped_unknown_class = z.skipped_unknown_class;
   return z;
+}
+
+PreparedObservations ParticleFilter::prepare_for_search(std::span<const LocalLandmark> local_map) const {
+  if (options_.global_search_covariance_scale == 1.0) return likelihood_.prepare(local_map);
+  std::vector<LocalLandmark> tempered(local_map.begin(), local_map.end());
+  for (auto& o : tempered) {
+    o.cov_xx *= options_.global_search_covariance_scale;
+    o.cov_xy *= options_.global_search_covariance_scale;
+    o.cov_yy *= options_.global_search_covariance_scale;
+  }
+  return likelihood_.prepare(tempered);
 }
 
 // Posterior log-weights; returns log p(z | belief), the predictive likelihood of the local map.
@@ -415,7 +421,9 @@ void ParticleFilter::reinitialize() {
 // all are equal, the last ones) and start at the best particle's log-weight; the local map then
 // weighs them with the rest.
 void ParticleFilter::seed_candidates(const PreparedObservations& z) {
-  last_candidates_ = candidates_.search(z, likelihood_, window_);
+  last_candidates_ = submap_.enabled() ? candidates_.search(prepare_for_search(submap_.landmarks()), likelihood_, window_,
+                                                            CandidateSearch::Ranking::given)
+                                       : candidates_.search(z, likelihood_, window_);
   if (last_candidates_.empty()) return;
   const CandidateSearchOptions& o = options_.candidates;
   const std::size_t n = x_.size();
@@ -524,9 +532,11 @@ void ParticleFilter::enter_tracking() {
   for (const auto& c : last_candidates_)
     if (!rival_ && distinct(c.pose)) rival_ = c.pose;
   // A self-similar map (find_self_similarities): the estimate's strongest image is the rival, so
-  // the state stays ambiguous until the motion shows the two apart.
-  for (const Pose2& t : ambiguity_.self_similarities())
-    if (!rival_ && distinct(t * here)) rival_ = t * here;
+  // the state stays ambiguous until the motion shows the two apart. When the ambiguity check
+  // tracks each image with a cloud of its own (shadow particles), those are the rivals (judge).
+  if (!tracked_images())
+    for (const Pose2& t : ambiguity_.self_similarities())
+      if (!rival_ && distinct(t * here)) rival_ = t * here;
   rival_evidence_ = 0.0;
   resample_to(options_.tracking_particle_count, ResamplingScheme::systematic, false);
   mode_ = FilterMode::tracking;
@@ -587,7 +597,7 @@ void ParticleFilter::estimate_and_learn(const PreparedObservations& z, UpdateRep
   report.mode = mode_;
   report.state = state_;
   summary_.state = state_;
-  summary_.rival_evidence = rival_ ? rival_evidence_ : 0.0;
+  summary_.rival_evidence = std::isfinite(lead_evidence_) ? lead_evidence_ : 0.0;
   estimate_.state = state_;
   estimate_.confident = confident();
   summary_.observations_used += report.used;
@@ -629,7 +639,12 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
     state_ = plausible >= 2 ? LocalizationState::ambiguous : LocalizationState::searching;
     return;
   }
-  if (rival_) {
+  if (searches_submap()) {
+    // The submap holds the last metres of driving: the estimate against the best other place the
+    // search finds anywhere in the area on it, afresh on every local map (not accumulated: the
+    // submap already is the recent evidence).
+    judge_on_submap(pose);
+  } else if (rival_) {
     const Pose2 main = CandidateSearch::refine(z, likelihood_, pose, 2);
     rival_ = CandidateSearch::refine(z, likelihood_, *rival_, 2);
     rival_evidence_ += likelihood_.log_likelihood(z, main.x, main.y, main.theta) -
@@ -637,10 +652,32 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
   }
   modes_.assign(1, BeliefMode{pose, 1.0});
   if (rival_) modes_.push_back(BeliefMode{*rival_, 0.0});
+  // The estimate over its strongest rival [nats]: the rival place's ratio and each tracked
+  // self-similar alternative's that is a place of its own (the monitor's evidence is the
+  // alternative's over the estimate, with its forgetting; a cloud that has drifted onto the
+  // estimate is no rival).
+  double lead = rival_ ? rival_evidence_ : kInf;
+  if (tracked_images()) {
+    const auto evidence = ambiguity_.evidence();
+    for (std::size_t h = 0; h < evidence.size(); ++h) {
+      const Pose2 alternative = ambiguity_.alternative(h, pose);
+      if (std::hypot(alternative.x - pose.x, alternative.y - pose.y) <= o.mode_radius_m &&
+          std::abs(wrap_angle(alternative.theta - pose.theta)) <= kDistinctHeadingRad)
+        continue;
+      lead = std::min(lead, -evidence[h]);
+      modes_.push_back(BeliefMode{alternative, 0.0});
+    }
+  }
+  lead_evidence_ = lead;
   inconsistent_run_ = fits ? 0 : inconsistent_run_ + 1;
   // The rival explains the maps clearly better: it takes over (with require_evidence; else the
-  // AmbiguityMonitor alone switches, as before the evidence state).
-  if (o.require_evidence && rival_ && rival_evidence_ < -o.min_log_ratio) {
+  // AmbiguityMonitor alone switches, as before the evidence state). Not the submap's rival: a
+  // best-of-the-whole-area place found afresh on every local map beats the truth now and then by
+  // chance (Mars rocks: by 10-15 nats on a submap of 40 rocks), so it only keeps the state
+  // ambiguous; a wrong estimate is left when its sightings stop fitting (lost_after). (Taking
+  // over while the estimate's sightings do not fit was tried: converged on wrong poses for up to
+  // 7.6 s on the Mars sweep, none without.)
+  if (o.require_evidence && rival_ && !searches_submap() && rival_evidence_ < -o.min_log_ratio) {
     switch_to_alternative(*rival_);
     report.kidnapped = true;
     refresh_summary();
@@ -672,12 +709,38 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
   }
   if (!consistent) {
     state_ = LocalizationState::searching;
-  } else if (rival_ && rival_evidence_ < o.min_log_ratio) {
+  } else if (lead < o.min_log_ratio) {
     state_ = LocalizationState::ambiguous;
   } else {
     state_ = LocalizationState::converged;
     last_converged_ = pose;
     driven_since_converged_m_ = 0.0;
+  }
+}
+
+bool ParticleFilter::searches_submap() const { return options_.candidates.enabled && submap_.enabled(); }
+
+// The rival on the submap: the best candidate of a search over the whole area that is a place of
+// its own (farther than mode_radius_m or kDistinctHeadingRad from the estimate), its evidence the
+// log-likelihood ratio of the submap at the estimate (refined) over it; no such candidate, no rival.
+void ParticleFilter::judge_on_submap(const Pose2& pose) {
+  const PreparedObservations zs = likelihood_.prepare(submap_.landmarks());
+  rival_.reset();
+  if (zs.empty()) return;
+  SearchWindow w = window_;
+  if (area_) {
+    w.x_min = area_->x_min, w.x_max = area_->x_max, w.y_min = area_->y_min, w.y_max = area_->y_max;
+  }
+  last_candidates_ = candidates_.search(zs, likelihood_, w, CandidateSearch::Ranking::given);
+  const Pose2 main = CandidateSearch::refine(zs, likelihood_, pose, 2);
+  const double main_ll = likelihood_.log_likelihood(zs, main.x, main.y, main.theta);
+  for (const PoseCandidate& c : last_candidates_) {
+    if (std::hypot(c.pose.x - main.x, c.pose.y - main.y) <= options_.evidence.mode_radius_m &&
+        std::abs(wrap_angle(c.pose.theta - main.theta)) <= kDistinctHeadingRad)
+      continue;
+    rival_ = c.pose;
+    rival_evidence_ = main_ll - c.log_likelihood;
+    return;
   }
 }
 
@@ -733,6 +796,10 @@ std::vector<double> ParticleFilter::normalized_weights() const {
   if (!std::isfinite(lse)) return w;  // all -inf: uniform (cannot happen with a clutter floor)
   for (std::size_t i = 0; i < n; ++i) w[i] = std::exp(log_weight_[i] - lse);
   return w;
+}
+
+bool ParticleFilter::tracked_images() const {
+  return ambiguity_.active() && options_.ambiguity.shadow_particles > 0;
 }
 
 bool ParticleFilter::confident() const {

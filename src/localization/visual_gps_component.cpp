@@ -281,6 +281,18 @@ VisualGpsComponent::VisualGpsComponent(const ComponentContext& context) : Compon
   bind("candidate_seed_fraction", options_.filter.candidates.seed_fraction)
       .range(1e-9, 1.0)
       .doc("share of the particles seeded around the candidates");
+  bind("candidate_submap_m", options_.filter.candidates.submap.length_m)
+      .unit("m")
+      .range(0.0, 1e5)
+      .doc("> 0: the candidate search looks at the landmarks seen over this many metres of driving, registered "
+           "by odometry, each once (a sparse scene's constellation); 0 = the latest local map alone");
+  bind("candidate_submap_merge_m", options_.filter.candidates.submap.merge_radius_m)
+      .unit("m")
+      .range(1e-6, 100.0)
+      .doc("submap: a sighting this close to a landmark of its class already in the submap is that landmark");
+  bind("candidate_submap_drift_per_m", options_.filter.candidates.submap.drift_per_m)
+      .range(0.0, 1.0)
+      .doc("submap: odometry drift, 1-sigma position error per metre driven since a landmark was last seen");
   bind("require_evidence", options_.filter.evidence.require_evidence)
       .doc("give the estimate as a fix only when the evidence says converged (matches consistent with their "
            "covariances over the window, clearly better than the rival); else whenever the filter tracks");

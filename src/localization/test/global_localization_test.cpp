@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <tbb/global_control.h>
 
 #include "vtb/core/error.hpp"
@@ -159,6 +162,90 @@ TEST(ParticleFilter, CandidateSearchFindsALargeStandAndTheStateIsNeverConfidentl
       EXPECT_EQ(f.state(), LocalizationState::converged);
       ASSERT_FALSE(f.modes().empty());
       EXPECT_DOUBLE_EQ(f.modes()[0].mass, 1.0);
+    }
+  }
+}
+
+namespace {
+
+// A sparse, noisy scene as on Mars: map rocks one per 50 m^2 over 200 m x 200 m with 0.5 m map
+// error; a 20 m, 360-degree detector that can see a fixed share of the map rocks (the rest are
+// hidden or too low for it) and 350 rocks too small for the map, each of them in 90 % of its
+// scans: one local map holds ~7 (30 %) or ~9 (40 %) map rocks among ~17-19 detections.
+struct SparseRocks {
+  std::vector<Vec2> seen;  // what the detector can see: map rocks and small ones
+  LandmarkMap map;
+  static constexpr double kExtent = 200.0, kRange = 20.0;
+  explicit SparseRocks(double seen_share) {
+    RandomStream rng(17);
+    map.intern_class("rock");
+    std::uint32_t id = 1;
+    for (int i = 0; i < 800; ++i) {
+      const Vec2 r(rng.uniform(0, kExtent), rng.uniform(0, kExtent));
+      if (rng.bernoulli(seen_share)) seen.push_back(r);
+      map.add(Landmark{id++, 0, r.x() + 0.5 * rng.normal(), r.y() + 0.5 * rng.normal(), 0.0, 0.0, 0.0, 0.5});
+    }
+    for (int i = 0; i < 350; ++i) seen.emplace_back(rng.uniform(0, kExtent), rng.uniform(0, kExtent));
+  }
+  LocalLandmarkMap observe(const Pose2& pose, RandomStream& rng) const {
+    LocalLandmarkMap local;
+    const Pose2 inv = pose.inverse();
+    for (const Vec2& w : seen) {
+      const Vec2 p = inv * w;
+      if (p.norm() > kRange || p.norm() < 1.0 || !rng.bernoulli(0.9)) continue;
+      local.push_back(LocalLandmark::at(0, p.x() + 0.05 * rng.normal(), p.y() + 0.05 * rng.normal(), 0.1));
+    }
+    return local;
+  }
+};
+
+}  // namespace
+
+// The sparse scene, no heading prior, the fix only when converged, 30 m of driving. Judged on the
+// latest local map alone, the evidence is fooled where a third of the map rocks are detectable
+// (confident fixes 100 m off); judged on a 15 m submap (the estimate against the best other place
+// on it) it never is. Where 40 % are detectable, the submap filter finds the place (within 1 m).
+TEST(ParticleFilter, ASubmapKeepsASparseSceneFromFoolingTheEvidence) {
+  for (const double seen_share : {0.3, 0.4}) {
+    const SparseRocks scene(seen_share);
+    for (const double submap_m : {0.0, 15.0}) {
+      ParticleFilterOptions o;
+      o.global_particle_count = 20000;
+      o.tracking_particle_count = 1000;
+      o.seed = 5;
+      o.candidates.enabled = true;
+      o.candidates.query_pairs = 12;
+      o.candidates.submap.length_m = submap_m;
+      o.evidence.require_evidence = true;
+      o.evidence.lost_after = 20;
+      ParticleFilter f(scene.map, o);
+      Pose2 truth{80.0, 110.0, 2.5};
+      f.initialize_uniform(AreaOfInterest{0, SparseRocks::kExtent, 0, SparseRocks::kExtent, -std::numbers::pi, std::numbers::pi});
+      RandomStream rng(3);
+      int fixed_at = -1, confident_wrong = 0;
+      for (int k = 0; k < 60; ++k) {  // a local map every 0.5 m
+        const Pose2 step{0.5, 0.0, 0.01};
+        truth = truth * step;
+        f.predict(step, 1.0);
+        (void)f.update(scene.observe(truth, rng));
+        const auto e = f.estimate();
+        if (e.confident && distance(e.pose, truth) > 5.0) ++confident_wrong;
+        if (e.confident && distance(e.pose, truth) <= 1.0 && fixed_at < 0) fixed_at = k;
+        if (submap_m > 0.0 && f.state() == LocalizationState::converged) {
+          EXPECT_GE(f.summary().rival_evidence, o.evidence.min_log_ratio);
+        }
+      }
+      const std::string what = fmt::format("seen {}, submap {} m: {}", seen_share, submap_m, f.summary().brief());
+      std::printf("%s; first correct fix at local map %d, %d confident and wrong\n", what.c_str(), fixed_at, confident_wrong);
+      if (submap_m > 0.0) {
+        EXPECT_EQ(confident_wrong, 0) << what;
+        EXPECT_GT(f.submap().size(), 20U) << what;
+        if (seen_share >= 0.4) {
+          EXPECT_GE(fixed_at, 0) << what;
+        }
+      } else if (seen_share < 0.4) {
+        EXPECT_GT(confident_wrong, 0) << "the local map alone is no longer fooled: " << what;
+      }
     }
   }
 }

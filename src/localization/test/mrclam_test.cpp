@@ -2,10 +2,16 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
+#include <numbers>
+
+#include "vtb/localization/ambiguity_monitor.hpp"
+#include "vtb/localization/landmark_map.hpp"
 
 #include "mrclam.hpp"
 
+using namespace vtb;
 using namespace vtb::localization;
 
 TEST(Mrclam, Robot1First300Seconds) {
@@ -36,4 +42,32 @@ TEST(Mrclam, Robot1First300Seconds) {
                 mrclam::to_string(identities), r.rmse_m, r.median_m, r.final_error_m, r.convergence_time_s,
                 r.summary.mode_switches);
   }
+}
+
+// The arena's layout, identities hidden (all tubes one class), is nearly point-symmetric: its
+// self-similarities include the half turn, and none is nearly the identity (a transform that
+// lands at least half of the tubes on themselves and one or two on a close neighbour would put a
+// "rival" on the estimate itself; the old identity test let one through here).
+TEST(Mrclam, SelfSimilaritiesOfTheHiddenLayoutAreNeverNearlyTheIdentity) {
+  const auto dir = mrclam::default_directory();
+  if (!std::filesystem::exists(dir / "Landmark_Groundtruth.dat")) GTEST_SKIP() << "MRCLAM data not found at " << dir;
+  const auto data = mrclam::load(dir);
+  LandmarkMap map;
+  map.intern_class("tube");
+  std::uint32_t id = 1;
+  for (const auto& l : data.landmarks) map.add(Landmark{id++, 0, l.x, l.y, 0.0, 0.0, 0.0, 0.02});
+  const AmbiguityOptions options;  // the defaults, as scenarios/mrclam-anonymous.yaml uses them
+  const auto found = find_self_similarities(map, options);
+  ASSERT_FALSE(found.empty());
+  bool half_turn = false;
+  for (const Pose2& t : found) {
+    std::size_t onto_itself = 0;
+    for (const auto& l : data.landmarks) {
+      const Vec2 p = t * Vec2(l.x, l.y);
+      if (std::hypot(p.x() - l.x, p.y() - l.y) < options.match_tolerance_m) ++onto_itself;
+    }
+    EXPECT_LT(2 * onto_itself, data.landmarks.size()) << "transform " << t.x << " " << t.y << " " << t.theta;
+    half_turn = half_turn || std::abs(std::abs(wrap_angle(t.theta)) - std::numbers::pi) < 0.2;
+  }
+  EXPECT_TRUE(half_turn);
 }

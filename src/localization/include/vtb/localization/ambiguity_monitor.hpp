@@ -52,11 +52,12 @@ struct AmbiguityOptions {
 };
 
 /// The rigid transforms T (map frame) with T * map ~ map: at least min_matched_fraction of the
-/// landmarks land within match_tolerance_m of a landmark of their class, not all on themselves.
+/// landmarks land within match_tolerance_m of a landmark of their class, not all on themselves nor nearly the identity.
 /// Candidates align landmark 0 and the landmark farthest from it onto every pair of the same
 /// classes and distance, refined by a least-squares (Procrustes) fit on the matches; the strongest
 /// (most matches, then least squared residual) distinct ones are returned, at most
-/// max_hypotheses. Never the identity; none for maps of fewer than 3 or more than max_map_size
+/// max_hypotheses. Never the identity or nearly so (a transform that moves at least half of the
+/// landmarks by less than match_tolerance_m); none for maps of fewer than 3 or more than max_map_size
 /// landmarks. Ignores `check`.
 [[nodiscard]] std::vector<Pose2> find_self_similarities(const LandmarkMap& map, const AmbiguityOptions& options);
 
@@ -90,6 +91,8 @@ class AmbiguityMonitor {
   [[nodiscard]] std::span<const Pose2> self_similarities() const { return self_similar_; }
   /// Evidence per alternative [nats].
   [[nodiscard]] std::span<const double> evidence() const { return evidence_; }
+  /// Where alternative h is now: its shadow cloud's mean once spawned, else the transformed `estimate`.
+  [[nodiscard]] Pose2 alternative(std::size_t h, const Pose2& estimate) const;
   [[nodiscard]] const AmbiguityOptions& options() const { return options_; }
 
  private:

@@ -6,12 +6,13 @@
 //
 //   index     every pair of global landmarks whose distance lies in [pair_min_m, pair_max_m],
 //             sorted by distance (built once; memory ~ landmarks x neighbours in the band);
-//   propose   a few local pairs (the most precisely seen landmarks) are looked up by distance:
+//   propose   a few local pairs (the most precisely seen landmarks, or a submap's most often
+//             seen) are looked up by distance:
 //             each global pair within the tolerance gives two poses (either assignment) that put
 //             the local pair onto it; classes, diameters, the heading window and the position
 //             window prune them;
-//   prefilter each pose must match 3 of the 4 most precise sightings and is scored on the
-//             `verify_observations` most precise;
+//   prefilter each pose must match 3 of the 4 first-ranked sightings and is scored on the
+//             `verify_observations` first-ranked;
 //   verify    the best `refine_count` are refined on the whole local map (matches by the
 //             likelihood's own gate, rigid least-squares fit, a few rounds) and scored with the
 //             full log-likelihood; distinct ones (min_separation) are the candidates, best first.
@@ -28,6 +29,7 @@
 #include "vtb/core/geometry.hpp"
 #include "vtb/localization/landmark_map.hpp"
 #include "vtb/localization/likelihood.hpp"
+#include "vtb/localization/local_submap.hpp"
 
 namespace vtb::localization {
 
@@ -46,6 +48,9 @@ struct CandidateSearchOptions {
   double seed_fraction = 0.5;            ///< share of the particles seeded around the candidates, (0, 1]
   double seed_sigma_xy_m = 0.15;         ///< scatter of the seeded particles [m], > 0
   double seed_sigma_heading_rad = 0.01;  ///< [rad], > 0
+  /// The local map the search looks at: with submap.length_m > 0 the landmarks of the last
+  /// metres of driving, registered by odometry (LocalSubmap), else the latest local map alone.
+  SubmapOptions submap;
 
   /// Throws InputError naming the first bad field ("candidates.<field>").
   void validate() const;
@@ -82,10 +87,16 @@ class CandidateSearch {
   /// InputError for invalid options.
   CandidateSearch(const LandmarkMap& map, CandidateSearchOptions options);
 
+  /// How the search ranks the local landmarks it builds pairs and tests from.
+  enum class Ranking {
+    precision,  ///< smallest covariance first (one local map)
+    given,      ///< the order of `z` (a submap: the most often seen first)
+  };
+
   /// Candidates for local map `z` (the likelihood's prepared observations), best first; empty
   /// when disabled or when the local map has fewer than 2 landmarks with a pair in the band.
   [[nodiscard]] std::vector<PoseCandidate> search(const PreparedObservations& z, const LandmarkLikelihood& likelihood,
-                                                  const SearchWindow& window);
+                                                  const SearchWindow& window, Ranking ranking = Ranking::precision);
 
   [[nodiscard]] const CandidateSearchStats& last_stats() const { return stats_; }
   [[nodiscard]] std::size_t pair_count() const { return pairs_.size(); }

@@ -44,6 +44,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <span>
@@ -56,6 +57,7 @@
 #include "vtb/localization/candidate_search.hpp"
 #include "vtb/localization/kidnap_monitor.hpp"
 #include "vtb/localization/landmark_map.hpp"
+#include "vtb/localization/local_submap.hpp"
 #include "vtb/localization/likelihood.hpp"
 #include "vtb/localization/motion_noise.hpp"
 #include "vtb/localization/observation.hpp"
@@ -239,7 +241,7 @@ struct ParticleFilterSummary {
   std::size_t kidnaps = 0;
   std::size_t mode_switches = 0;  ///< re-initializations around a self-similar alternative or a rival
   std::size_t lost = 0;           ///< new searches after the estimate stopped fitting (EvidenceOptions::lost_after)
-  double rival_evidence = 0.0;    ///< log-likelihood ratio of the estimate over its rival [nats], 0 = none
+  double rival_evidence = 0.0;    ///< log-likelihood ratio of the estimate over its strongest rival (a rival place or, with the ambiguity check, a self-similar alternative) [nats], 0 = none
   std::size_t pause_recoveries = 0;  ///< updates after a sighting pause that spread the cloud
   std::size_t turn_rate_calibration_samples = 0;  ///< used by the turn-rate calibration
   std::size_t observations_used = 0;
@@ -296,6 +298,8 @@ class ParticleFilter {
   [[nodiscard]] const CandidateSearch& candidate_search() const { return candidates_; }
   /// The candidates of the latest search (best first; empty when none ran in the latest update).
   [[nodiscard]] std::span<const PoseCandidate> candidates() const { return last_candidates_; }
+  /// The landmarks of the last metres of driving (empty unless options.candidates.submap is on).
+  [[nodiscard]] const LocalSubmap& submap() const { return submap_; }
   /// The evidence's verdict after the latest update.
   [[nodiscard]] LocalizationState state() const { return state_; }
   /// The estimate is given as a pose (PoseEstimate::confident).
@@ -325,6 +329,8 @@ class ParticleFilter {
   void switch_to_alternative(const Pose2& alternative);
   void reinitialize();
   void seed_candidates(const PreparedObservations& z);
+  // Observations as the global search weighs them (covariances x global_search_covariance_scale).
+  [[nodiscard]] PreparedObservations prepare_for_search(std::span<const LocalLandmark> local_map) const;
   void global_search_iteration(UpdateReport& report);
   void eliminate_and_regenerate(UpdateReport& report);
   [[nodiscard]] bool particles_gathered() const;
@@ -334,6 +340,9 @@ class ParticleFilter {
   void estimate_and_learn(const PreparedObservations& z, UpdateReport& report);
   void judge(const PreparedObservations& z, UpdateReport& report);  // sets report.matched
   void cluster_modes();
+  [[nodiscard]] bool tracked_images() const;
+  [[nodiscard]] bool searches_submap() const;  // candidate search on the submap (also while tracking)
+  void judge_on_submap(const Pose2& pose);  // the ambiguity check follows each image with a shadow cloud
   // --- Estimate
   [[nodiscard]] std::vector<double> normalized_weights() const;
   void refresh_summary();
@@ -351,6 +360,7 @@ class ParticleFilter {
   TurnRateCalibration turn_rate_;
   AmbiguityMonitor ambiguity_;  // owns the shadow clouds' stream
   CandidateSearch candidates_;
+  LocalSubmap submap_;  // the candidate search's view (options.candidates.submap)
 
   // Belief.
   FilterMode mode_ = FilterMode::uninitialized;
@@ -362,6 +372,7 @@ class ParticleFilter {
   std::vector<BeliefMode> modes_;
   std::optional<Pose2> rival_;           // while tracking: the strongest other place, moved by odometry
   double rival_evidence_ = 0.0;          // sum of log p(z | estimate) - log p(z | rival)
+  double lead_evidence_ = std::numeric_limits<double>::infinity();  // the estimate over its strongest rival (incl. images)
   std::vector<double> window_matched_, window_nis_;  // last EvidenceOptions::window local maps
   std::size_t inconsistent_run_ = 0;     // local maps in a row that did not fit
   std::optional<Pose2> last_converged_;  // estimate at the latest converged update
