@@ -592,6 +592,21 @@ void ParticleFilter::estimate_and_learn(const PreparedObservations& z, UpdateRep
       ++summary_.turn_rate_calibration_samples;
     if (tracking && !new_belief) range_bias_.learn(z, pose, summary_.spread_xy_m, likelihood_);
     judge(z, report);
+  } else if (mode_ == FilterMode::tracking) {
+    // A local map without usable sightings is no evidence: it enters the consistency window as a
+    // miss, so that after `evidence.window` of them the estimate is no longer called converged
+    // (dead reckoning alone), without counting towards lost_after (seeing nothing is not a misfit).
+    const EvidenceOptions& o = options_.evidence;
+    window_matched_.push_back(0.0);
+    window_nis_.push_back(2.0 * o.max_mean_nis);
+    if (window_matched_.size() > o.window) {
+      window_matched_.erase(window_matched_.begin());
+      window_nis_.erase(window_nis_.begin());
+    }
+    if (state_ == LocalizationState::converged &&
+        std::all_of(window_matched_.begin(), window_matched_.end(), [](double m) { return m == 0.0; }) &&
+        window_matched_.size() >= o.window)
+      state_ = LocalizationState::searching;
   }
   report.ess = summary_.ess;
   report.mode = mode_;

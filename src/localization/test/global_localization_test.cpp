@@ -250,6 +250,41 @@ TEST(ParticleFilter, ASubmapKeepsASparseSceneFromFoolingTheEvidence) {
   }
 }
 
+// Converged, then nothing seen for a while: after evidence.window empty local maps the state is
+// no longer converged (no fix from dead reckoning alone), the filter keeps tracking (not lost);
+// with sightings again it is converged again.
+TEST(ParticleFilter, NothingSeenForAWhileIsNoLongerConverged) {
+  const Stand stand(100.0);
+  auto o = options(false);
+  o.evidence.lost_after = 3;
+  ParticleFilter f(stand.map, o);
+  Pose2 truth{50.0, 50.0, 0.3};
+  f.initialize_around(PosePrior{truth, 0.05, 0.005});
+  RandomStream rng(4);
+  const Pose2 step{0.5, 0.0, 0.0};
+  const auto drive = [&](bool see) {
+    truth = truth * step;
+    f.predict(step, 0.5);
+    (void)f.update(see ? stand.observe(truth, rng) : LocalLandmarkMap{});
+  };
+  for (int k = 0; k < 15; ++k) drive(true);
+  ASSERT_EQ(f.state(), LocalizationState::converged) << f.summary().brief();
+  for (std::size_t k = 0; k + 1 < o.evidence.window; ++k) {
+    drive(false);
+    EXPECT_EQ(f.state(), LocalizationState::converged) << "after " << k + 1 << " empty local maps";
+  }
+  for (int k = 0; k < 30; ++k) {
+    drive(false);
+    EXPECT_EQ(f.state(), LocalizationState::searching);
+    EXPECT_FALSE(f.estimate().confident);
+    EXPECT_EQ(f.mode(), FilterMode::tracking);
+  }
+  EXPECT_EQ(f.summary().lost, 0U);
+  for (int k = 0; k < 10; ++k) drive(true);
+  EXPECT_EQ(f.state(), LocalizationState::converged) << f.summary().brief();
+  EXPECT_LT(distance(f.estimate().pose, truth), 0.5);
+}
+
 // Tracking a wrong place (a tight prior 25 m off): the matches are chance neighbours, the state
 // never says converged there and no fix is given; with lost_after the filter searches again
 // (around the prior it was given: the truth is outside, so it stays searching). Around the truth it is
