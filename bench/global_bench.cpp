@@ -8,6 +8,12 @@
 //     real_time = wall time per run (filter construction with its indices + the updates);
 //     counters: updates (to the fix; 21 = none in 20), fixed (1/0), wrong (updates converged
 //     > 5 m off), index_MiB (the candidate search's pair index), particles_MiB.
+//   BM_TimeToCorrectFixSparse/SIZE/METHOD  sparse rocks as on Mars (SparseRocks: 40 % of the map
+//                                     rocks detectable, as many small ones; 0.5 m map error), 256 m
+//                                     and 1 km, no heading prior, a local map every 0.5 m for 30 m:
+//                                     METHOD 0 = uniform particles (200 000), 1 = candidates on the
+//                                     latest local map, 2 = candidates on a 15 m submap (20 000
+//                                     particles each); a correct fix is within 1 m.
 //   BM_CandidateSearch/SIZE           one search on one local map, no heading prior:
 //     hypotheses_per_s (poses proposed and prefiltered), verified_per_s (refined and scored on
 //     the whole local map).
@@ -16,6 +22,7 @@
 
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <memory>
 
 #include "synthetic_stand.hpp"
@@ -24,6 +31,7 @@
 
 using namespace vtb;
 using namespace vtb::localization;
+using vtb::localization::synthetic::SparseRocks;
 using vtb::localization::synthetic::Stand;
 
 namespace {
@@ -82,6 +90,57 @@ void BM_TimeToCorrectFix(benchmark::State& state) {
   state.counters["landmarks"] = static_cast<double>(s.map.size());
 }
 
+const SparseRocks& rocks(int size) {
+  static std::map<int, std::unique_ptr<SparseRocks>> scenes;
+  auto& s = scenes[size];
+  if (!s) s = std::make_unique<SparseRocks>(static_cast<double>(size), 0.4);
+  return *s;
+}
+
+void BM_TimeToCorrectFixSparse(benchmark::State& state) {
+  const int size = static_cast<int>(state.range(0));
+  const int method = static_cast<int>(state.range(1));
+  const SparseRocks& s = rocks(size);
+  ParticleFilterOptions o;
+  o.global_particle_count = method == 0 ? 200000 : 20000;
+  o.tracking_particle_count = 1000;
+  o.seed = 5;
+  o.candidates.enabled = method > 0;
+  o.candidates.query_pairs = 12;
+  o.candidates.submap.length_m = method == 2 ? 15.0 : 0.0;
+  o.evidence.require_evidence = true;
+  o.evidence.lost_after = 20;
+  constexpr int kMaps = 60;
+  double updates = kMaps + 1, fixed = 0, wrong = 0, index_mib = 0;
+  for (auto _ : state) {
+    ParticleFilter f(s.map, o);
+    Pose2 truth{0.4 * s.extent, 0.55 * s.extent, 2.5};
+    f.initialize_uniform(AreaOfInterest{0, s.extent, 0, s.extent, -std::numbers::pi, std::numbers::pi});
+    RandomStream rng(3);
+    updates = kMaps + 1, fixed = 0, wrong = 0;
+    for (int k = 1; k <= kMaps; ++k) {
+      const Pose2 step{0.5, 0.0, 0.01};
+      truth = truth * step;
+      f.predict(step, 1.0);
+      (void)f.update(s.observe(truth, rng));
+      const auto est = f.estimate();
+      const double err = std::hypot(est.pose.x - truth.x, est.pose.y - truth.y);
+      if (est.confident && err > 5.0) ++wrong;
+      if (est.confident && err <= 1.0 && fixed == 0) {
+        updates = k;
+        fixed = 1;
+      }
+    }
+    index_mib = static_cast<double>(f.candidate_search().index_bytes()) / (1024.0 * 1024.0);
+  }
+  state.counters["updates"] = updates;
+  state.counters["fixed"] = fixed;
+  state.counters["wrong"] = wrong;
+  state.counters["index_MiB"] = index_mib;
+  state.counters["particles_MiB"] = static_cast<double>(o.global_particle_count) * 6 * 8 / (1024.0 * 1024.0);
+  state.counters["landmarks"] = static_cast<double>(s.map.size());
+}
+
 void BM_CandidateSearch(benchmark::State& state) {
   const Stand& s = stand(static_cast<int>(state.range(0)));
   CandidateSearchOptions co;
@@ -106,6 +165,11 @@ void BM_CandidateSearch(benchmark::State& state) {
 
 BENCHMARK(BM_TimeToCorrectFix)
     ->ArgsProduct({{200, 400, 1000, 2000}, {0, 1}})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(BM_TimeToCorrectFixSparse)
+    ->ArgsProduct({{256, 1024}, {0, 1, 2}})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();

@@ -20,6 +20,7 @@
 
 using namespace vtb;
 using namespace vtb::localization;
+using vtb::localization::synthetic::SparseRocks;
 using vtb::localization::synthetic::Stand;
 
 namespace {
@@ -166,40 +167,6 @@ TEST(ParticleFilter, CandidateSearchFindsALargeStandAndTheStateIsNeverConfidentl
   }
 }
 
-namespace {
-
-// A sparse, noisy scene as on Mars: map rocks one per 50 m^2 over 200 m x 200 m with 0.5 m map
-// error; a 20 m, 360-degree detector that can see a fixed share of the map rocks (the rest are
-// hidden or too low for it) and 350 rocks too small for the map, each of them in 90 % of its
-// scans: one local map holds ~7 (30 %) or ~9 (40 %) map rocks among ~17-19 detections.
-struct SparseRocks {
-  std::vector<Vec2> seen;  // what the detector can see: map rocks and small ones
-  LandmarkMap map;
-  static constexpr double kExtent = 200.0, kRange = 20.0;
-  explicit SparseRocks(double seen_share) {
-    RandomStream rng(17);
-    map.intern_class("rock");
-    std::uint32_t id = 1;
-    for (int i = 0; i < 800; ++i) {
-      const Vec2 r(rng.uniform(0, kExtent), rng.uniform(0, kExtent));
-      if (rng.bernoulli(seen_share)) seen.push_back(r);
-      map.add(Landmark{id++, 0, r.x() + 0.5 * rng.normal(), r.y() + 0.5 * rng.normal(), 0.0, 0.0, 0.0, 0.5});
-    }
-    for (int i = 0; i < 350; ++i) seen.emplace_back(rng.uniform(0, kExtent), rng.uniform(0, kExtent));
-  }
-  LocalLandmarkMap observe(const Pose2& pose, RandomStream& rng) const {
-    LocalLandmarkMap local;
-    const Pose2 inv = pose.inverse();
-    for (const Vec2& w : seen) {
-      const Vec2 p = inv * w;
-      if (p.norm() > kRange || p.norm() < 1.0 || !rng.bernoulli(0.9)) continue;
-      local.push_back(LocalLandmark::at(0, p.x() + 0.05 * rng.normal(), p.y() + 0.05 * rng.normal(), 0.1));
-    }
-    return local;
-  }
-};
-
-}  // namespace
 
 // The sparse scene, no heading prior, the fix only when converged, 30 m of driving. Judged on the
 // latest local map alone, the evidence is fooled where a third of the map rocks are detectable
@@ -207,7 +174,7 @@ struct SparseRocks {
 // on it) it never is. Where 40 % are detectable, the submap filter finds the place (within 1 m).
 TEST(ParticleFilter, ASubmapKeepsASparseSceneFromFoolingTheEvidence) {
   for (const double seen_share : {0.3, 0.4}) {
-    const SparseRocks scene(seen_share);
+    const SparseRocks scene(200.0, seen_share);
     for (const double submap_m : {0.0, 15.0}) {
       ParticleFilterOptions o;
       o.global_particle_count = 20000;
@@ -220,7 +187,7 @@ TEST(ParticleFilter, ASubmapKeepsASparseSceneFromFoolingTheEvidence) {
       o.evidence.lost_after = 20;
       ParticleFilter f(scene.map, o);
       Pose2 truth{80.0, 110.0, 2.5};
-      f.initialize_uniform(AreaOfInterest{0, SparseRocks::kExtent, 0, SparseRocks::kExtent, -std::numbers::pi, std::numbers::pi});
+      f.initialize_uniform(AreaOfInterest{0, scene.extent, 0, scene.extent, -std::numbers::pi, std::numbers::pi});
       RandomStream rng(3);
       int fixed_at = -1, confident_wrong = 0;
       for (int k = 0; k < 60; ++k) {  // a local map every 0.5 m
