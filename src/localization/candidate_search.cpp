@@ -137,14 +137,14 @@ std::vector<PoseCandidate> CandidateSearch::search(const PreparedObservations& z
   std::iota(order.begin(), order.end(), std::size_t{0});
   if (ranking == Ranking::precision) order = by_precision(z);
 
-  // The prefilter's observations: the most precise ones.
+  // The prefilter's observations: the first-ranked ones (the most precise, or as given).
   PreparedObservations subset;
   for (std::size_t q = 0; q < std::min(order.size(), options_.verify_observations); ++q) subset.items.push_back(z.items[order[q]]);
   constexpr std::size_t kQuick = 4;
   PreparedObservations quick;
   quick.items.assign(subset.items.begin(), subset.items.begin() + static_cast<std::ptrdiff_t>(std::min(kQuick, subset.size())));
 
-  // Local pairs in the band among the most precise landmarks, each landmark used once while that
+  // Local pairs in the band among the first-ranked landmarks, each landmark used once while that
   // is possible (so that one false detection spoils few pairs).
   const std::size_t pool = std::min<std::size_t>(order.size(), 16);
   std::vector<std::pair<std::size_t, std::size_t>> local_pairs;
