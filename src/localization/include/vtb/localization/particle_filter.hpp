@@ -89,8 +89,8 @@ struct EvidenceOptions {
   /// The estimate is given as a fix only when converged (else: whenever the filter tracks). The
   /// state is computed and published either way. Off by default: the consistency thresholds
   /// below are calibrated on the forest's laser tree detections (NIS ~1.5-2 at the truth, 4-5 at
-  /// a wrong place); the Mars rock detections fit their covariances less well (NIS 3-4 at the
-  /// truth) and would never be called converged.
+  /// a wrong place); the Mars rock detections fit their covariances less well (NIS often above 3
+  /// at the truth: the Mars traverse is converged 80 % of the time with it on).
   bool require_evidence = false;
   double mode_radius_m = 2.0;          ///< particles within this of a mode's first particle join it [m], > 0
   double min_mode_mass = 0.05;         ///< a mode with this share of the weight is plausible, (0, 1]
