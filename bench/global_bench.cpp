@@ -54,6 +54,32 @@ ParticleFilterOptions options(bool candidates) {
   return o;
 }
 
+// A drive of `maps` steps from `start`, a local map of `scene` after each: the first update with
+// a confident fix within correct_m (maps + 1 = none), and the updates with a confident fix more
+// than 5 m off (until the fix when stop_at_fix, else over the whole drive).
+struct Drive {
+  double updates = 0, fixed = 0, wrong = 0;
+};
+template <class Scene>
+Drive drive(ParticleFilter& f, const Scene& scene, Pose2 truth, const Pose2& step, double dt_s, int maps,
+            double correct_m, bool stop_at_fix, RandomStream& rng) {
+  Drive d{static_cast<double>(maps + 1), 0, 0};
+  for (int k = 1; k <= maps; ++k) {
+    truth = truth * step;
+    f.predict(step, dt_s);
+    (void)f.update(scene.observe(truth, rng));
+    const auto est = f.estimate();
+    const double err = std::hypot(est.pose.x - truth.x, est.pose.y - truth.y);
+    if (est.confident && err > 5.0) ++d.wrong;
+    if (est.confident && err <= correct_m && d.fixed == 0) {
+      d.updates = k;
+      d.fixed = 1;
+      if (stop_at_fix) break;
+    }
+  }
+  return d;
+}
+
 void BM_TimeToCorrectFix(benchmark::State& state) {
   const int size = static_cast<int>(state.range(0));
   const bool candidates = state.range(1) != 0;
@@ -62,24 +88,11 @@ void BM_TimeToCorrectFix(benchmark::State& state) {
   for (auto _ : state) {
     ParticleFilter f(s.map, options(candidates));
     const double e = s.extent;
-    Pose2 truth{0.45 * e, 0.55 * e, 0.7};
+    const Pose2 truth{0.45 * e, 0.55 * e, 0.7};
     f.initialize_uniform(AreaOfInterest{0, e, 0, e, 0.4, 1.0});
     RandomStream rng(21);
-    updates = 21, fixed = 0, wrong = 0;
-    for (int k = 1; k <= 20; ++k) {
-      const Pose2 step{0.5, 0.0, 0.02};
-      truth = truth * step;
-      f.predict(step, 0.5);
-      (void)f.update(s.observe(truth, rng));
-      const auto est = f.estimate();
-      const double err = std::hypot(est.pose.x - truth.x, est.pose.y - truth.y);
-      if (est.confident && err > 5.0) ++wrong;
-      if (est.confident && err <= 0.5) {
-        updates = k;
-        fixed = 1;
-        break;
-      }
-    }
+    const Drive d = drive(f, s, truth, Pose2{0.5, 0.0, 0.02}, 0.5, 20, 0.5, true, rng);
+    updates = d.updates, fixed = d.fixed, wrong = d.wrong;
     index_mib = static_cast<double>(f.candidate_search().index_bytes()) / (1024.0 * 1024.0);
   }
   state.counters["updates"] = updates;
@@ -114,23 +127,11 @@ void BM_TimeToCorrectFixSparse(benchmark::State& state) {
   double updates = kMaps + 1, fixed = 0, wrong = 0, index_mib = 0;
   for (auto _ : state) {
     ParticleFilter f(s.map, o);
-    Pose2 truth{0.4 * s.extent, 0.55 * s.extent, 2.5};
+    const Pose2 truth{0.4 * s.extent, 0.55 * s.extent, 2.5};
     f.initialize_uniform(AreaOfInterest{0, s.extent, 0, s.extent, -std::numbers::pi, std::numbers::pi});
     RandomStream rng(3);
-    updates = kMaps + 1, fixed = 0, wrong = 0;
-    for (int k = 1; k <= kMaps; ++k) {
-      const Pose2 step{0.5, 0.0, 0.01};
-      truth = truth * step;
-      f.predict(step, 1.0);
-      (void)f.update(s.observe(truth, rng));
-      const auto est = f.estimate();
-      const double err = std::hypot(est.pose.x - truth.x, est.pose.y - truth.y);
-      if (est.confident && err > 5.0) ++wrong;
-      if (est.confident && err <= 1.0 && fixed == 0) {
-        updates = k;
-        fixed = 1;
-      }
-    }
+    const Drive d = drive(f, s, truth, Pose2{0.5, 0.0, 0.01}, 1.0, kMaps, 1.0, false, rng);
+    updates = d.updates, fixed = d.fixed, wrong = d.wrong;
     index_mib = static_cast<double>(f.candidate_search().index_bytes()) / (1024.0 * 1024.0);
   }
   state.counters["updates"] = updates;

@@ -15,9 +15,6 @@
 namespace vtb::localization {
 namespace {
 
-// Two candidates closer than this in heading and min_separation_m in position are one.
-constexpr double kDistinctHeadingRad = 0.3;
-
 struct Scored {
   double score;
   std::size_t sequence;  // proposal order: the tie-break that keeps the selection deterministic
@@ -246,7 +243,7 @@ std::vector<PoseCandidate> CandidateSearch::search(const PreparedObservations& z
     if (c.pose.x < w.x_min || c.pose.x > w.x_max || c.pose.y < w.y_min || c.pose.y > w.y_max) continue;
     const bool duplicate = std::any_of(result.begin(), result.end(), [&](const PoseCandidate& k2) {
       return std::hypot(k2.pose.x - c.pose.x, k2.pose.y - c.pose.y) < options_.min_separation_m &&
-             std::abs(wrap_angle(k2.pose.theta - c.pose.theta)) < kDistinctHeadingRad;
+             std::abs(wrap_angle(k2.pose.theta - c.pose.theta)) < kSamePlaceHeadingRad;
     });
     if (duplicate) continue;
     result.push_back(c);

@@ -19,7 +19,6 @@ namespace {
 
 constexpr std::size_t kMotionBlock = 1024;  // particles per motion task, each with its own stream
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kDistinctHeadingRad = 0.3;  // two poses closer in heading (and within mode_radius_m) are one place
 
 // Seed of the motion stream of (step, block): splitmix64 finalizer over a mix of the three.
 std::uint64_t block_seed(std::uint64_t base, std::uint64_t step, std::uint64_t block) {
@@ -33,6 +32,11 @@ const ParticleFilterOptions& validated(const ParticleFilterOptions& options, con
   options.validate();
   if (map.empty()) throw InputError("the particle filter needs a non-empty global landmark map");
   return options;
+}
+
+// Within radius_m and kSamePlaceHeadingRad: one place (a rival must be a place of its own).
+bool same_place(const Pose2& a, const Pose2& b, double radius_m) {
+  return std::hypot(a.x - b.x, a.y - b.y) <= radius_m && std::abs(wrap_angle(a.theta - b.theta)) <= kSamePlaceHeadingRad;
 }
 
 ShadowMotion shadow_motion(const ParticleFilterOptions& o) {
@@ -597,12 +601,7 @@ void ParticleFilter::estimate_and_learn(const PreparedObservations& z, UpdateRep
     // miss, so that after `evidence.window` of them the estimate is no longer called converged
     // (dead reckoning alone), without counting towards lost_after (seeing nothing is not a misfit).
     const EvidenceOptions& o = options_.evidence;
-    window_matched_.push_back(0.0);
-    window_nis_.push_back(2.0 * o.max_mean_nis);
-    if (window_matched_.size() > o.window) {
-      window_matched_.erase(window_matched_.begin());
-      window_nis_.erase(window_nis_.begin());
-    }
+    remember_fit(0.0, 0, 0.0);
     if (state_ == LocalizationState::converged &&
         std::all_of(window_matched_.begin(), window_matched_.end(), [](double m) { return m == 0.0; }) &&
         window_matched_.size() >= o.window)
@@ -634,12 +633,7 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
   report.matched_fraction = static_cast<double>(fit.matched) / static_cast<double>(z.size());
   report.mean_nis = fit.mean_nis;
   const bool fits = report.matched_fraction >= o.min_matched_fraction && fit.matched > 0 && fit.mean_nis <= o.max_mean_nis;
-  window_matched_.push_back(report.matched_fraction);
-  window_nis_.push_back(fit.matched > 0 ? fit.mean_nis : 2.0 * o.max_mean_nis);
-  if (window_matched_.size() > o.window) {
-    window_matched_.erase(window_matched_.begin());
-    window_nis_.erase(window_nis_.begin());
-  }
+  remember_fit(report.matched_fraction, fit.matched, fit.mean_nis);
   const auto mean = [](const std::vector<double>& v) {
     double sum = 0.0;
     for (double x : v) sum += x;
@@ -676,9 +670,7 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
     const auto evidence = ambiguity_.evidence();
     for (std::size_t h = 0; h < evidence.size(); ++h) {
       const Pose2 alternative = ambiguity_.alternative(h, pose);
-      if (std::hypot(alternative.x - pose.x, alternative.y - pose.y) <= o.mode_radius_m &&
-          std::abs(wrap_angle(alternative.theta - pose.theta)) <= kDistinctHeadingRad)
-        continue;
+      if (same_place(alternative, pose, o.mode_radius_m)) continue;
       lead = std::min(lead, -evidence[h]);
       modes_.push_back(BeliefMode{alternative, 0.0});
     }
@@ -733,10 +725,22 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
   }
 }
 
+// One local map's fit into the consistency window (the last evidence.window); no match counts as
+// twice the NIS limit.
+void ParticleFilter::remember_fit(double matched_fraction, std::size_t matched, double mean_nis) {
+  const EvidenceOptions& o = options_.evidence;
+  window_matched_.push_back(matched_fraction);
+  window_nis_.push_back(matched > 0 ? mean_nis : 2.0 * o.max_mean_nis);
+  if (window_matched_.size() > o.window) {
+    window_matched_.erase(window_matched_.begin());
+    window_nis_.erase(window_nis_.begin());
+  }
+}
+
 bool ParticleFilter::searches_submap() const { return options_.candidates.enabled && submap_.enabled(); }
 
 // The rival on the submap: the best candidate of a search over the whole area that is a place of
-// its own (farther than mode_radius_m or kDistinctHeadingRad from the estimate), its evidence the
+// its own (not the same_place as the estimate), its evidence the
 // log-likelihood ratio of the submap at the estimate (refined) over it; no such candidate, no rival.
 void ParticleFilter::judge_on_submap(const Pose2& pose) {
   const PreparedObservations zs = likelihood_.prepare(submap_.landmarks());
@@ -750,9 +754,7 @@ void ParticleFilter::judge_on_submap(const Pose2& pose) {
   const Pose2 main = CandidateSearch::refine(zs, likelihood_, pose, 2);
   const double main_ll = likelihood_.log_likelihood(zs, main.x, main.y, main.theta);
   for (const PoseCandidate& c : last_candidates_) {
-    if (std::hypot(c.pose.x - main.x, c.pose.y - main.y) <= options_.evidence.mode_radius_m &&
-        std::abs(wrap_angle(c.pose.theta - main.theta)) <= kDistinctHeadingRad)
-      continue;
+    if (same_place(c.pose, main, options_.evidence.mode_radius_m)) continue;
     rival_ = c.pose;
     rival_evidence_ = main_ll - c.log_likelihood;
     return;

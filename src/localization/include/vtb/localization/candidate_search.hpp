@@ -65,6 +65,10 @@ struct SearchWindow {
   double heading_half_width_rad = std::numbers::pi;
 };
 
+/// Two poses within this heading difference (and within a position radius) are one place [rad]:
+/// distinct candidates, and a rival that is a place of its own.
+inline constexpr double kSamePlaceHeadingRad = 0.3;
+
 /// A verified pose hypothesis.
 struct PoseCandidate {
   Pose2 pose;

@@ -341,6 +341,7 @@ class ParticleFilter {
   void judge(const PreparedObservations& z, UpdateReport& report);  // sets report.matched
   void cluster_modes();
   [[nodiscard]] bool tracked_images() const;
+  void remember_fit(double matched_fraction, std::size_t matched, double mean_nis);
   [[nodiscard]] bool searches_submap() const;  // candidate search on the submap (also while tracking)
   void judge_on_submap(const Pose2& pose);  // the ambiguity check follows each image with a shadow cloud
   // --- Estimate
