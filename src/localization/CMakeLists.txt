@@ -1,6 +1,7 @@
 # vtb_localization: landmark maps (CSV / GeoJSON), a per-class spatial index, resampling, the
 # Visual GPS particle filter and its stages (kidnap monitor, pause recovery, range-bias learner,
-# turn-rate calibration, ambiguity monitor), the "remote sensing" map made from a simulated world
+# turn-rate calibration, ambiguity monitor, candidate search on the local map or on the submap of
+# the last metres of driving), the "remote sensing" map made from a simulated world
 # (map_from_world), and the IO-board component (localization.visual_gps).
 
 vtb_module(localization

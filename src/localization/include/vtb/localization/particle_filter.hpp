@@ -12,8 +12,8 @@
 //   recover   PauseRecovery (optional): after a sighting pause, part of the cloud is spread by
 //             what the odometry may have got wrong in it;
 //   candidates CandidateSearch (optional): during the first global-search iterations, poses from
-//             the local map's landmark pairs looked up in the map's pair index, verified on the
-//             whole local map, seeded into the cloud;
+//             the local map's landmark pairs (or, with a LocalSubmap, those of the last metres of
+//             driving) looked up in the map's pair index, verified, seeded into the cloud;
 //   weight    each particle scores the local map against the global map (LandmarkLikelihood);
 //             during the global search optionally on a tempered likelihood
 //             (global_search_covariance_scale);
@@ -30,8 +30,10 @@
 //             learn: PauseRecovery's pivot, TurnRateCalibration's heading sample and
 //             RangeBiasLearner's per-landmark range bias (optional, pushed into the likelihood);
 //   judge     the evidence's verdict (LocalizationState): the cloud's modes while searching; while
-//             tracking the matches' consistency at the estimate and the log-likelihood ratio
-//             over the rival place; optionally a new search when the estimate stopped fitting.
+//             tracking the matches' consistency at the estimate (local maps without sightings
+//             count as misses) and the log-likelihood ratio over the rival place (with a submap:
+//             the best other place a search of the area finds on it; with shadow clouds: each
+//             tracked self-similar image); optionally a new search when the estimate stopped fitting.
 //
 // Ownership: the filter owns its particles, its likelihood model (with its own copy of the map's
 // geometry in a spatial index), its stages (plain values) and its random streams; it keeps no
