@@ -59,15 +59,17 @@ InitPolicy::InitPolicy(const InitOptions& options, const LandmarkMap& map) : opt
     area_ = AreaOfInterest{a[0], a[1], a[2], a[3]};
     return;
   }
+  if (map.empty()) return;  // no area: uniform and compass wait (searching)
   area_ = bounding_box(map, options_.area_margin_m);
-  if (!(area_.x_min < area_.x_max) || !(area_.y_min < area_.y_max)) {
+  if (!(area_->x_min < area_->x_max) || !(area_->y_min < area_->y_max)) {
     throw InputError("the map's bounding box is degenerate", std::nullopt, "set area_margin_m > 0 or give `area`");
   }
 }
 
 void InitPolicy::start(ParticleFilter& filter) {
   if (options_.mode == InitMode::kUniform) {
-    filter.initialize_uniform(area_);
+    if (!area_) return;
+    filter.initialize_uniform(*area_);
     used_ = "uniform";
   } else if (options_.mode == InitMode::kPose) {
     const auto& p = options_.initial_pose;
@@ -88,9 +90,9 @@ bool InitPolicy::try_initialize(ParticleFilter& filter, const GpsFix* gps, const
 }
 
 bool InitPolicy::from_compass(ParticleFilter& filter, const CompassHeading* compass) {
-  if (compass == nullptr || !std::isfinite(compass->heading_rad)) return false;
+  if (!area_ || compass == nullptr || !std::isfinite(compass->heading_rad)) return false;
   const double sigma = sigma_from(options_.prior_sigma_heading_rad, compass->variance_rad2, 0.1);
-  AreaOfInterest area = area_;
+  AreaOfInterest area = *area_;
   const double half = std::min(3.0 * sigma, std::numbers::pi);
   area.heading_min_rad = compass->heading_rad - half;
   area.heading_max_rad = compass->heading_rad + half;

@@ -236,7 +236,6 @@ LandmarkMap LandmarkMap::from_csv(std::string_view text, const std::string& sour
     if (end == text.size()) break;
   }
   if (!have_header) throw InputError("the file is empty (no header line)", SourceLocation{source_name});
-  if (map.empty()) throw InputError("the landmark map has no landmarks", SourceLocation{source_name});
   return map;
 }
 
@@ -275,7 +274,6 @@ LandmarkMap LandmarkMap::from_geojson(std::string_view text, const std::string& 
       throw InputError(fmt::format("feature {}: {}", i, e.message()), file);
     }
   }
-  if (map.empty()) throw InputError("the landmark map has no landmarks (empty FeatureCollection)", file);
   return map;
 }
 

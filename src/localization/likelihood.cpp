@@ -1,6 +1,7 @@
 #include "vtb/localization/likelihood.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -116,6 +117,7 @@ struct LandmarkLikelihood::Scorer {
   double r2 = o.gate_radius_m * o.gate_radius_m;
   double best = 0.0;
   double best_m2 = 0.0;
+  double best_sigma_xy = 0.0;
   std::uint32_t best_index = 0;
 
   [[gnu::always_inline]] void operator()(const LandmarkIndex::Entry& e) {
@@ -162,6 +164,7 @@ struct LandmarkLikelihood::Scorer {
     if (value > best) {
       best = value;
       best_m2 = m2;
+      best_sigma_xy = e.sigma_xy;
       best_index = e.index;
     }
   }
@@ -293,12 +296,46 @@ std::optional<LandmarkLikelihood::Match> LandmarkLikelihood::best_match(const Pr
   return Match{index, ratio};
 }
 
+PoseInformation& PoseInformation::operator+=(const PoseInformation& o) {
+  xx += o.xx, xy += o.xy, xt += o.xt, yy += o.yy, yt += o.yt, tt += o.tt;
+  return *this;
+}
+
+// J^T I J with J = d(from) / d(to) = [[1 0 a] [0 1 b] [0 0 1]]: a turn of `to` by d theta moves
+// `from` by d theta * perp(from - to).
+PoseInformation PoseInformation::moved(const Pose2& from, const Pose2& to) const {
+  const double a = -(from.y - to.y), b = from.x - to.x;
+  PoseInformation r = *this;
+  r.xt = a * xx + b * xy + xt;
+  r.yt = a * xy + b * yy + yt;
+  r.tt = a * r.xt + b * r.yt + (a * xt + b * yt + tt);
+  return r;
+}
+
+PoseInformation::Sigmas PoseInformation::sigmas() const {
+  // The inverse by cofactors; a (near-)singular information leaves the sigmas infinite.
+  const double c00 = yy * tt - yt * yt, c01 = xt * yt - xy * tt, c02 = xy * yt - xt * yy;
+  const double det = xx * c00 + xy * c01 + xt * c02;
+  Sigmas r;
+  if (!(det > 1e-9 * std::max(xx * yy * tt, 1e-300))) return r;
+  const double var_x = c00 / det, var_y = (xx * tt - xt * xt) / det, var_t = (xx * yy - xy * xy) / det;
+  if (var_x >= 0.0 && var_y >= 0.0 && var_t >= 0.0) {
+    r.xy_m = std::sqrt(var_x + var_y);
+    r.heading_rad = std::sqrt(var_t);
+  }
+  return r;
+}
+
 LandmarkLikelihood::Consistency LandmarkLikelihood::consistency(const PreparedObservations& z, double x, double y,
                                                                 double theta) const {
   const double c = std::cos(theta);
   const double s = std::sin(theta);
   Consistency r;
   double nis = 0.0;
+  // Fisher information of (x, y, theta) from the matched positions: each match's residual in the
+  // robot frame changes by R^T per unit of (x, y) and by (-o.y, o.x) per radian, against its
+  // S = observation covariance + map sigma^2 I.
+  PoseInformation& info = r.information;
   for (const auto& o : z.items) {
     const double mx = x + c * o.x - s * o.y;
     const double my = y + s * o.x + c * o.y;
@@ -307,6 +344,18 @@ LandmarkLikelihood::Consistency LandmarkLikelihood::consistency(const PreparedOb
     if (scorer.best * match_scale_ > 1.0) {
       ++r.matched;
       nis += scorer.best_m2;
+      const double v = scorer.best_sigma_xy * scorer.best_sigma_xy;
+      const double sa = o.a + v, sb = o.b, sc = o.c + v;
+      const double det = sa * sc - sb * sb;
+      if (!(det > 0.0)) continue;
+      const double ia = sc / det, ib = -sb / det, ic = sa / det;  // S^-1
+      const std::array<std::array<double, 2>, 3> col{{{c, -s}, {s, c}, {-o.y, o.x}}};  // d residual / d (x, y, theta)
+      const auto product = [&](int i, int j) {
+        const auto& u = col[i];
+        const auto& w = col[j];
+        return u[0] * (ia * w[0] + ib * w[1]) + u[1] * (ib * w[0] + ic * w[1]);
+      };
+      info += PoseInformation{product(0, 0), product(0, 1), product(0, 2), product(1, 1), product(1, 2), product(2, 2)};
     }
   }
   r.mean_nis = r.matched ? nis / static_cast<double>(r.matched) : 0.0;

@@ -154,8 +154,8 @@ std::optional<MapFromWorldSection> read_from_world_section(const Scenario& scena
 void handle_map_section(const ScenarioValue& section, Scenario& scenario, Resources& resources) {
   const ChosenSource chosen = choose_source(section, scenario);
   MapContext ctx{scenario, resources};
+  // A map without landmarks is allowed: the Visual GPS then stays searching (its report says why).
   LandmarkMap map = (*chosen.source)(chosen.value, chosen.where, ctx);
-  if (map.empty()) throw InputError("the map has no landmarks", chosen.where);
   resources.put(std::make_shared<const LandmarkMap>(std::move(map)));
 }
 

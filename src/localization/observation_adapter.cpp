@@ -85,7 +85,7 @@ ObservationAdapter::ObservationAdapter(const ObservationAdapterOptions& options,
     : options_(options) {
   options_.validate();
   class_map_ = parse_class_map(options_.class_map);
-  if (!options_.use_identity) {
+  if (!options_.use_identity && !global.empty()) {  // an empty map knows no classes: nothing matches anyway
     for (const auto& [from, to] : class_map_) {
       if (global.find_class(to)) continue;
       std::vector<std::string> names(global.class_names().begin(), global.class_names().end());

@@ -28,15 +28,22 @@ std::uint64_t block_seed(std::uint64_t base, std::uint64_t step, std::uint64_t b
   return z ^ (z >> 31);
 }
 
-const ParticleFilterOptions& validated(const ParticleFilterOptions& options, const LandmarkMap& map) {
+const ParticleFilterOptions& validated(const ParticleFilterOptions& options) {
   options.validate();
-  if (map.empty()) throw InputError("the particle filter needs a non-empty global landmark map");
   return options;
 }
 
 // Within radius_m and kSamePlaceHeadingRad: one place (a rival must be a place of its own).
 bool same_place(const Pose2& a, const Pose2& b, double radius_m) {
   return std::hypot(a.x - b.x, a.y - b.y) <= radius_m && std::abs(wrap_angle(a.theta - b.theta)) <= kSamePlaceHeadingRad;
+}
+
+// The candidate index: for the global search's candidates and, with require_evidence, for the
+// rival check (ParticleFilter::find_rival).
+CandidateSearchOptions search_options(const ParticleFilterOptions& o) {
+  CandidateSearchOptions c = o.candidates;
+  c.enabled = c.enabled || o.evidence.require_evidence;
+  return c;
 }
 
 ShadowMotion shadow_motion(const ParticleFilterOptions& o) {
@@ -137,7 +144,7 @@ std::string ParticleFilterSummary::brief() const {
 }
 
 ParticleFilter::ParticleFilter(const LandmarkMap& map, ParticleFilterOptions options)
-    : options_(validated(options, map)),
+    : options_(validated(options)),
       likelihood_(map, options_.likelihood, options_.index_cell_size_m),
       rng_(derive_seed(options_.seed, "particle_filter")),
       motion_seed_(derive_seed(options_.seed, "motion")),
@@ -146,7 +153,7 @@ ParticleFilter::ParticleFilter(const LandmarkMap& map, ParticleFilterOptions opt
       range_bias_(options_.range_bias),
       turn_rate_(options_.turn_rate_calibration, options_.omega_scale_mean),
       ambiguity_(map, options_.ambiguity, derive_seed(options_.seed, "ambiguity_shadows"), shadow_motion(options_)),
-      candidates_(map, options_.candidates),
+      candidates_(map, search_options(options_)),
       submap_(options_.candidates.submap) {}
 
 // --- Initialization -------------------------------------------------------------------------------
@@ -213,10 +220,13 @@ void ParticleFilter::start_global_search() {
   modes_.clear();
   rival_.reset();
   rival_evidence_ = 0.0;
+  rival_found_by_search_ = false;
   lead_evidence_ = kInf;
   window_matched_.clear();
   window_nis_.clear();
+  window_information_.clear();
   inconsistent_run_ = 0;
+  pinned_down_ = false;
   global_iteration_ = 0;
   kidnap_.reset();
   turn_rate_.restart();
@@ -542,6 +552,7 @@ void ParticleFilter::enter_tracking() {
     for (const Pose2& t : ambiguity_.self_similarities())
       if (!rival_ && distinct(t * here)) rival_ = t * here;
   rival_evidence_ = 0.0;
+  rival_found_by_search_ = false;
   resample_to(options_.tracking_particle_count, ResamplingScheme::systematic, false);
   mode_ = FilterMode::tracking;
   kidnap_.reset();
@@ -601,11 +612,12 @@ void ParticleFilter::estimate_and_learn(const PreparedObservations& z, UpdateRep
     // miss, so that after `evidence.window` of them the estimate is no longer called converged
     // (dead reckoning alone), without counting towards lost_after (seeing nothing is not a misfit).
     const EvidenceOptions& o = options_.evidence;
-    remember_fit(0.0, 0, 0.0);
-    if (state_ == LocalizationState::converged &&
-        std::all_of(window_matched_.begin(), window_matched_.end(), [](double m) { return m == 0.0; }) &&
-        window_matched_.size() >= o.window)
-      state_ = LocalizationState::searching;
+    remember_fit(0.0, 0, 0.0, PoseInformation{}, estimate_.pose);
+    if (std::all_of(window_matched_.begin(), window_matched_.end(), [](double m) { return m == 0.0; }) &&
+        window_matched_.size() >= o.window) {
+      if (state_ == LocalizationState::converged) state_ = LocalizationState::searching;
+      pinned_down_ = false;  // dead reckoning alone for a window: pinned down afresh by what comes
+    }
   }
   report.ess = summary_.ess;
   report.mode = mode_;
@@ -633,7 +645,7 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
   report.matched_fraction = static_cast<double>(fit.matched) / static_cast<double>(z.size());
   report.mean_nis = fit.mean_nis;
   const bool fits = report.matched_fraction >= o.min_matched_fraction && fit.matched > 0 && fit.mean_nis <= o.max_mean_nis;
-  remember_fit(report.matched_fraction, fit.matched, fit.mean_nis);
+  remember_fit(report.matched_fraction, fit.matched, fit.mean_nis, fit.information, pose);
   const auto mean = [](const std::vector<double>& v) {
     double sum = 0.0;
     for (double x : v) sum += x;
@@ -648,12 +660,19 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
     state_ = plausible >= 2 ? LocalizationState::ambiguous : LocalizationState::searching;
     return;
   }
+  std::optional<PoseInformation> submap_information;
   if (searches_submap()) {
     // The submap holds the last metres of driving: the estimate against the best other place the
     // search finds anywhere in the area on it, afresh on every local map (not accumulated: the
     // submap already is the recent evidence).
-    judge_on_submap(pose);
-  } else if (rival_) {
+    submap_information = judge_on_submap(pose).information;
+  } else {
+    // No rival from the search's cloud or candidates (a cloud gathers on one of several equal
+    // places: a lattice, two alike landmarks) and none tracked: with require_evidence the best
+    // other place a search of the whole area finds on this local map, until there is one.
+    if (!rival_ && o.require_evidence && !tracked_images()) find_rival(z, pose);
+  }
+  if (!searches_submap() && rival_) {
     const Pose2 main = CandidateSearch::refine(z, likelihood_, pose, 2);
     rival_ = CandidateSearch::refine(z, likelihood_, *rival_, 2);
     rival_evidence_ += likelihood_.log_likelihood(z, main.x, main.y, main.theta) -
@@ -683,8 +702,11 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
   // chance (Mars rocks: by 10-15 nats on a submap of 40 rocks), so it only keeps the state
   // ambiguous; a wrong estimate is left when its sightings stop fitting (lost_after). (Taking
   // over while the estimate's sightings do not fit was tried: converged on wrong poses for up to
-  // 7.6 s on the Mars sweep, none without.)
-  if (o.require_evidence && rival_ && !searches_submap() && rival_evidence_ < -o.min_log_ratio) {
+  // 7.6 s on the Mars sweep, none without; so was taking over until the first convergence after
+  // a search: 17 of 20 fixed, faster, but seed 2 left the truth for a chance place at 2 s and was
+  // converged 130 m off for 4.6 s.)
+  if (o.require_evidence && rival_ && !searches_submap() && !rival_found_by_search_ &&
+      rival_evidence_ < -o.min_log_ratio) {
     switch_to_alternative(*rival_);
     report.kidnapped = true;
     refresh_summary();
@@ -714,9 +736,12 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
     refresh_summary();
     return;
   }
+  // Pinned down once since the search, the odometry carries it (a stretch of single sightings
+  // does not undo it; seeing nothing for evidence.window local maps does, above).
+  pinned_down_ = pinned_down_ || pins_down(submap_information ? *submap_information : window_information(pose));
   if (!consistent) {
     state_ = LocalizationState::searching;
-  } else if (lead < o.min_log_ratio) {
+  } else if (lead < o.min_log_ratio || !pinned_down_) {
     state_ = LocalizationState::ambiguous;
   } else {
     state_ = LocalizationState::converged;
@@ -726,39 +751,80 @@ void ParticleFilter::judge(const PreparedObservations& z, UpdateReport& report) 
 }
 
 // One local map's fit into the consistency window (the last evidence.window); no match counts as
-// twice the NIS limit.
-void ParticleFilter::remember_fit(double matched_fraction, std::size_t matched, double mean_nis) {
+// twice the NIS limit; with the pose information of its matches at the estimate then.
+void ParticleFilter::remember_fit(double matched_fraction, std::size_t matched, double mean_nis,
+                                  const PoseInformation& information, const Pose2& pose) {
   const EvidenceOptions& o = options_.evidence;
   window_matched_.push_back(matched_fraction);
   window_nis_.push_back(matched > 0 ? mean_nis : 2.0 * o.max_mean_nis);
+  window_information_.push_back({information, pose});
   if (window_matched_.size() > o.window) {
     window_matched_.erase(window_matched_.begin());
     window_nis_.erase(window_nis_.begin());
+    window_information_.erase(window_information_.begin());
   }
+}
+
+// The window's local maps' information about the estimate `pose` now, each moved from the estimate
+// it was gathered at (the robot's motion since then, as the estimates say).
+PoseInformation ParticleFilter::window_information(const Pose2& pose) const {
+  PoseInformation sum;
+  for (const auto& [information, at] : window_information_) sum += information.moved(at, pose);
+  return sum;
+}
+
+// The information pins the pose down to one place: 2 sigma within mode_radius_m and
+// kSamePlaceHeadingRad. One landmark never does (a turn about it fits as well), nor do landmarks
+// seen from far along one line; the same landmark seen from several places of the window does.
+bool ParticleFilter::pins_down(const PoseInformation& information) const {
+  const PoseInformation::Sigmas s = information.sigmas();
+  return 2.0 * s.xy_m <= options_.evidence.mode_radius_m && 2.0 * s.heading_rad <= kSamePlaceHeadingRad;
 }
 
 bool ParticleFilter::searches_submap() const { return options_.candidates.enabled && submap_.enabled(); }
 
-// The rival on the submap: the best candidate of a search over the whole area that is a place of
-// its own (not the same_place as the estimate), its evidence the
-// log-likelihood ratio of the submap at the estimate (refined) over it; no such candidate, no rival.
-void ParticleFilter::judge_on_submap(const Pose2& pose) {
+// The rival on the submap: the best other place of a search over the whole area on it (best_rival),
+// its evidence the submap's log-likelihood ratio at the estimate (refined) over it; returns how
+// the submap's matches at the estimate fit and pin it down.
+LandmarkLikelihood::Consistency ParticleFilter::judge_on_submap(const Pose2& pose) {
   const PreparedObservations zs = likelihood_.prepare(submap_.landmarks());
   rival_.reset();
-  if (zs.empty()) return;
+  if (zs.empty()) return {};
+  const Pose2 main = CandidateSearch::refine(zs, likelihood_, pose, 2);
+  last_candidates_ = best_rival(zs, main, CandidateSearch::Ranking::given);
+  return likelihood_.consistency(zs, main.x, main.y, main.theta);
+}
+
+// With require_evidence and no rival known: the best other place of a search of the whole area on
+// this local map (evidence from now on, as a rival from the global search). Like the submap's
+// rival it keeps the state ambiguous but never takes over: picked as the best of the whole area
+// on one local map, it is a chance fit now and then (global_bench, sparse rocks over 1 km: the
+// uniform search with the take-over was confident and wrong on 12 local maps, 2 without the
+// rival).
+void ParticleFilter::find_rival(const PreparedObservations& z, const Pose2& pose) {
+  (void)best_rival(z, CandidateSearch::refine(z, likelihood_, pose, 2), CandidateSearch::Ranking::precision);
+  if (rival_) rival_evidence_ = 0.0;
+  rival_found_by_search_ = rival_.has_value();
+}
+
+// rival_: the best candidate of a search over the whole area on `z` that is a place of its own
+// (not the same_place as `main`), rival_evidence_ the log-likelihood ratio of `z` at `main` over
+// it; no such candidate, no rival. Returns the search's candidates.
+std::vector<PoseCandidate> ParticleFilter::best_rival(const PreparedObservations& z, const Pose2& main,
+                                                      CandidateSearch::Ranking ranking) {
   SearchWindow w = window_;
   if (area_) {
     w.x_min = area_->x_min, w.x_max = area_->x_max, w.y_min = area_->y_min, w.y_max = area_->y_max;
   }
-  last_candidates_ = candidates_.search(zs, likelihood_, w, CandidateSearch::Ranking::given);
-  const Pose2 main = CandidateSearch::refine(zs, likelihood_, pose, 2);
-  const double main_ll = likelihood_.log_likelihood(zs, main.x, main.y, main.theta);
-  for (const PoseCandidate& c : last_candidates_) {
+  std::vector<PoseCandidate> found = candidates_.search(z, likelihood_, w, ranking);
+  const double main_ll = likelihood_.log_likelihood(z, main.x, main.y, main.theta);
+  for (const PoseCandidate& c : found) {
     if (same_place(c.pose, main, options_.evidence.mode_radius_m)) continue;
     rival_ = c.pose;
     rival_evidence_ = main_ll - c.log_likelihood;
-    return;
+    break;
   }
+  return found;
 }
 
 // The cloud's places: particles by weight (the heaviest 4096), each joining the first mode whose

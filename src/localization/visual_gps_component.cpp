@@ -425,7 +425,7 @@ std::string VisualGpsComponent::who() const { return fmt::format("{} '{}'", type
 
 void VisualGpsComponent::configure() {
   const LandmarkMap* global = resources() ? resources()->find<LandmarkMap>() : nullptr;
-  if (global == nullptr || global->empty()) {
+  if (global == nullptr) {
     throw InputError(fmt::format("{} needs a landmark map", who()), std::nullopt,
                      "add a `map:` section to the scenario (file: MAP.csv|.geojson, or attachment: NAME when replaying)");
   }
@@ -582,7 +582,14 @@ json VisualGpsComponent::report() const {
     r["global_search_iterations"] = s.global_search_iterations;
     r["mean_update_time_s"] = s.mean_update_time_s();
   }
-  r["init"] = init_ && init_->initialized() ? json(init_->used()) : json("waiting for a prior");
+  if (init_ && init_->initialized()) {
+    r["init"] = init_->used();
+  } else if (init_ && !init_->area() && !init_->needs_gps() && init_->mode() != InitMode::kPose) {
+    r["init"] = "no area to search: the map has no landmarks (give the component an `area`)";
+  } else {
+    r["init"] = "waiting for a prior";
+  }
+  r["map_landmarks"] = observations_ ? observations_->filter_map().size() : 0;
   r["updates"] = updates_;
   r["fixes"] = fixes_;
   r["local_maps"] = local_maps_;

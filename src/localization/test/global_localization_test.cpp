@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -287,7 +288,8 @@ TEST(ParticleFilter, ATrackedWrongPlaceIsNotConverged) {
 
 // A point-symmetric map (hidden identities): the estimate's mirror image is its rival, so the
 // state is ambiguous, never converged, however long the robot looks; one landmark off the
-// symmetry, in view, lets the evidence pick the true pose (converged, and right).
+// symmetry, in view, lets the evidence pick the true pose (converged, and right, while two or more
+// landmarks are in view).
 TEST(ParticleFilter, ASymmetricMapStaysAmbiguousUntilTheSightingsTellTheMirrorApart) {
   for (const bool off_symmetry : {false, true}) {
     std::vector<std::pair<double, double>> pts = {{1, 1}, {9, 5}, {2, 5}, {8, 1}, {4, 0}, {6, 6}};
@@ -309,6 +311,7 @@ TEST(ParticleFilter, ASymmetricMapStaysAmbiguousUntilTheSightingsTellTheMirrorAp
     f.initialize_around(PosePrior{truth, 0.05, 0.02});
     RandomStream rng(8);
     int converged = 0, ambiguous = 0, confident_wrong = 0;
+    LocalizationState state_seeing_two = LocalizationState::searching;  // at the last local map of 2+ landmarks
     for (int k = 0; k < 40; ++k) {  // turning on the spot, a local map every 0.5 s
       for (int s = 0; s < 5; ++s) {
         truth = truth * Pose2{0.0, 0.0, 0.02};
@@ -326,6 +329,7 @@ TEST(ParticleFilter, ASymmetricMapStaysAmbiguousUntilTheSightingsTellTheMirrorAp
       (void)f.update(local);
       converged += f.state() == LocalizationState::converged;
       ambiguous += f.state() == LocalizationState::ambiguous;
+      if (local.size() >= 2) state_seeing_two = f.state();
       if (f.estimate().confident && distance(f.estimate().pose, truth) > 0.5) ++confident_wrong;
     }
     EXPECT_EQ(confident_wrong, 0) << f.summary().brief();
@@ -334,9 +338,192 @@ TEST(ParticleFilter, ASymmetricMapStaysAmbiguousUntilTheSightingsTellTheMirrorAp
       EXPECT_GT(ambiguous, 20) << f.summary().brief();
       ASSERT_EQ(f.modes().size(), 2U);  // the estimate and its mirror image
     } else {
-      EXPECT_EQ(f.state(), LocalizationState::converged) << f.summary().brief();
+      // (After evidence.window local maps of one landmark each the state is ambiguous again: a
+      // turn about it fits as well.)
+      EXPECT_EQ(state_seeing_two, LocalizationState::converged) << f.summary().brief();
       EXPECT_GT(converged, 10);
       EXPECT_GT(f.summary().rival_evidence, o.evidence.min_log_ratio);
     }
   }
+}
+
+// --- Bad input: maps that cannot single out a place, a robot outside the map -----------------------
+
+// The pose information of matched sightings: one landmark leaves a turn about it free, however
+// often and from wherever it is seen (the views moved to one pose); two landmarks pin the pose
+// down, also one seen from each of two poses.
+TEST(PoseInformation, OneLandmarkNeverPinsThePoseDownTwoDo) {
+  LandmarkMap map;
+  map.intern_class("tree");
+  map.add(Landmark{1, 0, 10.0, 10.0, 0.0, 0.0, 0.0, 0.1});
+  map.add(Landmark{2, 0, 14.0, 10.0, 0.0, 0.0, 0.0, 0.1});
+  const LandmarkLikelihood model(map, LikelihoodOptions{});
+  const auto sees = [&](const Pose2& pose, std::initializer_list<int> which) {
+    LocalLandmarkMap local;
+    for (int k : which) {
+      const Vec2 p = pose.inverse() * Vec2(map.landmarks()[k].x, map.landmarks()[k].y);
+      local.push_back(LocalLandmark::from_range_bearing(0, p.norm(), std::atan2(p.y(), p.x()), 0.03, 0.003));
+    }
+    return model.consistency(model.prepare(local), pose.x, pose.y, pose.theta);
+  };
+  const Pose2 a{5.0, 5.0, 0.3}, b = a * Pose2{3.0, 0.0, 0.4};
+  const auto one_a = sees(a, {0}), one_b = sees(b, {0}), two_a = sees(a, {0, 1}), other_b = sees(b, {1});
+  EXPECT_EQ(one_a.matched, 1U);
+  EXPECT_EQ(two_a.matched, 2U);
+  EXPECT_FALSE(std::isfinite(one_a.information.sigmas().heading_rad));
+  PoseInformation same = one_a.information.moved(a, b);
+  same += one_b.information;
+  EXPECT_GT(same.sigmas().heading_rad, 10.0) << "one landmark from two places";
+  // Two landmarks: the information is sum H^T S^-1 H with H the observations' derivative by the
+  // pose, here by central differences (tolerance 1e-6 relative).
+  {
+    const auto observe = [&](const Pose2& p, int k) {
+      return p.inverse() * Vec2(map.landmarks()[k].x, map.landmarks()[k].y);
+    };
+    LocalLandmarkMap local;
+    for (int k : {0, 1}) {
+      const Vec2 p = observe(a, k);
+      local.push_back(LocalLandmark::from_range_bearing(0, p.norm(), std::atan2(p.y(), p.x()), 0.03, 0.003));
+    }
+    const PreparedObservations z = model.prepare(local);
+    std::array<std::array<double, 3>, 3> expected{};
+    for (int k : {0, 1}) {
+      const auto& o = z.items[k];
+      const double sa = o.a + 0.01, sb = o.b, sc = o.c + 0.01, det = sa * sc - sb * sb;
+      std::array<Vec2, 3> h;
+      for (int j = 0; j < 3; ++j) {
+        std::array<double, 3> d{0.0, 0.0, 0.0};
+        d[j] = 1e-6;
+        h[j] = (observe(Pose2{a.x + d[0], a.y + d[1], a.theta + d[2]}, k) -
+                observe(Pose2{a.x - d[0], a.y - d[1], a.theta - d[2]}, k)) / 2e-6;
+      }
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          expected[i][j] += (h[i].x() * (sc * h[j].x() - sb * h[j].y()) + h[i].y() * (-sb * h[j].x() + sa * h[j].y())) / det;
+    }
+    const PoseInformation& got = two_a.information;
+    const std::array<double, 6> g{got.xx, got.xy, got.xt, got.yy, got.yt, got.tt};
+    const std::array<double, 6> e{expected[0][0], expected[0][1], expected[0][2], expected[1][1], expected[1][2], expected[2][2]};
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(g[i], e[i], 1e-6 * std::abs(e[5])) << i;
+  }
+  const auto two = two_a.information.sigmas();
+  EXPECT_LT(two.xy_m, 0.4);
+  EXPECT_LT(two.heading_rad, 0.05);
+  PoseInformation joined = one_a.information.moved(a, b);
+  joined += other_b.information;
+  EXPECT_LT(joined.sigmas().xy_m, 0.5);
+  EXPECT_LT(joined.sigmas().heading_rad, 0.1);
+}
+
+namespace {
+
+// Trees at the given places, observed as Stand observes (15 m, 360 degrees, 90 % detection).
+struct Trees {
+  std::vector<Vec2> world;  // what the sensor sees
+  LandmarkMap map;          // what the filter is given
+  Trees() { map.intern_class("tree"); }
+  void add(double x, double y, bool in_map = true) {
+    world.emplace_back(x, y);
+    if (in_map) map.add(Landmark{static_cast<std::uint32_t>(world.size()), 0, x, y, 0.0, 0.3, 0.0, 0.1});
+  }
+  LocalLandmarkMap observe(const Pose2& pose, RandomStream& rng) const {
+    LocalLandmarkMap local;
+    const Pose2 inv = pose.inverse();
+    for (const Vec2& w : world) {
+      const Vec2 p = inv * w;
+      if (p.norm() > Stand::kRange || p.norm() < 0.5 || !rng.bernoulli(0.9)) continue;
+      auto o = LocalLandmark::from_range_bearing(0, p.norm() + 0.03 * rng.normal(),
+                                                 std::atan2(p.y(), p.x()) + 0.003 * rng.normal(), 0.03, 0.003);
+      o.diameter = 0.3;
+      o.sigma_diameter = 0.03;
+      local.push_back(o);
+    }
+    return local;
+  }
+};
+
+struct DriveResult {
+  int updates = 0, converged = 0, confident = 0, nonfinite = 0;
+  std::string last;
+};
+
+// Uniform over `area` (all headings), then `steps` local maps on a circle of 6 m radius around
+// `centre` (0.5 m and 0.08 rad per step).
+DriveResult drive_circle(const Trees& trees, const ParticleFilterOptions& o, const AreaOfInterest& area, Vec2 centre,
+                         int steps) {
+  ParticleFilter f(trees.map, o);
+  f.initialize_uniform(area);
+  RandomStream rng(21);
+  Pose2 truth{centre.x() + 6.0, centre.y(), std::numbers::pi / 2};
+  const Pose2 step{0.5, 0.0, 0.5 / 6.0};
+  DriveResult r;
+  for (int k = 0; k < steps; ++k) {
+    truth = truth * step;
+    f.predict(step, 0.5);
+    const UpdateReport u = f.update(trees.observe(truth, rng));
+    ++r.updates;
+    const PoseEstimate e = f.estimate();
+    if (!std::isfinite(e.pose.x) || !std::isfinite(e.pose.y) || !std::isfinite(e.pose.theta) ||
+        !std::isfinite(u.ess)) {
+      ++r.nonfinite;
+    }
+    if (u.state == LocalizationState::converged) ++r.converged;
+    if (e.confident) ++r.confident;
+  }
+  r.last = f.summary().brief();
+  return r;
+}
+
+// With and without the candidate search (on a 15 m submap): `steps` local maps, none converged,
+// no estimate confident, nothing NaN.
+void expect_never_converged(const Trees& trees, const AreaOfInterest& area, Vec2 centre, int steps,
+                            const std::string& label) {
+  for (const bool candidates : {false, true}) {
+    auto o = options(candidates);
+    o.candidates.submap.length_m = candidates ? 15.0 : 0.0;
+    o.evidence.lost_after = 20;
+    const DriveResult r = drive_circle(trees, o, area, centre, steps);
+    const std::string what = fmt::format("{}, candidates {}: {}", label, candidates, r.last);
+    EXPECT_EQ(r.updates, steps) << what;
+    EXPECT_EQ(r.nonfinite, 0) << what;
+    EXPECT_EQ(r.converged, 0) << what;
+    EXPECT_EQ(r.confident, 0) << what;
+  }
+}
+
+}  // namespace
+
+// Zero, one or two landmarks (two of the same size: the swap fits as well as the truth): the run
+// goes on, the state is never converged and no estimate is confident, nothing is NaN; with and
+// without the candidate search.
+TEST(ParticleFilter, MapsOfZeroOneOrTwoLandmarksAreNeverConverged) {
+  for (int n = 0; n <= 2; ++n) {
+    Trees trees;
+    if (n >= 1) trees.add(50.0, 50.0);
+    if (n >= 2) trees.add(54.0, 51.0);
+    expect_never_converged(trees, AreaOfInterest{0.0, 100.0, 0.0, 100.0}, Vec2(50.0, 50.0), 120,
+                           fmt::format("{} landmarks", n));
+  }
+}
+
+// A perfect lattice (trees every 5 m over 100 m), the robot in its middle, where no edge is in
+// range: every lattice shift and quarter turn fits as well as the truth; the state is never
+// converged.
+TEST(ParticleFilter, APerfectLatticeIsNeverConverged) {
+  Trees trees;
+  for (int i = 0; i <= 20; ++i) {
+    for (int j = 0; j <= 20; ++j) trees.add(5.0 * i, 5.0 * j);
+  }
+  expect_never_converged(trees, AreaOfInterest{0.0, 100.0, 0.0, 100.0}, Vec2(52.5, 51.0), 80, "lattice");
+}
+
+// The robot drives 100 m outside the map among trees the map does not hold: chance fits inside the
+// map never make a converged state.
+TEST(ParticleFilter, ARobotOutsideTheMapIsNeverConverged) {
+  const Stand stand(100.0);
+  Trees trees;
+  trees.map = stand.map;
+  RandomStream place(8);
+  for (int i = 0; i < 600; ++i) trees.add(place.uniform(160.0, 240.0), place.uniform(160.0, 240.0), false);
+  expect_never_converged(trees, AreaOfInterest{0.0, 100.0, 0.0, 100.0}, Vec2(200.0, 200.0), 120, "outside");
 }

@@ -99,7 +99,7 @@ TEST(LandmarkMap, CsvErrorsNameFileAndLine) {
   EXPECT_NE(err("id,class,x,y,z,diameter,height,sigma_xy,colour\n").find("unknown column 'colour'"), std::string::npos);
   EXPECT_NE(err("id,class,x,y,z,diameter,height\n").find("no 'sigma_xy' column"), std::string::npos);
   EXPECT_NE(err("id,id,class,x,y,z,diameter,height,sigma_xy\n").find("twice"), std::string::npos);
-  EXPECT_NE(err(header).find("no landmarks"), std::string::npos);
+  EXPECT_TRUE(LandmarkMap::from_csv(header, "m.csv").empty());  // no rows: an empty map (the filter stays searching)
   EXPECT_NE(err("").find("empty"), std::string::npos);
   EXPECT_NE(err(header + good + good).find("duplicate landmark id 1"), std::string::npos);
   EXPECT_NE(err(header + good + "2,tree,0,0,0,-1,5,0.5\n").find("diameter"), std::string::npos);
@@ -116,7 +116,7 @@ TEST(LandmarkMap, GeoJsonErrorsNameFeature) {
   EXPECT_NE(err("{not json").find("not valid JSON"), std::string::npos);
   EXPECT_NE(err("{not json").find("m.geojson"), std::string::npos);
   EXPECT_NE(err(R"({"type":"Feature"})").find("FeatureCollection"), std::string::npos);
-  EXPECT_NE(err(fc("")).find("no landmarks"), std::string::npos);
+  EXPECT_TRUE(LandmarkMap::from_geojson(fc(""), "m.geojson").empty());
   EXPECT_NE(err(fc(good + R"(,{"type":"Feature","geometry":{"type":"LineString","coordinates":[[1,2],[3,4]]},"properties":{}})"))
                 .find("feature 1: geometry is not a Point"),
             std::string::npos);

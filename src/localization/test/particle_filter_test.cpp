@@ -279,7 +279,7 @@ TEST(ParticleFilter, RejectsBadConfigurationAndUse) {
   bad = test_options();
   bad.threshold_end = bad.threshold_start + 1.0;
   EXPECT_THROW(ParticleFilter(sim.map, bad), InputError);
-  EXPECT_THROW(ParticleFilter(LandmarkMap{}, test_options()), InputError);
+  EXPECT_NO_THROW(ParticleFilter(LandmarkMap{}, test_options()));  // an empty map: searching (global_localization_test)
   ParticleFilter f(sim.map, test_options());
   EXPECT_THROW((void)f.update(LocalLandmarkMap{}), InputError);  // not initialized
   EXPECT_THROW(f.initialize_uniform(AreaOfInterest{1, 0, 0, 1}), InputError);

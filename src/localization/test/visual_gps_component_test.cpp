@@ -409,6 +409,38 @@ TEST(VisualGpsComponent, BadParametersAreInputErrors) {
   }
 }
 
+// A map without landmarks: the run goes on and the state says searching; no fix, no NaN. Without
+// an `area` the uniform start has nowhere to search (the report says so); with one it searches.
+TEST(VisualGpsComponent, AMapWithoutLandmarksStaysSearchingAndTheRunGoesOn) {
+  for (const bool area : {false, true}) {
+    Resources resources;
+    resources.put(std::make_shared<const LandmarkMap>());
+    const Scenario s = parse_scenario(scenario_text(area ? "" : "area: []", 0, 20.0), "test.yaml");
+    Board board(s, registry(), &resources);
+    SchedulerOptions o;
+    o.duration = seconds_to_ns(20.0);
+    Scheduler(board, o).run();
+    const auto report = board.get("vgps").report();
+    SCOPED_TRACE(report.dump());
+    EXPECT_EQ(report["state"], "searching");
+    EXPECT_EQ(report["map_landmarks"], 0);
+    EXPECT_EQ(report["time_converged_s"], 0.0);
+    EXPECT_GT(report["local_maps"].get<int>(), 30);
+    EXPECT_TRUE(report["convergence_time_s"].is_null());
+    if (area) {
+      EXPECT_EQ(report["init"], "uniform");
+      // every local map's sightings are of a class the empty map does not have: none is used
+      EXPECT_EQ(report["local_maps_too_small"], report["local_maps"]);
+    } else {
+      EXPECT_NE(report["init"].get<std::string>().find("no landmarks"), std::string::npos);
+      EXPECT_EQ(report["local_maps_waiting_for_prior"], report["local_maps"]);
+    }
+    for (const auto& f : static_cast<Sink<GpsFix>&>(board.get("fixes")).samples) {
+      EXPECT_NE(f.payload->status, GpsFix::Status::kEstimate);
+    }
+  }
+}
+
 TEST(VisualGpsComponent, FilterStatisticsRoundTripsThroughJson) {
   ::vtb::FilterStatistics s;
   s.mode = "tracking";

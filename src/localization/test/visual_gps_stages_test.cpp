@@ -136,12 +136,21 @@ TEST(InitPolicy, AreaIsTheMapBoxWithMarginOrGiven) {
   InitOptions o;
   o.area_margin_m = 2.0;
   const InitPolicy p(o, small_map());
-  EXPECT_EQ(p.area().x_min, -2.0);
-  EXPECT_EQ(p.area().x_max, 12.0);
-  EXPECT_EQ(p.area().y_min, -2.0);
-  EXPECT_EQ(p.area().y_max, 10.0);
+  ASSERT_TRUE(p.area());
+  EXPECT_EQ(p.area()->x_min, -2.0);
+  EXPECT_EQ(p.area()->x_max, 12.0);
+  EXPECT_EQ(p.area()->y_min, -2.0);
+  EXPECT_EQ(p.area()->y_max, 10.0);
+  // A map without landmarks has no box: no area, and uniform then does not start.
+  InitPolicy none(o, LandmarkMap{});
+  EXPECT_FALSE(none.area());
+  ParticleFilter f = filter_for(LandmarkMap{});
+  none.start(f);
+  EXPECT_FALSE(none.initialized());
+  EXPECT_EQ(f.mode(), FilterMode::uninitialized);
   o.area = {-50, 50, -20, 20};
-  EXPECT_EQ(InitPolicy(o, small_map()).area().x_min, -50.0);
+  EXPECT_EQ(InitPolicy(o, small_map()).area()->x_min, -50.0);
+  EXPECT_EQ(InitPolicy(o, LandmarkMap{}).area()->x_min, -50.0);
   o.area = {5, 1, 0, 1};
   EXPECT_THROW(InitPolicy(o, small_map()), InputError);
   LandmarkMap one;

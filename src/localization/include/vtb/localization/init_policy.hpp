@@ -9,8 +9,10 @@
 //   pose      around `initial_pose` (e.g. the last known position of a traverse), at the start.
 //
 // The area of interest is `area` [x_min, x_max, y_min, y_max], or the bounding box of the map's
-// landmarks grown by area_margin_m.
+// landmarks grown by area_margin_m; a map without landmarks and no `area` has none: uniform and
+// compass then never initialize (the Visual GPS stays searching), gps and pose do.
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -43,10 +45,11 @@ struct InitOptions {
 
 class InitPolicy {
  public:
-  /// Works out the area of interest over `map` (InputError for a degenerate one).
+  /// Works out the area of interest over `map` (InputError for a degenerate one; none for a map
+  /// without landmarks and no `area`).
   InitPolicy(const InitOptions& options, const LandmarkMap& map);
 
-  [[nodiscard]] const AreaOfInterest& area() const { return area_; }
+  [[nodiscard]] const std::optional<AreaOfInterest>& area() const { return area_; }
   [[nodiscard]] InitMode mode() const { return options_.mode; }
   [[nodiscard]] bool needs_gps() const { return options_.mode == InitMode::kGps; }
   [[nodiscard]] bool needs_compass() const { return options_.mode == InitMode::kCompass; }
@@ -66,7 +69,7 @@ class InitPolicy {
   bool from_gps(ParticleFilter& filter, const GpsFix* gps, const CompassHeading* compass);
 
   InitOptions options_;
-  AreaOfInterest area_;
+  std::optional<AreaOfInterest> area_;
   std::string used_;
 };
 

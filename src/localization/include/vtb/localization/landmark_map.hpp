@@ -79,7 +79,7 @@ class LandmarkMap {
 
   // --- Files -----------------------------------------------------------------------------------
   // Readers throw vtb::InputError naming the file and line (CSV) or feature index (GeoJSON) for
-  // malformed content, and for an empty map. Writers throw vtb::RuntimeError if the file cannot
+  // malformed content (a header without rows, an empty FeatureCollection: an empty map). Writers throw vtb::RuntimeError if the file cannot
   // be written. Numbers are written in shortest round-trip form: read(write(m)) == m exactly.
   // GeoJSON is world/geojson.hpp's: longitude/latitude coordinates by `mapping`, the local
   // position in properties x_m, y_m, z_m (which the reader uses).

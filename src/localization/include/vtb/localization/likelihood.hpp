@@ -20,11 +20,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <utility>
 #include <vector>
 
+#include "vtb/core/geometry.hpp"
 #include "vtb/localization/landmark_index.hpp"
 #include "vtb/localization/landmark_map.hpp"
 #include "vtb/localization/observation.hpp"
@@ -72,6 +74,22 @@ struct PreparedObservations {
   [[nodiscard]] std::size_t size() const { return items.size(); }
 };
 
+/// Fisher information of a planar pose (x, y, heading; map frame), symmetric 3 x 3.
+struct PoseInformation {
+  double xx = 0, xy = 0, xt = 0, yy = 0, yt = 0, tt = 0;
+  PoseInformation& operator+=(const PoseInformation& o);
+  /// The same information about a pose at `to` that was gathered at `from` (the two rigidly
+  /// joined, as by odometry): a turn about `to` moves `from` sideways.
+  [[nodiscard]] PoseInformation moved(const Pose2& from, const Pose2& to) const;
+  struct Sigmas {
+    double xy_m = std::numeric_limits<double>::infinity();  ///< sqrt of the trace of the x-y block of the inverse
+    double heading_rad = std::numeric_limits<double>::infinity();
+  };
+  /// 1-sigma position and heading of the inverse; infinite where the information does not
+  /// determine the pose (nothing or one landmark: a turn about it fits as well).
+  [[nodiscard]] Sigmas sigmas() const;
+};
+
 class LandmarkLikelihood {
  public:
   /// Builds its own spatial index; keeps no reference to `map`.
@@ -111,9 +129,12 @@ class LandmarkLikelihood {
   /// mean of their normalized innovation squared (position Mahalanobis distance squared to the
   /// landmark that explains them best, against S = observation + map covariance; about 2 where
   /// the model holds, larger where the matches are chance neighbours within the gate).
+  /// With them, the Fisher information of the pose (x, y, heading in the map frame) from the
+  /// matched positions: how closely the matches pin the pose down (PoseInformation::sigmas).
   struct Consistency {
     std::size_t matched = 0;
     double mean_nis = 0.0;  ///< 0 when nothing matched
+    PoseInformation information;
   };
   [[nodiscard]] Consistency consistency(const PreparedObservations& z, double x, double y, double theta) const;
 

@@ -31,9 +31,12 @@
 //             RangeBiasLearner's per-landmark range bias (optional, pushed into the likelihood);
 //   judge     the evidence's verdict (LocalizationState): the cloud's modes while searching; while
 //             tracking the matches' consistency at the estimate (local maps without sightings
-//             count as misses) and the log-likelihood ratio over the rival place (with a submap:
-//             the best other place a search of the area finds on it; with shadow clouds: each
-//             tracked self-similar image); optionally a new search when the estimate stopped fitting.
+//             count as misses), whether they have pinned the pose down since the search (their
+//             Fisher information; one landmark never does) and the log-likelihood ratio over the
+//             rival place (with a submap: the best other place a search of the area finds on it;
+//             with shadow clouds: each tracked self-similar image; with require_evidence and no
+//             other: the best other place a search of the area found on a local map); optionally
+//             a new search when the estimate stopped fitting.
 //
 // Ownership: the filter owns its particles, its likelihood model (with its own copy of the map's
 // geometry in a spatial index), its stages (plain values) and its random streams; it keeps no
@@ -264,7 +267,8 @@ struct ParticleFilterSummary {
 
 class ParticleFilter {
  public:
-  /// Throws InputError for invalid options or an empty map.
+  /// Throws InputError for invalid options. Any map, also an empty one: then nothing matches and
+  /// the state stays searching.
   ParticleFilter(const LandmarkMap& map, ParticleFilterOptions options);
 
   // --- Initialization
@@ -342,10 +346,16 @@ class ParticleFilter {
   void estimate_and_learn(const PreparedObservations& z, UpdateReport& report);
   void judge(const PreparedObservations& z, UpdateReport& report);  // sets report.matched
   void cluster_modes();
-  [[nodiscard]] bool tracked_images() const;
-  void remember_fit(double matched_fraction, std::size_t matched, double mean_nis);
+  [[nodiscard]] bool tracked_images() const;  // the ambiguity check follows each image with a shadow cloud
+  void remember_fit(double matched_fraction, std::size_t matched, double mean_nis, const PoseInformation& information,
+                    const Pose2& pose);
+  [[nodiscard]] PoseInformation window_information(const Pose2& pose) const;
+  [[nodiscard]] bool pins_down(const PoseInformation& information) const;
   [[nodiscard]] bool searches_submap() const;  // candidate search on the submap (also while tracking)
-  void judge_on_submap(const Pose2& pose);  // the ambiguity check follows each image with a shadow cloud
+  LandmarkLikelihood::Consistency judge_on_submap(const Pose2& pose);
+  void find_rival(const PreparedObservations& z, const Pose2& pose);
+  std::vector<PoseCandidate> best_rival(const PreparedObservations& z, const Pose2& main,
+                                        CandidateSearch::Ranking ranking);
   // --- Estimate
   [[nodiscard]] std::vector<double> normalized_weights() const;
   void refresh_summary();
@@ -375,8 +385,15 @@ class ParticleFilter {
   std::vector<BeliefMode> modes_;
   std::optional<Pose2> rival_;           // while tracking: the strongest other place, moved by odometry
   double rival_evidence_ = 0.0;          // sum of log p(z | estimate) - log p(z | rival)
+  bool rival_found_by_search_ = false;   // by find_rival: keeps the state ambiguous, never takes over
   double lead_evidence_ = std::numeric_limits<double>::infinity();  // the estimate over its strongest rival (incl. images)
   std::vector<double> window_matched_, window_nis_;  // last EvidenceOptions::window local maps
+  struct WindowInformation {
+    PoseInformation information;  // of the local map's matches at the estimate ...
+    Pose2 at;                     // ... which was here
+  };
+  std::vector<WindowInformation> window_information_;  // of the same local maps
+  bool pinned_down_ = false;  // the window's (or submap's) matches pinned the pose down since the search
   std::size_t inconsistent_run_ = 0;     // local maps in a row that did not fit
   std::optional<Pose2> last_converged_;  // estimate at the latest converged update
   double driven_since_converged_m_ = 0.0;
