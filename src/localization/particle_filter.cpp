@@ -798,9 +798,9 @@ LandmarkLikelihood::Consistency ParticleFilter::judge_on_submap(const Pose2& pos
 // With require_evidence and no rival known: the best other place of a search of the whole area on
 // this local map (evidence from now on, as a rival from the global search). Like the submap's
 // rival it keeps the state ambiguous but never takes over: picked as the best of the whole area
-// on one local map, it is a chance fit now and then (global_bench, sparse rocks over 1 km: the
-// uniform search with the take-over was confident and wrong on 12 local maps, 2 without the
-// rival).
+// on one local map, it is a chance fit now and then. (With the take-over, global_bench's uniform
+// search found the dense 1 km stand in 6 local maps, where it now finds none in 20, but on sparse
+// rocks over 1 km it was confident and wrong on 32 local maps; without it on none.)
 void ParticleFilter::find_rival(const PreparedObservations& z, const Pose2& pose) {
   (void)best_rival(z, CandidateSearch::refine(z, likelihood_, pose, 2), CandidateSearch::Ranking::precision);
   if (rival_) rival_evidence_ = 0.0;
