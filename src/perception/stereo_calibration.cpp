@@ -203,6 +203,25 @@ StereoCalibration read_opencv_stereo(const std::filesystem::path& file) {
   return c;
 }
 
+OpenCvStereo to_opencv(const StereoCalibration& c) {
+  const auto camera_matrix = [](const PinholeCamera& p) {
+    return cv::Mat((cv::Mat_<double>(3, 3) << p.fx, 0.0, p.cx, 0.0, p.fy, p.cy, 0.0, 0.0, 1.0));
+  };
+  const auto distortion = [](const PinholeCamera& p) {
+    cv::Mat d(1, 5, CV_64F);
+    for (int i = 0; i < 5; ++i) d.at<double>(0, i) = p.distortion[static_cast<std::size_t>(i)];
+    return d;
+  };
+  OpenCvStereo o{camera_matrix(c.left), distortion(c.left), camera_matrix(c.right), distortion(c.right),
+                 cv::Mat(3, 3, CV_64F), cv::Mat(3, 1, CV_64F)};
+  const Isometry3 T_right_left = c.T_left_right.inverse();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) o.R.at<double>(i, j) = T_right_left.linear()(i, j);
+    o.T.at<double>(i) = T_right_left.translation()(i);
+  }
+  return o;
+}
+
 void write_opencv_stereo(const StereoCalibration& c, const std::filesystem::path& file) {
   const std::string ext = file.extension().string();
   const bool xml = ext == ".xml";
@@ -210,21 +229,8 @@ void write_opencv_stereo(const StereoCalibration& c, const std::filesystem::path
   if (c.left.width != c.right.width || c.left.height != c.right.height)
     throw InputError("write_opencv_stereo: OpenCV's stereo file has one image size; the cameras differ");
   fs << "image_width" << static_cast<int>(c.left.width) << "image_height" << static_cast<int>(c.left.height);
-  const auto camera = [&](const PinholeCamera& p, const char* mk, const char* dk) {
-    const cv::Mat M = (cv::Mat_<double>(3, 3) << p.fx, 0.0, p.cx, 0.0, p.fy, p.cy, 0.0, 0.0, 1.0);
-    cv::Mat D(1, 5, CV_64F);
-    for (int i = 0; i < 5; ++i) D.at<double>(0, i) = p.distortion[static_cast<std::size_t>(i)];
-    fs << mk << M << dk << D;
-  };
-  camera(c.left, "M1", "D1");
-  camera(c.right, "M2", "D2");
-  const Isometry3 T_right_left = c.T_left_right.inverse();
-  cv::Mat R(3, 3, CV_64F), T(3, 1, CV_64F);
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) R.at<double>(i, j) = T_right_left.linear()(i, j);
-    T.at<double>(i) = T_right_left.translation()(i);
-  }
-  fs << "R" << R << "T" << T;
+  const OpenCvStereo o = to_opencv(c);
+  fs << "M1" << o.K1 << "D1" << o.D1 << "M2" << o.K2 << "D2" << o.D2 << "R" << o.R << "T" << o.T;
   const std::string text = fs.releaseAndGetString();
   OutputFile out(file, "stereo calibration");
   {

@@ -10,20 +10,6 @@
 #include "vtb/core/error.hpp"
 
 namespace vtb::perception {
-namespace {
-
-cv::Mat camera_matrix(const PinholeCamera& c) {
-  return (cv::Mat_<double>(3, 3) << c.fx, 0.0, c.cx, 0.0, c.fy, c.cy, 0.0, 0.0, 1.0);
-}
-
-cv::Mat distortion(const PinholeCamera& c) {
-  cv::Mat d(1, 5, CV_64F);
-  for (int i = 0; i < 5; ++i) d.at<double>(0, i) = c.distortion[static_cast<std::size_t>(i)];
-  return d;
-}
-
-}  // namespace
-
 StereoRectifier::StereoRectifier(const StereoCalibration& c, double alpha) {
   if (!(alpha >= 0.0 && alpha <= 1.0)) throw InputError(fmt::format("stereo rectification: alpha = {} (must be in [0, 1])", alpha));
   if (c.left.width != c.right.width || c.left.height != c.right.height || c.left.width == 0 || c.left.height == 0)
@@ -31,17 +17,10 @@ StereoRectifier::StereoRectifier(const StereoCalibration& c, double alpha) {
                                  c.left.width, c.left.height, c.right.width, c.right.height));
   if (!(c.baseline_m() > 0.0)) throw InputError("stereo rectification: the calibration has no baseline");
   size_ = cv::Size(static_cast<int>(c.left.width), static_cast<int>(c.left.height));
-  // OpenCV's R, T: x_right = R x_left + T.
-  const Isometry3 T_right_left = c.T_left_right.inverse();
-  cv::Mat R(3, 3, CV_64F), T(3, 1, CV_64F);
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) R.at<double>(i, j) = T_right_left.linear()(i, j);
-    T.at<double>(i) = T_right_left.translation()(i);
-  }
-  const cv::Mat K1 = camera_matrix(c.left), K2 = camera_matrix(c.right), D1 = distortion(c.left), D2 = distortion(c.right);
-  cv::stereoRectify(K1, D1, K2, D2, size_, R, T, R1_, R2_, P1_, P2_, Q_, cv::CALIB_ZERO_DISPARITY, alpha, size_);
-  cv::initUndistortRectifyMap(K1, D1, R1_, P1_, size_, CV_32FC1, map_left_x_, map_left_y_);
-  cv::initUndistortRectifyMap(K2, D2, R2_, P2_, size_, CV_32FC1, map_right_x_, map_right_y_);
+  const OpenCvStereo o = to_opencv(c);
+  cv::stereoRectify(o.K1, o.D1, o.K2, o.D2, size_, o.R, o.T, R1_, R2_, P1_, P2_, Q_, cv::CALIB_ZERO_DISPARITY, alpha, size_);
+  cv::initUndistortRectifyMap(o.K1, o.D1, R1_, P1_, size_, CV_32FC1, map_left_x_, map_left_y_);
+  cv::initUndistortRectifyMap(o.K2, o.D2, R2_, P2_, size_, CV_32FC1, map_right_x_, map_right_y_);
   // P2 = [f 0 cx f*Tx'; ...] with Tx' = -baseline along the rectified x axis.
   baseline_m_ = -P2_.at<double>(0, 3) / P2_.at<double>(0, 0);
 }

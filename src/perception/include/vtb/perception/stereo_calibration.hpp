@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <filesystem>
 
+#include <opencv2/core.hpp>
+
 #include "vtb/core/geometry.hpp"
 
 namespace vtb::perception {
@@ -36,6 +38,13 @@ struct StereoCalibration {
   Isometry3 T_left_right = Isometry3::Identity();
   [[nodiscard]] double baseline_m() const { return T_left_right.translation().norm(); }
 };
+
+/// The calibration in OpenCV's terms (as stereoRectify takes it and the stereo file holds it):
+/// camera matrices K, distortion rows D (k1, k2, p1, p2, k3), and R, T with x_right = R x_left + T.
+struct OpenCvStereo {
+  cv::Mat K1, D1, K2, D2, R, T;
+};
+[[nodiscard]] OpenCvStereo to_opencv(const StereoCalibration& calibration);
 
 /// EuRoC: the left and right cameras' sensor.yaml. Throws InputError (file, key) for a missing
 /// file, a key that is absent or malformed, or a model other than pinhole / radial-tangential.
