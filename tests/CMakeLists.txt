@@ -20,6 +20,9 @@ target_compile_definitions(validate_graph_test PRIVATE VTB_EXECUTABLE="$<TARGET_
 add_dependencies(validate_graph_test vtb)
 
 # `vtb map from-world`: its maps are read back by the localization module's reader.
+vtb_unit_test(stereo_command_test SOURCES cli/stereo_command_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
+target_compile_definitions(stereo_command_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
+add_dependencies(stereo_command_test vtb)
 vtb_unit_test(map_command_test SOURCES cli/map_command_test.cpp DEPS vtb::localization LABEL integration)
 target_compile_definitions(map_command_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(map_command_test vtb)

@@ -1,4 +1,4 @@
-add_executable(vtb main.cpp commands.cpp run_commands.cpp cli_options.cpp usage.cpp geodetic_mapping.cpp progress.cpp modules.cpp world_command.cpp map_command.cpp log_command.cpp import_command.cpp fit_noise_command.cpp plot_scan_command.cpp sweep_command.cpp)
+add_executable(vtb main.cpp commands.cpp run_commands.cpp cli_options.cpp usage.cpp geodetic_mapping.cpp progress.cpp modules.cpp world_command.cpp map_command.cpp log_command.cpp import_command.cpp fit_noise_command.cpp plot_scan_command.cpp sweep_command.cpp stereo_command.cpp)
 target_link_libraries(vtb PRIVATE vtb::board vtb::world vtb::robot vtb::sensors vtb::errors vtb::perception vtb::localization vtb::record vtb::experiment)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_link_libraries(vtb PRIVATE ${OpenCV_LIBS})

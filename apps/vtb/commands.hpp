@@ -17,5 +17,6 @@ void add_import_command(CLI::App& app);
 void add_fit_noise_command(CLI::App& app);
 void add_plot_scan_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
+void add_stereo_command(CLI::App& app);
 
 }  // namespace vtb::app

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   vtb::app::add_import_command(app);
   vtb::app::add_fit_noise_command(app);
   vtb::app::add_plot_scan_command(app);
+  vtb::app::add_stereo_command(app);
   vtb::app::add_log_command(app);
   vtb::app::add_replay_command(app);
   vtb::app::add_sweep_command(app);

@@ -3,6 +3,7 @@
 #include "vtb/board/registry.hpp"
 #include "vtb/perception/merge_landmarks.hpp"
 #include "vtb/perception/rock_detector.hpp"
+#include "vtb/perception/stereo_disparity.hpp"
 #include "vtb/perception/tree_detector.hpp"
 
 namespace vtb {
@@ -20,6 +21,12 @@ void register_perception_types(Registry& registry) {
       "the scan's frame), a local ground "
       "plane per cell from the lowest points (lower envelope), points above it clustered on a grid, PCA ellipse "
       "footprint, diameter, height and centre, rejection by size.");
+  registry.add_component<perception::StereoDisparity>(
+      "perception.stereo_disparity", ComponentKind::kPerception,
+      "Dense disparity of a stereo pair by semi-global matching (OpenCV StereoSGBM): rectified first when a "
+      "calibration is given, images padded so that every column is matched, left-right consistency check, "
+      "speckle filter, 1/16-px disparities, holes filled from the background of their row; disparity, validity "
+      "and depth images.");
   registry.add_component<perception::MergeLandmarks>(
       "perception.merge_landmarks", ComponentKind::kPerception,
       "One local landmark map from several detectors: all detections published on inputs a-d in one instant, "

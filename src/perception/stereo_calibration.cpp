@@ -173,6 +173,18 @@ StereoCalibration read_euroc_stereo(const std::filesystem::path& left_yaml, cons
   return c;
 }
 
+StereoCalibration read_stereo_calibration(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(path, ec)) return read_opencv_stereo(path);
+  const std::filesystem::path left = path / "cam0" / "sensor.yaml";
+  const std::filesystem::path right = path / "cam1" / "sensor.yaml";
+  if (!std::filesystem::exists(left, ec) || !std::filesystem::exists(right, ec)) {
+    throw InputError("a calibration folder must hold cam0/sensor.yaml and cam1/sensor.yaml (EuRoC's mav0)",
+                     SourceLocation{path.string()}, "give the mav0 folder or an OpenCV stereo .yml/.xml file");
+  }
+  return read_euroc_stereo(left, right);
+}
+
 StereoCalibration read_opencv_stereo(const std::filesystem::path& file) {
   const Storage s(file, "stereo calibration");
   std::uint32_t w = 0, h = 0;

@@ -54,6 +54,10 @@ struct OpenCvStereo {
 /// OpenCV's stereo calibration file (.yml, .yaml or .xml). Throws InputError (file, key).
 [[nodiscard]] StereoCalibration read_opencv_stereo(const std::filesystem::path& file);
 
+/// Either: a folder holding cam0/sensor.yaml and cam1/sensor.yaml (EuRoC's mav0, left = cam0),
+/// or an OpenCV stereo file. Throws InputError as those readers do, or for a folder without them.
+[[nodiscard]] StereoCalibration read_stereo_calibration(const std::filesystem::path& path);
+
 /// Writes `calibration` as read_opencv_stereo reads it (YAML or XML by the extension). Throws
 /// vtb::RuntimeError if the file cannot be written.
 void write_opencv_stereo(const StereoCalibration& calibration, const std::filesystem::path& file);
