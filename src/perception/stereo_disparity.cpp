@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "vtb/core/error.hpp"
+#include "vtb/board/frames.hpp"
 #include "vtb/perception/stereo_calibration.hpp"
 
 namespace vtb::perception {
@@ -75,6 +76,9 @@ StereoDisparity::StereoDisparity(const ComponentContext& ctx)
       .doc("regions smaller than this are removed (0: no speckle filter)");
   bind("speckle_range_px", options_.speckle_range_px).unit("px").range(0, 1024)
       .doc("disparity variation within one speckle region");
+  bind("min_texture", options_.min_texture).range(0.0, 255.0)
+      .doc("mean |horizontal gradient| of the left image over the block (grey levels) below which a pixel has no "
+           "estimate (0: off)");
   bind("lr_check", options_.lr_check).doc("left-right consistency check");
   bind("lr_max_diff_px", options_.lr_max_diff_px).unit("px").range(0, 1024)
       .doc("largest left-right disparity difference kept");
@@ -90,6 +94,7 @@ void StereoDisparity::configure() {
     throw InputError(e.message(), std::nullopt, "fix the parameter");
   }
   rectifier_.reset();
+  frames_checked_ = false;
   if (!calibration_.value().empty()) {
     try {
       rectifier_.emplace(read_stereo_calibration(calibration_.value()), alpha_.value());
@@ -154,6 +159,41 @@ void StereoDisparity::react(TimeNs) {
   pending_right_.reset();
 }
 
+namespace {
+
+PinholeCamera pinhole_of(const Image& image) {
+  PinholeCamera c;
+  c.width = image.width;
+  c.height = image.height;
+  c.fx = image.fx_px;
+  c.fy = image.fy_px;
+  c.cx = image.cx_px;
+  c.cy = image.cy_px;
+  for (std::size_t k = 0; k < image.distortion.size() && k < c.distortion.size(); ++k) c.distortion[k] = image.distortion[k];
+  return c;
+}
+
+}  // namespace
+
+void StereoDisparity::calibrate_from_frames(const Sample<Image>& left, const Sample<Image>& right) {
+  frames_checked_ = true;
+  if (!calibration_.value().empty() || left.frame == right.frame) return;  // a file, or rectified already
+  const std::string lo = optical_frame(left.frame.name());
+  const std::string ro = optical_frame(right.frame.name());
+  const FrameTree& tree = frames();
+  if (!tree.contains(lo) || !tree.contains(ro)) {
+    throw InputError(fmt::format("{}: the left and right images are in frames '{}' and '{}', but the frame tree has "
+                                 "not both optical frames ('{}', '{}') to rectify with",
+                                 name(), left.frame.name(), right.frame.name(), lo, ro),
+                     std::nullopt, "give the calibration parameter, or images of one frame that are rectified");
+  }
+  StereoCalibration c;
+  c.left = pinhole_of(left.value());
+  c.right = pinhole_of(right.value());
+  c.T_left_right = tree.lookup(lo, ro);
+  rectifier_.emplace(c, alpha_.value());
+}
+
 void StereoDisparity::run(const Sample<Image>& left, const Sample<Image>& right) {
   const Image& l = left.value();
   const Image& r = right.value();
@@ -161,6 +201,7 @@ void StereoDisparity::run(const Sample<Image>& left, const Sample<Image>& right)
     throw InputError(fmt::format("{}: the left image is {}x{} {} but the right one {}x{} {}", name(), l.width,
                                  l.height, l.encoding, r.width, r.height, r.encoding));
   }
+  if (!frames_checked_) calibrate_from_frames(left, right);
   const auto t0 = std::chrono::steady_clock::now();
   const Result result = process(image_view(l), image_view(r), l.fx_px);
   match_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

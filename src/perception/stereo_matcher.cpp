@@ -85,6 +85,8 @@ void StereoMatcherOptions::validate() const {
   require(speckle_range_px >= 1 || speckle_window_px == 0,
           fmt::format("speckle_range_px must be >= 1 with a speckle window (got {})", speckle_range_px));
   require(lr_max_diff_px >= 0, fmt::format("lr_max_diff_px must be >= 0 (got {})", lr_max_diff_px));
+  require(min_texture >= 0.0 && std::isfinite(min_texture),
+          fmt::format("min_texture must be >= 0 (got {})", min_texture));
 }
 
 StereoMatcher::StereoMatcher(StereoMatcherOptions options) : options_(std::move(options)) { options_.validate(); }
@@ -120,6 +122,17 @@ Disparity StereoMatcher::match(const cv::Mat& left, const cv::Mat& right) const 
     sgbm->compute(left, right, fixed);
   }
 
+  // Texture: the mean absolute x-gradient of the (grey) left image over the matching block.
+  cv::Mat texture;
+  if (o.min_texture > 0.0) {
+    cv::Mat grey = left;
+    if (left.channels() == 3) cv::cvtColor(left, grey, cv::COLOR_BGR2GRAY);
+    cv::Mat gx;
+    cv::Sobel(grey, gx, CV_32F, 1, 0, 3, 0.25);  // 3x3 Sobel / 4: a step of 1 grey level gives 1
+    gx = cv::abs(gx);
+    cv::blur(gx, texture, cv::Size(o.block_size, o.block_size), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  }
+
   Disparity out;
   out.disparity.create(left.size(), CV_32F);
   out.valid.create(left.size(), CV_8U);
@@ -128,8 +141,10 @@ Disparity StereoMatcher::match(const cv::Mat& left, const cv::Mat& right) const 
     const auto* in = fixed.ptr<std::int16_t>(y);
     auto* d = out.disparity.ptr<float>(y);
     auto* v = out.valid.ptr<std::uint8_t>(y);
+    const float* t = texture.empty() ? nullptr : texture.ptr<float>(y);
+    const auto min_texture = static_cast<float>(o.min_texture);
     for (int x = 0; x < left.cols; ++x) {
-      if (in[x] <= invalid) {
+      if (in[x] <= invalid || (t != nullptr && t[x] < min_texture)) {
         d[x] = kNaN;
         v[x] = 0;
         continue;

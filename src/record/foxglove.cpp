@@ -327,8 +327,8 @@ FoxgloveView compressed_image_view(ImageViewFormat format, int jpeg_quality) {
       }};
 }
 
-/// foxglove.CameraCalibration of an image's ideal pinhole: no distortion ("plumb_bob", zero
-/// coefficients), K from its intrinsics, R = I, P = [K | 0].
+/// foxglove.CameraCalibration of an image's pinhole: "plumb_bob" with the image's distortion
+/// coefficients (zero for an ideal pinhole), K from its intrinsics, R = I, P = [K | 0].
 FoxgloveView calibration_view() {
   return FoxgloveView{
       std::string(kCalibrationSuffix), "foxglove.CameraCalibration",
@@ -349,7 +349,7 @@ FoxgloveView calibration_view() {
                     {"width", image.width},
                     {"height", image.height},
                     {"distortion_model", "plumb_bob"},
-                    {"D", {0.0, 0.0, 0.0, 0.0, 0.0}},
+                    {"D", image.distortion.empty() ? std::vector<double>(5, 0.0) : image.distortion},
                     {"K", {fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0}},
                     {"R", {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}},
                     {"P", {fx, 0.0, cx, 0.0, 0.0, fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0}}};

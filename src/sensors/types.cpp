@@ -270,12 +270,13 @@ std::uint32_t Image::bytes_per_pixel(std::string_view encoding) {
   if (encoding == "mono8") return 1;
   if (encoding == "rgb8") return 3;
   if (encoding == "32FC1") return 4;
+  if (encoding == "32SC1") return 4;
   return 0;
 }
 
 Image Image::make(std::uint32_t width, std::uint32_t height, std::string encoding) {
   const std::uint32_t bpp = bytes_per_pixel(encoding);
-  if (bpp == 0) throw InputError(fmt::format("unknown image encoding '{}' (known: mono8, rgb8, 32FC1)", encoding));
+  if (bpp == 0) throw InputError(fmt::format("unknown image encoding '{}' (known: mono8, rgb8, 32FC1, 32SC1)", encoding));
   Image image;
   image.width = width;
   image.height = height;
@@ -287,9 +288,13 @@ Image Image::make(std::uint32_t width, std::uint32_t height, std::string encodin
 
 void Image::validate() const {
   const std::uint32_t bpp = bytes_per_pixel(encoding);
-  if (bpp == 0) throw InputError(fmt::format("Image: unknown encoding '{}' (known: mono8, rgb8, 32FC1)", encoding));
+  if (bpp == 0) throw InputError(fmt::format("Image: unknown encoding '{}' (known: mono8, rgb8, 32FC1, 32SC1)", encoding));
   if (static_cast<std::uint64_t>(step) < static_cast<std::uint64_t>(width) * bpp) {
     throw InputError(fmt::format("Image: step {} is shorter than a row of {} {} pixels", step, width, encoding));
+  }
+  if (!distortion.empty() && distortion.size() != 5) {
+    throw InputError(fmt::format("Image: {} distortion coefficients (expected k1, k2, p1, p2, k3, or none)",
+                                 distortion.size()));
   }
   if (data.size() != static_cast<std::uint64_t>(step) * height) {
     throw InputError(fmt::format("Image: {} bytes of data, expected step {} x height {} = {}", data.size(), step,
@@ -314,9 +319,11 @@ std::uint32_t image_uint(const json& j, std::string_view key) {
 }  // namespace
 
 json PayloadTraits<Image>::to_json(const Image& v) {
-  return json{{"width", v.width},   {"height", v.height}, {"encoding", v.encoding}, {"step", v.step},
-              {"fx_px", v.fx_px},   {"fy_px", v.fy_px},   {"cx_px", v.cx_px},       {"cy_px", v.cy_px},
-              {"data", base64_encode(v.data)}};
+  json j{{"width", v.width},   {"height", v.height}, {"encoding", v.encoding}, {"step", v.step},
+         {"fx_px", v.fx_px},   {"fy_px", v.fy_px},   {"cx_px", v.cx_px},       {"cy_px", v.cy_px},
+         {"data", base64_encode(v.data)}};
+  if (!v.distortion.empty()) j["distortion"] = v.distortion;  // ideal pinholes keep their old bytes
+  return j;
 }
 
 Image PayloadTraits<Image>::from_json(const json& j) {
@@ -335,6 +342,13 @@ Image PayloadTraits<Image>::from_json(const json& j) {
   const json& data = json_member(j, "data");
   if (!data.is_string()) throw InputError("Image 'data' must be a base64 string");
   image.data = base64_decode(data.get_ref<const std::string&>());
+  if (const auto d = j.find("distortion"); d != j.end()) {
+    if (!d->is_array()) throw InputError("Image 'distortion' must be a list of numbers");
+    for (const json& k : *d) {
+      if (!k.is_number()) throw InputError("Image 'distortion' must be a list of numbers");
+      image.distortion.push_back(k.get<double>());
+    }
+  }
   image.validate();
   return image;
 }
@@ -343,13 +357,16 @@ json PayloadTraits<Image>::schema() {
   return json_schema::object(
       {{"width", json_schema::integer("pixels per row")},
        {"height", json_schema::integer("rows")},
-       {"encoding", json_schema::string("mono8 | rgb8 | 32FC1 (depth along the optical axis, m; little endian)")},
+       {"encoding", json_schema::string("mono8 | rgb8 | 32FC1 (depth along the optical axis, m, or disparity, px; "
+                                        "little endian) | 32SC1 (object ids, uint32)")},
        {"step", json_schema::integer("bytes per row")},
        {"fx_px", json_schema::number("focal length, pixels (horizontal)")},
        {"fy_px", json_schema::number("focal length, pixels (vertical)")},
        {"cx_px", json_schema::number("principal point, column")},
        {"cy_px", json_schema::number("principal point, row")},
-       {"data", json{{"type", "string"}, {"contentEncoding", "base64"}, {"description", "step x height bytes, rows top to bottom"}}}},
+       {"data", json{{"type", "string"}, {"contentEncoding", "base64"}, {"description", "step x height bytes, rows top to bottom"}}},
+       {"distortion", json{{"type", "array"}, {"items", {{"type", "number"}}},
+                           {"description", "k1, k2, p1, p2, k3 (OpenCV radial-tangential); absent: ideal pinhole"}}}},
       {"width", "height", "encoding", "step", "fx_px", "fy_px", "cx_px", "cy_px", "data"}, "vtb.Image");
 }
 

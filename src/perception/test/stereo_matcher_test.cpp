@@ -209,7 +209,7 @@ TEST(StereoMatcherMiddlebury, DefaultsScoreUnderFifteenPercentOnEveryPair) {
   if (!have_middlebury()) GTEST_SKIP() << "Middlebury pairs not in VTB_DATA_DIR";
   for (const MiddleburyPair& p : kPairs) {
     const DisparityScore s = score_pair(p, StereoMatcherOptions{});
-    // Measured 10.8 % (Cones), 2.3 % (Venus), 6.0 % (Tsukuba) with the defaults; pixels without an
+    // Measured 11.0 % (Cones), 2.3 % (Venus), 6.0 % (Tsukuba) with the defaults; pixels without an
     // estimate count as bad, so coverage is complete after hole filling.
     EXPECT_LE(s.bad_all, 0.15) << p.name;
     EXPECT_LE(s.bad_nonocc, s.bad_all) << p.name;

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "vtb/core/error.hpp"
+#include "vtb/core/random.hpp"
 #include "vtb/sensors/sim/laser.hpp"
 #include "vtb/world/world.hpp"
 
@@ -85,30 +86,131 @@ std::array<double, 3> rgb_param(const std::vector<double>& v, std::string_view n
 
 }  // namespace
 
+CameraIntrinsics CameraIntrinsics::centred(std::uint32_t width, std::uint32_t height, double fx_px) {
+  CameraIntrinsics c;
+  c.width = width;
+  c.height = height;
+  c.fx_px = c.fy_px = fx_px;
+  c.cx_px = 0.5 * (static_cast<double>(width) - 1.0);
+  c.cy_px = 0.5 * (static_cast<double>(height) - 1.0);
+  return c;
+}
+
+bool CameraIntrinsics::distorted() const {
+  return std::any_of(distortion.begin(), distortion.end(), [](double k) { return k != 0.0; });
+}
+
+std::array<double, 2> CameraIntrinsics::distort(double x, double y) const {
+  const auto [k1, k2, p1, p2, k3] = distortion;
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  return {x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
+          y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y};
+}
+
+std::array<double, 2> CameraIntrinsics::undistort(double xd, double yd) const {
+  double x = xd;
+  double y = yd;
+  for (int i = 0; i < 50; ++i) {
+    const auto [dx, dy] = distort(x, y);
+    const double ex = dx - xd;
+    const double ey = dy - yd;
+    x -= ex;
+    y -= ey;
+    if (std::abs(ex) + std::abs(ey) < 1e-14) break;
+  }
+  return {x, y};
+}
+
+void CameraIntrinsics::validate() const {
+  if (width == 0 || height == 0 || !(fx_px > 0.0) || !(fy_px > 0.0)) {
+    throw InputError("a camera needs a positive size and focal length");
+  }
+  if (!std::isfinite(fx_px) || !std::isfinite(fy_px) || !std::isfinite(cx_px) || !std::isfinite(cy_px)) {
+    throw InputError("a camera's intrinsics must be finite");
+  }
+  for (double k : distortion) {
+    if (!std::isfinite(k)) throw InputError("a camera's distortion coefficients must be finite");
+  }
+}
+
+namespace {
+
+// Value noise on the integer lattice: a hash of (cell, seed) in [-1, 1], interpolated by a
+// smoothstep in each of the three axes.
+double lattice(std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t seed) {
+  std::uint64_t h = seed ^ 0x9E3779B97F4A7C15ULL;
+  for (const std::int64_t c : {x, y, z}) {
+    h ^= static_cast<std::uint64_t>(c) + 0x9E3779B97F4A7C15ULL + (h << 6U) + (h >> 2U);
+    h *= 0xBF58476D1CE4E5B9ULL;
+    h ^= h >> 31U;
+  }
+  return static_cast<double>(h >> 11U) * (2.0 / 9007199254740992.0) - 1.0;
+}
+
+double value_noise(double x, double y, double z, std::uint64_t seed) {
+  const double fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
+  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy), iz = static_cast<std::int64_t>(fz);
+  auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
+  const double tx = smooth(x - fx), ty = smooth(y - fy), tz = smooth(z - fz);
+  auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+  double plane[2];
+  for (int dz = 0; dz < 2; ++dz) {
+    const double a = lerp(lattice(ix, iy, iz + dz, seed), lattice(ix + 1, iy, iz + dz, seed), tx);
+    const double b = lerp(lattice(ix, iy + 1, iz + dz, seed), lattice(ix + 1, iy + 1, iz + dz, seed), tx);
+    plane[dz] = lerp(a, b, ty);
+  }
+  return lerp(plane[0], plane[1], tz);
+}
+
+}  // namespace
+
+double SurfaceTexture::factor(const Vec3& p) const {
+  if (contrast == 0.0) return 1.0;
+  double n = 0.0;
+  double amplitude = 0.5;
+  double frequency = 1.0 / wavelength_m;
+  for (std::uint64_t octave = 0; octave < 3; ++octave) {
+    n += amplitude * value_noise(p.x() * frequency, p.y() * frequency, p.z() * frequency, seed + octave);
+    amplitude *= 0.5;
+    frequency *= 2.0;
+  }
+  n /= 0.875;  // the amplitudes' sum: n in [-1, 1]
+  return std::clamp(1.0 + contrast * n, 0.05, 2.0);
+}
+
 CameraRenderer::CameraRenderer(std::uint32_t width, std::uint32_t height, double fx_px, std::string encoding,
                                double near_m, double far_m)
-    : width_(width),
-      height_(height),
-      fx_(fx_px),
-      cx_(0.5 * (static_cast<double>(width) - 1.0)),
-      cy_(0.5 * (static_cast<double>(height) - 1.0)),
+    : CameraRenderer(CameraIntrinsics::centred(width, height, fx_px), std::move(encoding), near_m, far_m) {}
+
+CameraRenderer::CameraRenderer(const CameraIntrinsics& intrinsics, std::string encoding, double near_m, double far_m)
+    : intrinsics_(intrinsics),
+      width_(intrinsics.width),
+      height_(intrinsics.height),
       encoding_(std::move(encoding)),
       near_m_(near_m),
       far_m_(far_m) {
-  if (width == 0 || height == 0 || !(fx_px > 0.0)) throw InputError("a camera needs a positive size and focal length");
+  intrinsics_.validate();
   if (encoding_ != "mono8" && encoding_ != "rgb8") {
     throw InputError(fmt::format("camera encoding '{}' is not mono8 or rgb8", encoding_));
   }
-  const std::size_t n = static_cast<std::size_t>(width) * height;
+  const std::size_t n = static_cast<std::size_t>(width_) * height_;
   dir_.resize(3 * n);
   cos_axis_.resize(n);
-  for (std::uint32_t v = 0; v < height; ++v) {
-    for (std::uint32_t u = 0; u < width; ++u) {
+  const CameraIntrinsics& c = intrinsics_;
+  const bool distorted = c.distorted();
+  for (std::uint32_t v = 0; v < height_; ++v) {
+    for (std::uint32_t u = 0; u < width_; ++u) {
       // Optical frame (x right, y down, z forward) -> sensor frame (x forward, y left, z up).
-      const double xo = (static_cast<double>(u) - cx_) / fx_;
-      const double yo = (static_cast<double>(v) - cy_) / fx_;
+      double xo = (static_cast<double>(u) - c.cx_px) / c.fx_px;
+      double yo = (static_cast<double>(v) - c.cy_px) / c.fy_px;
+      if (distorted) {
+        const auto ideal = c.undistort(xo, yo);
+        xo = ideal[0];
+        yo = ideal[1];
+      }
       const double norm = std::sqrt(xo * xo + yo * yo + 1.0);
-      const std::size_t i = static_cast<std::size_t>(v) * width + u;
+      const std::size_t i = static_cast<std::size_t>(v) * width_ + u;
       dir_[3 * i + 0] = static_cast<float>(1.0 / norm);
       dir_[3 * i + 1] = static_cast<float>(-xo / norm);
       dir_[3 * i + 2] = static_cast<float>(-yo / norm);
@@ -124,17 +226,26 @@ Vec3 CameraRenderer::direction_sensor(std::uint32_t u, std::uint32_t v) const {
 
 CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Isometry3& T_world_sensor,
                                              const CameraShading& shading, bool with_depth) const {
+  return render(scene, T_world_sensor, shading, Parts{with_depth, false});
+}
+
+CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Isometry3& T_world_sensor,
+                                             const CameraShading& shading, Parts parts) const {
+  const bool with_depth = parts.depth;
+  auto make = [this](const char* encoding) {
+    Image image = Image::make(width_, height_, encoding);
+    image.fx_px = intrinsics_.fx_px;
+    image.fy_px = intrinsics_.fy_px;
+    image.cx_px = intrinsics_.cx_px;
+    image.cy_px = intrinsics_.cy_px;
+    if (intrinsics_.distorted()) image.distortion.assign(intrinsics_.distortion.begin(), intrinsics_.distortion.end());
+    return image;
+  };
   Frame frame;
-  frame.image = Image::make(width_, height_, encoding_);
-  frame.image.fx_px = frame.image.fy_px = fx_;
-  frame.image.cx_px = cx_;
-  frame.image.cy_px = cy_;
-  if (with_depth) {
-    frame.depth = Image::make(width_, height_, "32FC1");
-    frame.depth->fx_px = frame.depth->fy_px = fx_;
-    frame.depth->cx_px = cx_;
-    frame.depth->cy_px = cy_;
-  }
+  frame.image = make(encoding_.c_str());
+  if (with_depth) frame.depth = make("32FC1");
+  if (parts.object_id) frame.object_id = make("32SC1");
+  std::uint8_t* ids = parts.object_id ? frame.object_id->data.data() : nullptr;
   const bool mono = encoding_ == "mono8";
   const ByteEncoder to_byte(shading.gamma);
   // The sky in linear values (for haze), and its display bytes (exact, for misses).
@@ -233,11 +344,14 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
           px[2] = sky_bytes[2];
         }
         if (depth != nullptr) std::memcpy(depth + 4 * i, &nan, 4);
+        if (ids != nullptr) std::memcpy(ids + 4 * i, &world::kNoObjectId, 4);
         continue;
       }
       const world::Hit& h = hits[k];
+      if (ids != nullptr) std::memcpy(ids + 4 * i, &h.object_id, 4);
       const auto& tint = shading.tint_rgb[static_cast<std::size_t>(hit_class_of(h.cls))];
-      const double light = shading.exposure * static_cast<double>(h.albedo) * (direct[k] + shading.ambient);
+      const double albedo = static_cast<double>(h.albedo) * shading.texture.factor(h.point);
+      const double light = shading.exposure * albedo * (direct[k] + shading.ambient);
       const double f = shading.haze_per_m > 0.0 ? std::exp(-shading.haze_per_m * h.range_m) : 1.0;
       std::array<double, 3> value{};
       for (std::size_t c = 0; c < 3; ++c) value[c] = f * light * tint[c] + (1.0 - f) * sky_linear[c];
@@ -267,7 +381,7 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
   return frame;
 }
 
-Isometry3 Camera::T_sensor_optical() {
+Isometry3 CameraSensor::T_sensor_optical() {
   Isometry3 T = Isometry3::Identity();
   // Columns: the optical axes (x right, y down, z forward) in the sensor frame.
   T.linear() << 0.0, 0.0, 1.0,  //
@@ -276,9 +390,18 @@ Isometry3 Camera::T_sensor_optical() {
   return T;
 }
 
-Camera::Camera(const ComponentContext& ctx) : MountedSensor(ctx, 1.0, 1.2) {}
+CameraSensor::CameraSensor(const ComponentContext& ctx, const Defaults& defaults)
+    : MountedSensor(ctx, 1.0, 1.2),
+      encoding_(param<std::string>("encoding", defaults.encoding).one_of({"rgb8", "mono8"}).doc("pixel format")),
+      depth_on_(param<bool>("depth", defaults.depth).doc("also publish the depth image on port 'depth'")),
+      texture_seed_(derive_seed(ctx.scenario_seed, "surface texture")),
+      object_ids_on_(param<bool>("object_ids", defaults.object_ids)
+                         .doc("also publish the per-pixel object ids (32SC1, truth) on port 'object_id'")),
+      texture_contrast_(param<double>("texture_contrast", defaults.texture_contrast).range(0.0, 1.0)
+                            .doc("surface texture: albedo varies by up to this fraction (procedural, from the "
+                                 "scenario seed; 0: plain materials)")) {}
 
-CameraShading Camera::shading() const {
+CameraShading CameraSensor::shading() const {
   CameraShading s;
   const double az = sun_azimuth_.value();
   const double el = sun_elevation_.value();
@@ -296,10 +419,19 @@ CameraShading Camera::shading() const {
   s.tint_rgb[static_cast<std::size_t>(HitClass::kTree)] = rgb_param(tint_tree_.value(), "tint_tree_rgb", 100.0);
   s.tint_rgb[static_cast<std::size_t>(HitClass::kClutter)] = rgb_param(tint_clutter_.value(), "tint_clutter_rgb", 100.0);
   s.tint_rgb[static_cast<std::size_t>(HitClass::kOther)] = ground;
+  s.texture.contrast = texture_contrast_.value();
+  s.texture.wavelength_m = texture_wavelength_.value();
+  s.texture.seed = texture_seed_;
   return s;
 }
 
-void Camera::configure() {
+CameraIntrinsics CameraSensor::intrinsics() const {
+  const auto width = static_cast<std::uint32_t>(width_.value());
+  const double fx = fx_.value() > 0.0 ? fx_.value() : 0.5 * static_cast<double>(width) / std::tan(0.5 * hfov_.value());
+  return CameraIntrinsics::centred(width, static_cast<std::uint32_t>(height_.value()), fx);
+}
+
+void CameraSensor::configure() {
   MountedSensor::configure();
   declare_frame(optical_frame(name()), name(), T_sensor_optical());
   if (!(far_.value() > near_.value())) {
@@ -307,14 +439,15 @@ void Camera::configure() {
   }
   (void)shading();  // checks the colour parameters
   world_ = &require_world();
-  const auto width = static_cast<std::uint32_t>(width_.value());
-  const double fx = fx_.value() > 0.0 ? fx_.value() : 0.5 * static_cast<double>(width) / std::tan(0.5 * hfov_.value());
-  renderer_.emplace(width, static_cast<std::uint32_t>(height_.value()), fx, encoding_.value(), near_.value(),
-                    far_.value());
+  renderer_.emplace(intrinsics(), encoding_.value(), near_.value(), far_.value());
 }
 
+Camera::Camera(const ComponentContext& ctx) : CameraSensor(ctx, Defaults{}) {}
+
+void Camera::configure() { CameraSensor::configure(); }
+
 CameraRenderer::Frame Camera::render_from(const Isometry3& T_world_sensor) const {
-  return renderer_->render(world_->scene(), T_world_sensor, shading(), depth_on_.value());
+  return renderer().render(scene_world().scene(), T_world_sensor, shading(), parts());
 }
 
 void Camera::tick(TimeNs now) {
@@ -328,13 +461,14 @@ void Camera::tick(TimeNs now) {
   hits_ += frame.hits;
   image_.publish(now, std::move(frame.image));
   if (frame.depth) depth_.publish(now, std::move(*frame.depth));
+  if (frame.object_id) object_id_.publish(now, std::move(*frame.object_id));
 }
 
 nlohmann::json Camera::report() const {
   return {{"frames", frames_},
           {"width_px", width_.value()},
           {"height_px", height_.value()},
-          {"fx_px", renderer_ ? renderer_->fx_px() : 0.0},
+          {"fx_px", renderer().fx_px()},
           {"hit_fraction", pixels_ > 0 ? static_cast<double>(hits_) / static_cast<double>(pixels_) : 0.0},
           {"render_ms_per_frame", frames_ > 0 ? 1e3 * render_s_ / static_cast<double>(frames_) : 0.0}};
 }

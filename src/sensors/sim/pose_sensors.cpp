@@ -4,6 +4,7 @@
 
 #include "vtb/board/registry.hpp"
 #include "vtb/sensors/sim/camera.hpp"
+#include "vtb/sensors/sim/stereo_camera.hpp"
 #include "vtb/sensors/sim/laser.hpp"
 #include "vtb/sensors/sim/motion.hpp"
 #include "vtb/world/world.hpp"
@@ -113,7 +114,14 @@ void register_sim_sensors(Registry& registry) {
       "sim.camera", ComponentKind::kSimulatedSensor,
       "Ideal pinhole camera on the rover: one ray per pixel through the world's Embree scene (oneTBB, deterministic), "
       "Lambertian shading under a configured sun (material albedo x per-class tint, ambient sky light, cast shadows), "
-      "a sky colour where nothing is hit, optional distance haze; mono8 or rgb8, and optionally a 32FC1 depth image.");
+      "a sky colour where nothing is hit, optional distance haze and surface texture; mono8 or rgb8, and optionally a "
+      "32FC1 depth image and a 32SC1 object-id image.");
+  registry.add_component<StereoCamera>(
+      "sim.stereo_camera", ComponentKind::kSimulatedSensor,
+      "Calibrated stereo pair on one mount (baseline, intrinsics, radial-tangential distortion rendered ray by ray), "
+      "both exposures at the same instant, shaded as sim.camera on procedurally textured surfaces; left and right "
+      "images carry the intrinsics and distortion, the right camera's frame sits in the frame tree; truth depth and "
+      "object ids of the left image.");
   registry.add_component<Inclinometer>("sim.inclinometer", ComponentKind::kSimulatedSensor,
                                        "Ideal inclinometer: roll and pitch of the sensor frame with respect to gravity.");
 }

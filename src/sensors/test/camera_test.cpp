@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "vtb/board/board.hpp"
@@ -69,11 +71,12 @@ struct Rig {
   std::unique_ptr<Board> board;
 };
 
-std::unique_ptr<Rig> rig(const std::string& camera_params, bool with_wall = false) {
+std::unique_ptr<Rig> rig(const std::string& camera_params, bool with_wall = false,
+                         const std::string& type = "sim.camera") {
   auto r = std::make_unique<Rig>();
   r->resources.put(flat_world(with_wall));
   const std::string yaml = "seed: 1\nduration: 1\ncomponents:\n  - name: pose\n    type: test.fixed_pose\n"
-                           "  - name: cam\n    type: sim.camera\n    params: {" +
+                           "  - name: cam\n    type: " + type + "\n    params: {" +
                            camera_params + "}\nconnections:\n  - pose.truth -> cam.truth\n";
   r->board = std::make_unique<Board>(parse_scenario(yaml, "camera.yaml"), registry(), &r->resources);
   SchedulerOptions options;
@@ -211,6 +214,111 @@ TEST(Camera, BadParametersAreInputErrors) {
   EXPECT_THROW(rig("near_m: 5, far_m: 1"), InputError);
   EXPECT_THROW(rig("sky_rgb: [0.5, 0.5]"), InputError);
   EXPECT_THROW(rig("encoding: bgr8"), InputError);
+}
+
+// ---- sim.stereo_camera ----
+
+// Looking straight down from 2 m with f = 100 px and a 0.2 m baseline: the ground is at
+// disparity f B / z = 10 px exactly.
+const std::string kDownView = "width_px: 96, height_px: 64, fx_px: 100, z_m: 2.0, pitch_rad: 1.5707963267948966";
+const std::string kStereoDown = kDownView + ", baseline_m: 0.2, shadows: false";
+
+TEST(StereoCamera, TheRightImageIsTheLeftShiftedByTheDisparity) {
+  auto r = rig(kStereoDown, false, "sim.stereo_camera");
+  const Image left = latest_image(*r->board, "left");
+  const Image right = latest_image(*r->board, "right");
+  ASSERT_EQ(left.encoding, "mono8");
+  ASSERT_EQ(right.width, 96U);
+  EXPECT_TRUE(left.distortion.empty());
+  // The textured ground: neighbouring pixels differ (stereo can match) ...
+  int differ = 0;
+  for (std::uint32_t u = 1; u < left.width; ++u) differ += left.data[30 * left.step + u] != left.data[30 * left.step + u - 1];
+  EXPECT_GT(differ, 40);
+  // ... and the right image shows the left one's ground point 10 px further left.
+  int same = 0;
+  int all = 0;
+  for (std::uint32_t v = 0; v < left.height; ++v) {
+    for (std::uint32_t u = 10; u < left.width; ++u) {
+      ++all;
+      same += std::abs(int{left.data[v * left.step + u]} - int{right.data[v * right.step + u - 10]}) <= 1;
+    }
+  }
+  EXPECT_GT(same, 0.98 * all) << same << " of " << all;
+  // The right camera's frames: 0.2 m along the left optical x axis.
+  const FrameTree& frames = r->board->frames();
+  const Isometry3 T = frames.lookup("cam_optical", "cam_right_optical");
+  EXPECT_NEAR((T.translation() - Vec3(0.2, 0.0, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_TRUE(T.linear().isIdentity(1e-12));
+  const auto right_sample = r->board->get("cam").find_output("right")->latest_any();
+  ASSERT_TRUE(right_sample.has_value());
+  EXPECT_EQ(right_sample->frame.name(), "cam_right");
+}
+
+TEST(StereoCamera, TruthImagesGiveDepthAndObjectIds) {
+  // Level, looking at the wall 3 m to the right (yaw -90 degrees): wall pixels hold id 7, the
+  // ground below 0 (kTerrainId), the sky above kNoObjectId; depth on the wall's axis is 3 m.
+  auto r = rig("width_px: 64, height_px: 48, fx_px: 50, z_m: 1.0, yaw_rad: -1.5707963267948966", true,
+               "sim.stereo_camera");
+  const Image ids = latest_image(*r->board, "object_id");
+  const Image depth = latest_image(*r->board, "depth");
+  ASSERT_EQ(ids.encoding, "32SC1");
+  auto id_at = [&](std::uint32_t u, std::uint32_t v) {
+    std::uint32_t id = 0;
+    std::memcpy(&id, ids.data.data() + v * ids.step + 4 * u, 4);
+    return id;
+  };
+  EXPECT_EQ(id_at(32, 24), 7U);
+  EXPECT_NEAR(depth.depth_at(32, 24), 3.0, 1e-4);
+  EXPECT_EQ(id_at(32, 47), world::kTerrainId);  // bottom row: the ground 1 m below, in front of the wall
+  EXPECT_EQ(id_at(32, 0), 7U);                 // the wall is 3 m high: 2 m above the camera at 3 m
+}
+
+TEST(StereoCamera, DistortionIsRenderedAndCarriedByTheImages) {
+  CameraIntrinsics c = CameraIntrinsics::centred(96, 64, 100.0);
+  c.distortion = {-0.25, 0.08, 0.001, -0.002, 0.0};
+  // undistort inverts distort.
+  for (const auto& [x, y] : {std::pair{0.4, -0.3}, std::pair{-0.47, 0.31}, std::pair{0.0, 0.0}}) {
+    const auto ideal = c.undistort(x, y);
+    const auto back = c.distort(ideal[0], ideal[1]);
+    EXPECT_NEAR(back[0], x, 1e-12);
+    EXPECT_NEAR(back[1], y, 1e-12);
+  }
+  auto r = rig(kStereoDown + ", k1: -0.25, k2: 0.08, p1: 0.001, p2: -0.002", false, "sim.stereo_camera");
+  const Image left = latest_image(*r->board, "left");
+  ASSERT_EQ(left.distortion.size(), 5U);
+  EXPECT_DOUBLE_EQ(left.distortion[0], -0.25);
+  // Barrel distortion: the straight-down view's corner pixel sees farther out than a pinhole's.
+  const CameraRenderer ideal(CameraIntrinsics::centred(96, 64, 100.0), "mono8", 0.05, 500.0);
+  const CameraRenderer barrel(c, "mono8", 0.05, 500.0);
+  const Vec3 a = ideal.direction_sensor(0, 0);
+  const Vec3 b = barrel.direction_sensor(0, 0);
+  EXPECT_GT(std::hypot(b.y(), b.z()) / b.x(), std::hypot(a.y(), a.z()) / a.x());
+  EXPECT_THROW(rig(kStereoDown + ", k1: -10", false, "sim.stereo_camera"), InputError);
+}
+
+TEST(StereoCamera, SameBytesWhateverTheThreadCount) {
+  const std::string params = kDownView + ", baseline_m: 0.2, k1: -0.1";
+  auto a = rig(params, true, "sim.stereo_camera");
+  Image one_left, one_right;
+  {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    auto one = rig(params, true, "sim.stereo_camera");
+    one_left = latest_image(*one->board, "left");
+    one_right = latest_image(*one->board, "right");
+  }
+  EXPECT_EQ(latest_image(*a->board, "left"), one_left);
+  EXPECT_EQ(latest_image(*a->board, "right"), one_right);
+}
+
+TEST(Camera, TextureIsOffByDefaultAndTheSameForEveryCamera) {
+  // sim.camera keeps plain materials unless asked (its images are those of before the texture);
+  // with the same contrast it renders the very texture the stereo camera does.
+  auto plain = rig(kDown + ", encoding: mono8");
+  const Image p = latest_image(*plain->board, "image");
+  EXPECT_TRUE(std::all_of(p.data.begin(), p.data.end(), [&](std::uint8_t b) { return b == p.data[0]; }));
+  auto textured = rig(kDownView + ", shadows: false, encoding: mono8, texture_contrast: 0.5", false, "sim.camera");
+  auto stereo = rig(kStereoDown, false, "sim.stereo_camera");
+  EXPECT_EQ(latest_image(*textured->board, "image").data, latest_image(*stereo->board, "left").data);
 }
 
 }  // namespace

@@ -1,9 +1,12 @@
 #pragma once
 // perception.stereo_disparity: the disparity stage as a component. Inputs `left` and `right`
 // (vtb.Image, mono8 or rgb8, both exposures of one instant: a pair is two samples with the same
-// stamp; a sample without its partner is counted and dropped). With a `calibration` file the pair
-// is rectified first (StereoRectifier); without one it must be rectified already. Outputs, in the
-// left camera's frame and with the rectified intrinsics:
+// stamp; a sample without its partner is counted and dropped). The pair is rectified first
+// (StereoRectifier) with the `calibration` file, or, without one, when the two images are in
+// different frames: from their intrinsics and distortion (Image) and the pose of the right optical
+// frame in the left one (the board's frame tree), as sim.stereo_camera declares them. Images of
+// one frame without a calibration are taken as rectified. Outputs, in the left camera's frame and
+// with the rectified intrinsics:
 //   disparity  32FC1, px (NaN: no estimate)
 //   valid      mono8, 255 where matched and consistent, 0 where filled or without an estimate
 //   depth      32FC1, m along the optical axis (z = f B / d), when the baseline is known (from the
@@ -49,6 +52,8 @@ class StereoDisparity final : public Component {
 
  private:
   void run(const Sample<Image>& left, const Sample<Image>& right);
+  /// Builds the rectifier from the first pair's images and the frame tree (see above).
+  void calibrate_from_frames(const Sample<Image>& left, const Sample<Image>& right);
 
   StereoMatcherOptions options_;
   Input<Image>& left_;
@@ -61,6 +66,7 @@ class StereoDisparity final : public Component {
   Param<double>& alpha_;
   std::optional<StereoMatcher> matcher_;
   std::optional<StereoRectifier> rectifier_;
+  bool frames_checked_ = false;
   std::optional<Sample<Image>> pending_left_, pending_right_;
   std::uint64_t pairs_ = 0;
   std::uint64_t unpaired_ = 0;

@@ -11,7 +11,9 @@
 //      left-right consistency check (disp12MaxDiff: the right image's disparity is taken from the
 //      same cost volume, and a pixel whose two disparities differ by more than lr_max_diff_px has
 //      no estimate). Disparities to 1/16 px (SGBM's parabola fit) or, with subpixel off, rounded
-//      to whole pixels.
+//      to whole pixels. A pixel whose block has less texture than min_texture (the mean absolute
+//      horizontal gradient of the left image) has no estimate: SGBM gives a blank surface
+//      disparity 0, as if it were at infinity, and calls it matched.
 //   3. Optional hole filling: a pixel without an estimate takes the smaller (farther) of the
 //      nearest estimates to its left and right on its row (occluded pixels belong to the
 //      background); `valid` keeps the matched pixels apart from the filled ones.
@@ -34,6 +36,7 @@ struct StereoMatcherOptions {
   int uniqueness_percent = 10;     ///< best cost must beat the second best by this margin
   int speckle_window_px = 100;     ///< connected regions smaller than this are removed (0: no speckle filter)
   int speckle_range_px = 2;        ///< disparity variation inside one speckle region
+  double min_texture = 0.5;        ///< mean |d/dx| of the left image over the block, grey levels; below: no estimate
   bool lr_check = true;            ///< left-right consistency check
   int lr_max_diff_px = 1;          ///< largest left-right difference kept, px (>= 0)
   bool subpixel = true;            ///< 1/16-px disparities; off: whole pixels

@@ -112,9 +112,14 @@ struct Inclination {
 /// the camera component's sensor frame: x forward = optical z, y left = -optical x, z up =
 /// -optical y). Encodings (the names of ROS / Foxglove):
 ///   "mono8" (1 byte per pixel), "rgb8" (3 bytes: red, green, blue),
-///   "32FC1" (a little-endian float per pixel: depth along the optical axis in metres, NaN = no hit).
+///   "32FC1" (a little-endian float per pixel: depth along the optical axis in metres, NaN = no hit;
+///           or a disparity in pixels),
+///   "32SC1" (a little-endian 32-bit integer per pixel: a simulated camera's object ids, read as
+///           uint32: the catalogue id, 0 for the terrain, 0xFFFFFFFF for the sky).
 /// A pixel (u, v) with centre at integer coordinates sees the direction
-/// ((u - cx_px) / fx_px, (v - cy_px) / fy_px, 1) in the optical frame.
+/// ((u - cx_px) / fx_px, (v - cy_px) / fy_px, 1) in the optical frame; with `distortion` (OpenCV's
+/// radial-tangential k1, k2, p1, p2, k3), those are the distorted normalized coordinates of the
+/// direction.
 struct Image {
   std::uint32_t width = 0;       ///< pixels per row
   std::uint32_t height = 0;      ///< rows
@@ -125,6 +130,7 @@ struct Image {
   double cx_px = 0.0;            ///< principal point, column
   double cy_px = 0.0;            ///< principal point, row
   std::vector<std::uint8_t> data;  ///< step * height bytes
+  std::vector<double> distortion;  ///< k1, k2, p1, p2, k3 of the lens (empty: an ideal pinhole)
 
   /// Bytes per pixel of an encoding (1, 3, 4); 0 for an unknown one.
   [[nodiscard]] static std::uint32_t bytes_per_pixel(std::string_view encoding);

@@ -20,6 +20,7 @@
 // pixel axes are the optical frame "<name>_optical" (x right, y down, z forward), which the camera
 // declares as a child of its frame at T_sensor_optical().
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -28,6 +29,43 @@
 #include "vtb/world/scene.hpp"
 
 namespace vtb::sim {
+
+/// The pinhole geometry of a rendered camera: image size, intrinsics [px] and radial-tangential
+/// ("plumb_bob") distortion k1, k2, p1, p2, k3 of OpenCV's model (all zero: an ideal pinhole).
+/// A pixel (u, v) sees the ray whose distorted normalized coordinates are ((u - cx) / fx,
+/// (v - cy) / fy), so a distorted image is rendered directly, ray by ray.
+struct CameraIntrinsics {
+  std::uint32_t width = 640;
+  std::uint32_t height = 480;
+  double fx_px = 554.3;
+  double fy_px = 554.3;
+  double cx_px = 319.5;
+  double cy_px = 239.5;
+  std::array<double, 5> distortion{};
+
+  /// Square pixels, principal point at the image centre ((width - 1) / 2, (height - 1) / 2).
+  [[nodiscard]] static CameraIntrinsics centred(std::uint32_t width, std::uint32_t height, double fx_px);
+  [[nodiscard]] bool distorted() const;
+  /// The distorted normalized coordinates of an ideal (undistorted) normalized point.
+  [[nodiscard]] std::array<double, 2> distort(double x, double y) const;
+  /// The ideal normalized point whose distortion is (xd, yd) (fixed-point iteration; exact to
+  /// ~1e-12 for the distortions of real lenses).
+  [[nodiscard]] std::array<double, 2> undistort(double xd, double yd) const;
+  /// Throws InputError for a zero size, a non-positive focal length or non-finite values.
+  void validate() const;
+};
+
+/// The procedural albedo texture of rendered surfaces: the material albedo times
+/// clamp(1 + contrast x n(p), 0.05, 2), with n in [-1, 1] three octaves of 3D value noise of the
+/// world point p (wavelength, half, quarter), a pure function of the seed: the same surface looks
+/// the same from every camera, which is what stereo matching needs.
+struct SurfaceTexture {
+  double contrast = 0.0;       ///< 0: plain material albedo
+  double wavelength_m = 0.4;   ///< wavelength of the coarsest octave
+  std::uint64_t seed = 0;
+  /// The factor on the albedo at world point p.
+  [[nodiscard]] double factor(const Vec3& p) const;
+};
 
 /// How a frame is rendered (from the component's parameters; plain values, for tests and benches).
 struct CameraShading {
@@ -40,6 +78,7 @@ struct CameraShading {
   std::array<double, 3> sky_rgb{0.82, 0.66, 0.50};  ///< display colour of the sky, 0..1
   /// Per-class tint of the material albedo, indexed by HitClass (ground, rock, tree, clutter, other).
   std::array<std::array<double, 3>, 6> tint_rgb{};
+  SurfaceTexture texture;
 };
 
 /// The pinhole geometry and the renderer (reusable without a board).
@@ -48,28 +87,38 @@ class CameraRenderer {
   /// Square pixels, principal point at the image centre ((width - 1) / 2, (height - 1) / 2).
   CameraRenderer(std::uint32_t width, std::uint32_t height, double fx_px, std::string encoding, double near_m,
                  double far_m);
+  /// Any intrinsics, with distortion (throws InputError for invalid ones).
+  CameraRenderer(const CameraIntrinsics& intrinsics, std::string encoding, double near_m, double far_m);
 
   struct Frame {
     Image image;
-    std::optional<Image> depth;  ///< 32FC1, when asked for
-    std::uint64_t hits = 0;      ///< pixels that hit something
+    std::optional<Image> depth;      ///< 32FC1, when asked for
+    std::optional<Image> object_id;  ///< 32SC1 holding the hit's catalogue id as uint32 (kTerrainId
+                                     ///< for the ground, kNoObjectId for the sky), when asked for
+    std::uint64_t hits = 0;          ///< pixels that hit something
+  };
+  /// What a frame holds besides the image.
+  struct Parts {
+    bool depth = false;
+    bool object_id = false;
   };
   /// One frame from T_world_sensor (sensor frame: x forward, y left, z up).
   [[nodiscard]] Frame render(const world::Scene& scene, const Isometry3& T_world_sensor, const CameraShading& shading,
                              bool with_depth) const;
+  [[nodiscard]] Frame render(const world::Scene& scene, const Isometry3& T_world_sensor, const CameraShading& shading,
+                             Parts parts) const;
 
   /// Unit ray direction of pixel (u, v) in the sensor frame.
   [[nodiscard]] Vec3 direction_sensor(std::uint32_t u, std::uint32_t v) const;
-  [[nodiscard]] double fx_px() const { return fx_; }
+  [[nodiscard]] double fx_px() const { return intrinsics_.fx_px; }
+  [[nodiscard]] const CameraIntrinsics& intrinsics() const { return intrinsics_; }
 
   static constexpr std::uint32_t rows_per_task = 8;
 
  private:
+  CameraIntrinsics intrinsics_;
   std::uint32_t width_;
   std::uint32_t height_;
-  double fx_;
-  double cx_;
-  double cy_;
   std::string encoding_;
   double near_m_;
   double far_m_;
@@ -77,32 +126,41 @@ class CameraRenderer {
   std::vector<float> cos_axis_;  ///< per pixel: cosine between its ray and the optical axis
 };
 
-class Camera final : public MountedSensor {
+/// The parameters, renderer and shading shared by the simulated cameras (sim.camera,
+/// sim.stereo_camera): image geometry, encoding, near/far, sun, sky, exposure and tints, the
+/// truth images asked for, and the surface texture.
+class CameraSensor : public MountedSensor {
  public:
-  explicit Camera(const ComponentContext& ctx);
   void configure() override;
-  void tick(TimeNs now) override;
-  [[nodiscard]] nlohmann::json report() const override;
-
-  /// One frame from an explicit sensor pose (tests, benchmarks).
-  [[nodiscard]] CameraRenderer::Frame render_from(const Isometry3& T_world_sensor) const;
   [[nodiscard]] CameraShading shading() const;
   /// T_sensor_optical: the optical frame (x right, y down, z forward) in the sensor frame.
   [[nodiscard]] static Isometry3 T_sensor_optical();
 
- private:
-  Output<Image>& image_ = output<Image>("image", "the camera image (mono8 or rgb8)");
-  Output<Image>& depth_ = output<Image>("depth", "depth along the optical axis, 32FC1 in m (when depth is on)");
+ protected:
+  /// The defaults that differ between the kinds of camera.
+  struct Defaults {
+    const char* encoding = "rgb8";
+    bool depth = false;
+    bool object_ids = false;
+    double texture_contrast = 0.0;
+  };
+  CameraSensor(const ComponentContext& ctx, const Defaults& defaults);
+  /// The intrinsics from the parameters (a derived camera adds its distortion).
+  [[nodiscard]] virtual CameraIntrinsics intrinsics() const;
+  [[nodiscard]] CameraRenderer::Parts parts() const { return {depth_on_.value(), object_ids_on_.value()}; }
+  [[nodiscard]] const CameraRenderer& renderer() const { return *renderer_; }
+  [[nodiscard]] const world::World& scene_world() const { return *world_; }
+
   Param<std::int64_t>& width_ = param<std::int64_t>("width_px", 640).range(1, 8192).doc("image width");
   Param<std::int64_t>& height_ = param<std::int64_t>("height_px", 480).range(1, 8192).doc("image height");
   Param<double>& hfov_ = param<double>("hfov_rad", 1.0471975511965976).unit("rad").range(0.01, 3.1)
                              .doc("horizontal field of view (used when fx_px is 0)");
   Param<double>& fx_ = param<double>("fx_px", 0.0).unit("px").range(0.0, 1e6)
                            .doc("focal length in pixels (square pixels); 0: from hfov_rad");
-  Param<std::string>& encoding_ = param<std::string>("encoding", "rgb8").one_of({"rgb8", "mono8"}).doc("pixel format");
+  Param<std::string>& encoding_;
   Param<double>& near_ = param<double>("near_m", 0.05).unit("m").range(0.0, 1e5).doc("nearer surfaces are not seen");
   Param<double>& far_ = param<double>("far_m", 500.0).unit("m").range(1e-3, 1e6).doc("farther than this is sky");
-  Param<bool>& depth_on_ = param<bool>("depth", false).doc("also publish the depth image on port 'depth'");
+  Param<bool>& depth_on_;
   Param<double>& sun_azimuth_ = param<double>("sun_azimuth_rad", 2.356194490192345).unit("rad")
                                     .range(-6.283185307179586, 6.283185307179586)
                                     .doc("sun azimuth, clockwise from north (map +y), as sim.sun_sensor");
@@ -125,8 +183,32 @@ class Camera final : public MountedSensor {
                                                .doc("tree trunks: factors on the material albedo");
   Param<std::vector<double>>& tint_clutter_ = param<std::vector<double>>("tint_clutter_rgb", {0.6, 1.0, 0.5})
                                                   .doc("clutter (undergrowth): factors on the material albedo");
+  /// The texture's seed: the scenario's, so that every camera of a scenario sees one texture.
+  std::uint64_t texture_seed_;
+  Param<bool>& object_ids_on_;
+  Param<double>& texture_contrast_;
+  Param<double>& texture_wavelength_ = param<double>("texture_wavelength_m", 0.4).unit("m").range(1e-3, 1e3)
+                                           .doc("surface texture: wavelength of its coarsest octave");
+
+ private:
   std::optional<CameraRenderer> renderer_;
   const world::World* world_ = nullptr;
+};
+
+class Camera final : public CameraSensor {
+ public:
+  explicit Camera(const ComponentContext& ctx);
+  void tick(TimeNs now) override;
+  [[nodiscard]] nlohmann::json report() const override;
+  void configure() override;
+
+  /// One frame from an explicit sensor pose (tests, benchmarks).
+  [[nodiscard]] CameraRenderer::Frame render_from(const Isometry3& T_world_sensor) const;
+
+ private:
+  Output<Image>& image_ = output<Image>("image", "the camera image (mono8 or rgb8)");
+  Output<Image>& depth_ = output<Image>("depth", "depth along the optical axis, 32FC1 in m (when depth is on)");
+  Output<Image>& object_id_ = output<Image>("object_id", "object id per pixel, 32SC1 (when object_ids is on)");
   std::uint64_t frames_ = 0;
   std::uint64_t pixels_ = 0;
   std::uint64_t hits_ = 0;
