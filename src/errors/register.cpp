@@ -2,6 +2,7 @@
 
 #include "vtb/board/registry.hpp"
 #include "vtb/board/scenario.hpp"
+#include "vtb/errors/image_models.hpp"
 #include "vtb/errors/scan_models.hpp"
 #include "vtb/errors/sensor_models.hpp"
 #include "vtb/errors/timing.hpp"
@@ -55,6 +56,26 @@ void register_error_models(Registry& r) {
   r.add_component<ImuErrors>("error.imu", ComponentKind::kErrorModel,
                              "IMU noise per axis: white noise density, bias, bias instability (Gauss–Markov), "
                              "random walk, quantization for gyro and accelerometer.");
+  r.add_component<ImageNoise>("error.image_noise", ComponentKind::kErrorModel,
+                              "Camera shot noise (Poisson in the photo-electrons of a full well) and read noise, on "
+                              "linear intensities.");
+  r.add_component<Exposure>("error.exposure", ComponentKind::kErrorModel,
+                            "Camera exposure: gain on the linear intensity and a black level, clipped to the byte range.");
+  r.add_component<Vignetting>("error.vignetting", ComponentKind::kErrorModel,
+                              "Radial fall-off of the light towards the image corners.");
+  r.add_component<Blur>("error.blur", ComponentKind::kErrorModel,
+                        "Defocus (disc kernel) and linear motion blur of the light in the image.");
+  r.add_component<LensDistortion>(
+      "error.lens_distortion", ComponentKind::kErrorModel,
+      "The ideal image warped by radial-tangential lens distortion (k1, k2, p1, p2, k3); the image then carries the "
+      "coefficients, so rectification undoes them.");
+  r.add_component<LensDirt>("error.lens_dirt", ComponentKind::kErrorModel,
+                            "Dust and dirt on the lens: persistent soft blotches that take away light.");
+  r.add_component<PixelDefects>("error.pixel_defects", ComponentKind::kErrorModel,
+                                "Dead (black) and hot (white) pixels at places fixed for the run.");
+  r.add_component<Jpeg>("error.jpeg", ComponentKind::kErrorModel,
+                        "JPEG compression artefacts: the image encoded and decoded at a quality.");
+  add_timing<Image>(r, "image");
   add_timing<LaserScan>(r, "laser_scan");
   add_timing<Odometry>(r, "odometry");
   add_timing<ImuSample>(r, "imu");

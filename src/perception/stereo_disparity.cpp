@@ -13,41 +13,6 @@
 
 namespace vtb::perception {
 
-cv::Mat image_view(const Image& image) {
-  image.validate();
-  int type = 0;
-  if (image.encoding == "mono8") {
-    type = CV_8UC1;
-  } else if (image.encoding == "rgb8") {
-    type = CV_8UC3;
-  } else {
-    throw InputError(fmt::format("a stereo image must be mono8 or rgb8 (got {})", image.encoding));
-  }
-  // The Mat only reads: the const_cast is OpenCV's way of wrapping foreign memory.
-  return {static_cast<int>(image.height), static_cast<int>(image.width), type,
-          const_cast<std::uint8_t*>(image.data.data()), static_cast<std::size_t>(image.step)};
-}
-
-Image to_image(const cv::Mat& mat, double fx_px, double fy_px, double cx_px, double cy_px) {
-  std::string encoding;
-  switch (mat.type()) {
-    case CV_32FC1: encoding = "32FC1"; break;
-    case CV_8UC1: encoding = "mono8"; break;
-    case CV_8UC3: encoding = "rgb8"; break;
-    default: throw InputError(fmt::format("no image encoding for an OpenCV matrix of type {}", mat.type()));
-  }
-  Image image = Image::make(static_cast<std::uint32_t>(mat.cols), static_cast<std::uint32_t>(mat.rows), encoding);
-  image.fx_px = fx_px;
-  image.fy_px = fy_px;
-  image.cx_px = cx_px;
-  image.cy_px = cy_px;
-  const std::size_t row_bytes = static_cast<std::size_t>(mat.cols) * mat.elemSize();
-  for (int y = 0; y < mat.rows; ++y) {
-    std::memcpy(image.data.data() + static_cast<std::size_t>(y) * image.step, mat.ptr(y), row_bytes);
-  }
-  return image;
-}
-
 StereoDisparity::StereoDisparity(const ComponentContext& ctx)
     : Component(ctx),
       left_(input<Image>("left", InputKind::kTrigger, "left image (mono8 or rgb8)")),

@@ -16,6 +16,7 @@
 #include "vtb/core/suggest.hpp"
 #include "vtb/sensors/filter_statistics.hpp"
 #include "vtb/sensors/landmarks.hpp"
+#include "vtb/sensors/image_mat.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::record {
@@ -308,9 +309,8 @@ FoxgloveView compressed_image_view(ImageViewFormat format, int jpeg_quality) {
       [name, jpeg_quality](const AnySample& s) {
         const auto& image = *static_cast<const Image*>(s.payload.get());
         const bool rgb = image.encoding == "rgb8";
-        // OpenCV wants BGR; the wrapper does not copy, the conversion does.
-        const cv::Mat pixels(static_cast<int>(image.height), static_cast<int>(image.width), rgb ? CV_8UC3 : CV_8UC1,
-                             const_cast<std::uint8_t*>(image.data.data()), image.step);
+        // OpenCV wants BGR; the view does not copy, the conversion does.
+        const cv::Mat pixels = image_view(image);
         cv::Mat bgr;
         if (rgb) cv::cvtColor(pixels, bgr, cv::COLOR_RGB2BGR);
         std::vector<int> flags;

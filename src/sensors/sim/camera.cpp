@@ -139,12 +139,11 @@ namespace {
 // Value noise on the integer lattice: a hash of (cell, seed) in [-1, 1], interpolated by a
 // smoothstep in each of the three axes.
 double lattice(std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t seed) {
-  std::uint64_t h = seed ^ 0x9E3779B97F4A7C15ULL;
-  for (const std::int64_t c : {x, y, z}) {
-    h ^= static_cast<std::uint64_t>(c) + 0x9E3779B97F4A7C15ULL + (h << 6U) + (h >> 2U);
-    h *= 0xBF58476D1CE4E5B9ULL;
-    h ^= h >> 31U;
-  }
+  std::uint64_t h = seed ^ (static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL) ^
+                    (static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL) ^
+                    (static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ULL);
+  h = (h ^ (h >> 29U)) * 0xBF58476D1CE4E5B9ULL;
+  h ^= h >> 32U;
   return static_cast<double>(h >> 11U) * (2.0 / 9007199254740992.0) - 1.0;
 }
 

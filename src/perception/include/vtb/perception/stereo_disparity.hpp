@@ -19,16 +19,10 @@
 #include "vtb/board/component.hpp"
 #include "vtb/perception/stereo_matcher.hpp"
 #include "vtb/perception/stereo_rectifier.hpp"
+#include "vtb/sensors/image_mat.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::perception {
-
-/// A mono8 / rgb8 image as a cv::Mat sharing its pixels (CV_8UC1 / CV_8UC3; rgb8 stays in RGB
-/// order). Throws InputError for other encodings or an inconsistent image.
-[[nodiscard]] cv::Mat image_view(const Image& image);
-/// A CV_32FC1, CV_8UC1 or CV_8UC3 cv::Mat as an Image ("32FC1", "mono8", "rgb8") with the given
-/// intrinsics (the pixels copied).
-[[nodiscard]] Image to_image(const cv::Mat& mat, double fx_px, double fy_px, double cx_px, double cy_px);
 
 class StereoDisparity final : public Component {
  public:
