@@ -6,6 +6,8 @@
 // Run with --benchmark_repetitions=3 on a shared machine and read the medians.
 
 #include <benchmark/benchmark.h>
+
+#include "default_mars.hpp"
 #include <tbb/global_control.h>
 
 #include <memory>
@@ -17,14 +19,7 @@ namespace {
 
 using namespace vtb;
 
-const std::shared_ptr<const world::World>& mars() {
-  static const std::shared_ptr<const world::World> w = [] {
-    world::WorldOptions config;
-    config.generator = world::TerrainGenerator::mars;
-    return std::make_shared<const world::World>(world::World::build(config, RandomStream(derive_seed(42, "world"))));
-  }();
-  return w;
-}
+const std::shared_ptr<const world::World>& mars() { return bench::default_mars(); }
 
 void BM_CameraFrame(benchmark::State& state) {
   const auto width = static_cast<std::uint32_t>(state.range(0));

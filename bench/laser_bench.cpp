@@ -10,6 +10,8 @@
 // Run with --benchmark_repetitions=3 on a shared machine and read the medians.
 
 #include <benchmark/benchmark.h>
+
+#include "default_mars.hpp"
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
@@ -27,14 +29,7 @@ namespace {
 using namespace vtb;
 using Clock = std::chrono::steady_clock;
 
-const std::shared_ptr<const world::World>& mars() {
-  static const std::shared_ptr<const world::World> w = [] {
-    world::WorldOptions config;
-    config.generator = world::TerrainGenerator::mars;
-    return std::make_shared<const world::World>(world::World::build(config, RandomStream(derive_seed(42, "world"))));
-  }();
-  return w;
-}
+const std::shared_ptr<const world::World>& mars() { return bench::default_mars(); }
 
 Resources& resources() {
   static Resources r = [] {
