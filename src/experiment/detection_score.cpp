@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <tuple>
@@ -60,6 +61,7 @@ void DetectionScoreOptions::validate() const {
   for (const auto& c : classes) (void)world::parse_object_class(c);
   if (!(gate_m > 0.0) || !std::isfinite(gate_m)) throw InputError(fmt::format("gate_m must be > 0 (got {})", gate_m));
   if (min_beams < 1) throw InputError(fmt::format("min_beams must be >= 1 (got {})", min_beams));
+  if (min_pixels < 1) throw InputError(fmt::format("min_pixels must be >= 1 (got {})", min_pixels));
   if (!(min_diameter_m >= 0.0)) throw InputError("min_diameter_m must be >= 0");
   if (!(max_range_m > 0.0)) throw InputError(fmt::format("max_range_m must be > 0 (got {})", max_range_m));
 }
@@ -119,8 +121,24 @@ std::vector<std::size_t> DetectionScorer::candidates_near(const Vec2& p, double 
   return out;
 }
 
+template <class Qualifies>
+void DetectionScorer::visible_from_ids(std::int64_t min_count, const Qualifies& qualifies,
+                                       std::vector<std::size_t>& visible) {
+  std::sort(ids_.begin(), ids_.end());
+  for (std::size_t a = 0; a < ids_.size();) {
+    std::size_t b = a;
+    while (b < ids_.size() && ids_[b] == ids_[a]) ++b;
+    if (static_cast<std::int64_t>(b - a) >= min_count) {
+      const auto it = index_of_id_.find(ids_[a]);
+      if (it != index_of_id_.end() && qualifies(it->second)) visible.push_back(it->second);
+    }
+    a = b;
+  }
+  std::sort(visible.begin(), visible.end());
+}
+
 void DetectionScorer::add_frame(const LandmarkObservations& detections, const Isometry3& T_world_base,
-                                const IdealScan* ideal) {
+                                const IdealScan* ideal, const IdealImage* image) {
   if (config_.detection_height == DetectionHeight::kScan && ideal == nullptr) {
     throw InputError("detection_height 'scan' needs the ideal scan (its sensor's height)", std::nullopt,
                      "connect the ideal scan of the detector's laser to the score's input 'scan'");
@@ -154,17 +172,22 @@ void DetectionScorer::add_frame(const LandmarkObservations& detections, const Is
       }
       ids_.push_back(id);
     }
-    std::sort(ids_.begin(), ids_.end());
-    for (std::size_t a = 0; a < ids_.size();) {
-      std::size_t b = a;
-      while (b < ids_.size() && ids_[b] == ids_[a]) ++b;
-      if (static_cast<std::int64_t>(b - a) >= config_.min_beams) {
-        const auto it = index_of_id_.find(ids_[a]);
-        if (it != index_of_id_.end() && qualifies(it->second)) visible_list.push_back(it->second);
-      }
-      a = b;
+    visible_from_ids(config_.min_beams, qualifies, visible_list);
+  } else if (image != nullptr) {
+    const Image& im = image->object_ids;
+    if (im.encoding != "32SC1") {
+      throw InputError(fmt::format("an object-id image must be 32SC1 (got {})", im.encoding), std::nullopt,
+                       "connect a simulated camera's object_id output");
     }
-    std::sort(visible_list.begin(), visible_list.end());
+    ids_.clear();
+    for (std::uint32_t v = 0; v < im.height; ++v) {
+      for (std::uint32_t u = 0; u < im.width; ++u) {
+        std::uint32_t id = 0;
+        std::memcpy(&id, im.data.data() + static_cast<std::size_t>(v) * im.step + 4U * u, sizeof id);
+        if (id != world::kTerrainId && id != world::kNoObjectId) ids_.push_back(id);
+      }
+    }
+    visible_from_ids(config_.min_pixels, qualifies, visible_list);
   } else {
     for (std::size_t k : candidates_near(robot, config_.max_range_m)) {
       if (qualifies(k)) visible_list.push_back(k);
@@ -265,6 +288,8 @@ DetectionScore::DetectionScore(const ComponentContext& ctx)
       classes_(param<std::string>("classes", "tree").doc("scored classes, comma-separated (tree, rock, ...)")),
       gate_(param<double>("gate_m", 1.0).unit("m").range(1e-6, 1e4).doc("largest detection-to-landmark distance of a match")),
       min_beams_(param<std::int64_t>("min_beams", 3).range(1, 1000000).doc("ideal-scan beams on a landmark that make it visible")),
+      min_pixels_(param<std::int64_t>("min_pixels", 50).range(1, 100000000)
+                      .doc("pixels of the truth object-id image on a landmark that make it visible")),
       min_diameter_(param<double>("min_diameter_m", 0.0).unit("m").range(0.0, 1e4).doc("smaller landmarks are never counted as visible")),
       max_range_(param<double>("max_range_m", 30.0).unit("m").range(1e-6, 1e6).doc("farther landmarks are never counted as visible")),
       detection_height_(param<std::string>("detection_height", "base").one_of({"base", "scan"})
@@ -281,6 +306,7 @@ void DetectionScore::configure() {
   config.classes = split_classes(classes_.value());
   config.gate_m = gate_.value();
   config.min_beams = min_beams_.value();
+  config.min_pixels = min_pixels_.value();
   config.min_diameter_m = min_diameter_.value();
   config.max_range_m = max_range_.value();
   config.detection_height = height_ = parse_detection_height(detection_height_.value());
@@ -308,10 +334,26 @@ void DetectionScore::start(TimeNs) {
   }
 }
 
+namespace {
+/// The newest of `samples` stamped `stamp`, or nullptr.
+template <class T>
+const Sample<T>* with_stamp(const std::deque<Sample<T>>& samples, TimeNs stamp) {
+  const Sample<T>* found = nullptr;
+  for (const auto& s : samples) {
+    if (s.stamp == stamp) found = &s;
+  }
+  return found;
+}
+}  // namespace
+
 void DetectionScore::react(TimeNs) {
   for (auto& s : scan_.take()) {
     scans_.push_back(std::move(s));
     if (scans_.size() > 8) scans_.pop_front();
+  }
+  for (auto& s : object_id_.take()) {
+    images_.push_back(std::move(s));
+    if (images_.size() > 8) images_.pop_front();
   }
   detections_.consume([&](const Sample<LandmarkObservations>& d) {
     const auto truth = truth_.peek_latest();
@@ -320,14 +362,21 @@ void DetectionScore::react(TimeNs) {
       return;
     }
     const Isometry3 pose = robot::to_isometry(truth->value());
+    if (!scan_.connected() && object_id_.connected()) {
+      const Sample<Image>* image = with_stamp(images_, d.stamp);
+      if (image == nullptr) {
+        ++frames_without_image_;
+        return;
+      }
+      const IdealImage ideal{image->value()};
+      scorer_->add_frame(d.value(), pose, nullptr, &ideal);
+      return;
+    }
     if (!scan_.connected()) {
       scorer_->add_frame(d.value(), pose, nullptr);
       return;
     }
-    const Sample<LaserScan>* scan = nullptr;
-    for (const auto& s : scans_) {
-      if (s.stamp == d.stamp) scan = &s;
-    }
+    const Sample<LaserScan>* scan = with_stamp(scans_, d.stamp);
     if (scan == nullptr) {
       ++frames_without_scan_;
       return;
@@ -343,6 +392,7 @@ nlohmann::json DetectionScore::report() const {
   nlohmann::json r = scorer_->report(prefix_.value().empty() ? name() : prefix_.value());
   r["frames_without_truth"] = frames_without_truth_;
   r["frames_without_scan"] = frames_without_scan_;
+  r["frames_without_image"] = frames_without_image_;
   return r;
 }
 

@@ -4,6 +4,7 @@
 #include "vtb/perception/merge_landmarks.hpp"
 #include "vtb/perception/rock_detector.hpp"
 #include "vtb/perception/stereo_disparity.hpp"
+#include "vtb/perception/stereo_tree_detector.hpp"
 #include "vtb/perception/tree_detector.hpp"
 
 namespace vtb {
@@ -27,6 +28,11 @@ void register_perception_types(Registry& registry) {
       "calibration is given, images padded so that every column is matched, left-right consistency check, "
       "speckle filter, 1/16-px disparities, holes filled from the background of their row; disparity, validity "
       "and depth images.");
+  registry.add_component<perception::StereoTreeDetector>(
+      "perception.stereo_tree_detector", ComponentKind::kPerception,
+      "Tree trunks in a disparity image: regions of nearly constant disparity, kept when tall and narrow (median "
+      "row width over height); bearing from the column, range from the median disparity, diameter from the width; "
+      "trunk centres with covariance from the disparity and column uncertainty in base_link.");
   registry.add_component<perception::MergeLandmarks>(
       "perception.merge_landmarks", ComponentKind::kPerception,
       "One local landmark map from several detectors: all detections published on inputs a-d in one instant, "

@@ -65,6 +65,10 @@ std::uint32_t majority_object_id(const LaserScan& scan, const std::vector<std::s
   for (std::size_t i : beams) {
     if (i < scan.object_id.size() && scan.object_id[i] != 0) ids.push_back(scan.object_id[i]);
   }
+  return most_frequent_id(ids);
+}
+
+std::uint32_t most_frequent_id(std::vector<std::uint32_t>& ids) {
   std::sort(ids.begin(), ids.end());
   std::uint32_t best = 0;
   std::size_t best_count = 0;

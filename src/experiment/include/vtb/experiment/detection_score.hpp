@@ -3,7 +3,8 @@
 //
 // Inputs: `detections` (trigger; LandmarkObservations in base_link), `truth` (passive; the
 // rover's true pose, rover.truth — wired automatically by the robot section), `scan` (passive,
-// optional; the IDEAL scan of the detector's laser). The catalogue is the world's. The scan's
+// optional; the IDEAL scan of the detector's laser), `object_id` (passive, optional; a camera's
+// truth id image, for a stereo detector). The catalogue is the world's. The scan's
 // sensor mount is looked up in the board's frame tree by the scan sample's frame (T_base_sensor),
 // never repeated as parameters.
 //
@@ -17,7 +18,9 @@
 //  - Candidates: catalogue landmarks of class k.
 //  - Visible set V_k: candidates with diameter >= min_diameter_m, horizontal distance to the
 //    robot <= max_range_m, and — when `scan` is connected — hit by at least min_beams beams of the
-//    ideal scan with the same stamp (object_id == the landmark's id). With min_hit_height_m > 0,
+//    ideal scan with the same stamp (object_id == the landmark's id); for a camera's detections,
+//    when `object_id` (the camera's 32SC1 truth image) is connected instead, shown on at least
+//    min_pixels pixels of the id image with the same stamp. With min_hit_height_m > 0,
 //    only beams that hit the landmark at least that high above its catalogue position (rocks:
 //    the ground under the centre) count; the hit points are placed in the world with the truth
 //    pose and the scan sensor's mount. A rock whose only hits are at its foot cannot be told from
@@ -67,6 +70,7 @@ struct DetectionScoreOptions {
   std::vector<std::string> classes{"tree"};  // scored landmark classes (world class names)
   double gate_m = 1.0;            // largest detection-to-landmark distance of a match
   std::int64_t min_beams = 3;     // ideal-scan beams that make a landmark visible
+  std::int64_t min_pixels = 50;   // truth id-image pixels that make a landmark visible
   double min_diameter_m = 0.0;    // smaller landmarks are never "visible"
   double max_range_m = 30.0;      // farther landmarks are never "visible"
   DetectionHeight detection_height = DetectionHeight::kBase;  // base_link z of the detections
@@ -78,6 +82,11 @@ struct DetectionScoreOptions {
 struct IdealScan {
   const LaserScan& scan;
   const Isometry3& T_base_sensor;
+};
+
+/// The truth object-id image (32SC1) of the camera a frame's detections came from.
+struct IdealImage {
+  const Image& object_ids;
 };
 
 /// Running counts of one class.
@@ -102,7 +111,9 @@ class DetectionScorer {
 
   /// Scores one frame. `T_world_base`: the true pose of the base. `ideal`: nullptr = visibility
   /// by size and range only (and then detection_height must be kBase: an InputError otherwise).
-  void add_frame(const LandmarkObservations& detections, const Isometry3& T_world_base, const IdealScan* ideal);
+  /// `image` (with `ideal` null): visibility from a camera's truth id image instead of a scan.
+  void add_frame(const LandmarkObservations& detections, const Isometry3& T_world_base, const IdealScan* ideal,
+                 const IdealImage* image = nullptr);
 
   [[nodiscard]] const std::map<std::string, ClassScore>& scores() const { return scores_; }
   [[nodiscard]] std::uint64_t frames() const { return frames_; }
@@ -113,6 +124,9 @@ class DetectionScorer {
 
  private:
   [[nodiscard]] std::vector<std::size_t> candidates_near(const Vec2& p, double radius) const;
+  /// The landmarks whose ids occur at least `min_count` times in ids_ (and qualify), ascending.
+  template <class Qualifies>
+  void visible_from_ids(std::int64_t min_count, const Qualifies& qualifies, std::vector<std::size_t>& visible);
 
   DetectionScoreOptions config_;
   std::vector<world::Landmark> landmarks_;              // of the scored classes
@@ -143,7 +157,10 @@ class DetectionScore final : public Component {
       "scan", InputKind::kPassive, "optional: the ideal scan the detections came from (decides what was in view)", 16);
   Param<std::string>& classes_;
   Param<double>& gate_;
+  Input<Image>& object_id_ = input<Image>(
+      "object_id", InputKind::kPassive, "optional: the camera's truth object-id image (32SC1) the detections came from", 16);
   Param<std::int64_t>& min_beams_;
+  Param<std::int64_t>& min_pixels_;
   Param<double>& min_diameter_;
   Param<double>& max_range_;
   Param<std::string>& detection_height_;
@@ -153,8 +170,10 @@ class DetectionScore final : public Component {
   DetectionHeight height_ = DetectionHeight::kBase;
   FrameLookup mounts_{std::string(kBaseLinkFrame)};
   std::deque<Sample<LaserScan>> scans_;
+  std::deque<Sample<Image>> images_;
   std::uint64_t frames_without_truth_ = 0;
   std::uint64_t frames_without_scan_ = 0;
+  std::uint64_t frames_without_image_ = 0;
 };
 
 }  // namespace vtb::experiment

@@ -74,6 +74,9 @@ struct ScanSegment {
 
 /// The majority non-zero object_id of some beams (0 if none); ties go to the smaller id.
 [[nodiscard]] std::uint32_t majority_object_id(const LaserScan& scan, const std::vector<std::size_t>& beams);
+/// The id that occurs most often in `ids` (the smallest of equally frequent ones; 0 for none).
+/// Sorts `ids`.
+[[nodiscard]] std::uint32_t most_frequent_id(std::vector<std::uint32_t>& ids);
 
 class LaserTreeDetector final : public LaserLandmarkDetector {
  public:
