@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -44,8 +45,20 @@ std::unique_ptr<Board> stereo_board(const StereoFlags& f, const Registry& regist
   return std::make_unique<Board>(std::move(scenario), registry);
 }
 
-/// Disparity colour-mapped (turbo, 0 .. num_disparities), black where there is no estimate.
+/// Disparity colour-mapped (turbo, 0 .. the 99th percentile of the matched disparities, at most
+/// `max_disparity`), black where there is no estimate.
 cv::Mat disparity_view(const cv::Mat& disparity, const cv::Mat& valid, double max_disparity) {
+  std::vector<float> matched;
+  for (int y = 0; y < disparity.rows; ++y) {
+    for (int x = 0; x < disparity.cols; ++x) {
+      if (valid.at<std::uint8_t>(y, x) != 0) matched.push_back(disparity.at<float>(y, x));
+    }
+  }
+  if (!matched.empty()) {
+    const auto q = matched.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(matched.size() - 1));
+    std::nth_element(matched.begin(), q, matched.end());
+    max_disparity = std::clamp(static_cast<double>(*q), 1.0, max_disparity);
+  }
   cv::Mat scaled(disparity.size(), CV_8U);
   for (int y = 0; y < disparity.rows; ++y) {
     for (int x = 0; x < disparity.cols; ++x) {
@@ -86,7 +99,9 @@ void add_stereo_command(CLI::App& app) {
                   "--set num_disparities=128");
   cmd->add_option("-o,--out", f->out,
                   "disparity file: .pfm (float, NaN = none) or .png (16-bit, 256 x disparity, 0 = none)");
-  cmd->add_option("--view", f->view, "also write a colour-mapped view (PNG; black: none, darker: filled)");
+  cmd->add_option("--view", f->view,
+                  "also write a colour-mapped view (PNG, turbo up to the 99th percentile of the matched disparities; "
+                  "black: none, darker: filled)");
   cmd->add_option("--gt", f->gt, "ground-truth disparity of the left image (0 = unknown)");
   cmd->add_option("--gt-scale", f->gt_scale,
                   "the ground truth's values per pixel of disparity (Middlebury: 4 Cones PNG, 8 Venus, 16 Tsukuba)")
