@@ -196,6 +196,13 @@ bool LensDistortion::apply(cv::Mat& pixels, Image& image, TimeNs) {
   c.distortion = {k1_.value(), k2_.value(), p1_.value(), p2_.value(), k3_.value()};
   const std::array<double, 4> key{c.fx_px, c.fy_px, c.cx_px, c.cy_px};
   if (map_x_.size() != pixels.size() || key != map_for_) {
+    if (!c.one_to_one()) {
+      throw InputError(fmt::format("{} ({}): the distortion (k1 {}, k2 {}, p1 {}, p2 {}, k3 {}) folds this {}x{} "
+                                   "image over at its corners",
+                                   name(), type(), k1_.value(), k2_.value(), p1_.value(), p2_.value(), k3_.value(),
+                                   pixels.cols, pixels.rows),
+                       std::nullopt, "use smaller distortion coefficients");
+    }
     // Each pixel of the distorted image shows what the ideal image has at its undistorted place.
     map_x_.create(pixels.size(), CV_32F);
     map_y_.create(pixels.size(), CV_32F);

@@ -127,8 +127,9 @@ TEST(LensDistortion, MovesPixelsAsTheModelSaysAndTagsTheImage) {
   EXPECT_NEAR(at.x, ue, 1.0);
   EXPECT_NEAR(at.y, ve, 1.0);
   EXPECT_GT(std::hypot(ue - u0, ve - v0), 2.5) << "barrel distortion pulls it in by 2.8 px";
-  // A distorted image is refused a second distortion.
+  // A distorted image is refused a second distortion, and a distortion that folds the image over.
   EXPECT_THROW((void)model->process(sample<Image>(0, *out)), InputError);
+  EXPECT_THROW((void)make<LensDistortion>({{"k1", -8.0}})->process(sample<Image>(0, ideal)), InputError);
 }
 
 TEST(LensDirt, BlotchesDarkenAFewPlacesForTheWholeRun) {

@@ -134,6 +134,19 @@ void CameraIntrinsics::validate() const {
   }
 }
 
+bool CameraIntrinsics::one_to_one() const {
+  for (const double u : {0.0, width - 1.0}) {
+    for (const double v : {0.0, height - 1.0}) {
+      const double xd = (u - cx_px) / fx_px;
+      const double yd = (v - cy_px) / fy_px;
+      const auto ideal = undistort(xd, yd);
+      const auto back = distort(ideal[0], ideal[1]);
+      if (!(std::abs(back[0] - xd) < 1e-6 && std::abs(back[1] - yd) < 1e-6)) return false;
+    }
+  }
+  return true;
+}
+
 namespace {
 
 // Value noise on the integer lattice: a hash of (cell, seed) in [-1, 1], interpolated by a

@@ -30,19 +30,11 @@ Isometry3 StereoCamera::T_left_right() const {
 
 void StereoCamera::configure() {
   CameraSensor::configure();
-  // The distortion must keep the image one-to-one: the ideal rays of the corners exist.
-  const CameraIntrinsics c = intrinsics();
-  for (const auto& [u, v] : {std::pair{0.0, 0.0}, std::pair{c.width - 1.0, c.height - 1.0}}) {
-    const double xd = (u - c.cx_px) / c.fx_px;
-    const double yd = (v - c.cy_px) / c.fy_px;
-    const auto ideal = c.undistort(xd, yd);
-    const auto back = c.distort(ideal[0], ideal[1]);
-    if (!(std::abs(back[0] - xd) < 1e-6 && std::abs(back[1] - yd) < 1e-6)) {
-      throw InputError(fmt::format("the distortion (k1 {}, k2 {}, p1 {}, p2 {}, k3 {}) folds the image over at its "
-                                   "corners: no lens maps rays so",
-                                   k1_.value(), k2_.value(), p1_.value(), p2_.value(), k3_.value()),
-                       std::nullopt, "use smaller distortion coefficients");
-    }
+  if (!intrinsics().one_to_one()) {
+    throw InputError(fmt::format("the distortion (k1 {}, k2 {}, p1 {}, p2 {}, k3 {}) folds the image over at its "
+                                 "corners: no lens maps rays so",
+                                 k1_.value(), k2_.value(), p1_.value(), p2_.value(), k3_.value()),
+                     std::nullopt, "use smaller distortion coefficients");
   }
   declare_frame(right_frame(), name(), T_left_right());
   declare_frame(optical_frame(right_frame()), right_frame(), T_sensor_optical());

@@ -53,6 +53,9 @@ struct CameraIntrinsics {
   [[nodiscard]] std::array<double, 2> undistort(double xd, double yd) const;
   /// Throws InputError for a zero size, a non-positive focal length or non-finite values.
   void validate() const;
+  /// True when undistort inverts distort at the image corners (to 1e-6): the distortion does not
+  /// fold the image over, as no lens does.
+  [[nodiscard]] bool one_to_one() const;
 };
 
 /// The procedural albedo texture of rendered surfaces: the material albedo times
