@@ -3,10 +3,10 @@
 // score against a ground-truth disparity (the Middlebury bad-pixel rates).
 //
 // The stage, in order:
-//   1. Both images padded on the left by num_disparities columns (edge pixels repeated), so that
-//      the matcher searches every column: OpenCV's SGBM leaves the first min_disparity +
-//      num_disparities columns without an estimate, which on a 450-px Middlebury image is a
-//      seventh of the picture (pad_left; the padding is cropped off again).
+//   1. Both images padded on the left by min_disparity + num_disparities columns (edge pixels
+//      repeated), so that the matcher searches every column: OpenCV's SGBM leaves that many first
+//      columns without an estimate, which on a 450-px Middlebury image is a seventh of the
+//      picture (pad_left; the padding is cropped off again).
 //   2. SGBM (mode, block size, P1/P2 smoothness, uniqueness, speckle filter), with OpenCV's own
 //      left-right consistency check (disp12MaxDiff: the right image's disparity is taken from the
 //      same cost volume, and a pixel whose two disparities differ by more than lr_max_diff_px has
