@@ -30,9 +30,6 @@ T median_of(std::vector<T>& v) {
 struct Region {
   int top = 0, bottom = 0;            // rows, inclusive
   std::vector<int> row_min, row_max;  // per row from top: columns (row_min > row_max: none)
-  std::vector<float> disparities;
-  std::vector<std::uint32_t> ids;
-  std::size_t pixels = 0;
 };
 
 }  // namespace
