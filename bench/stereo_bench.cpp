@@ -12,7 +12,10 @@
 //    stage with pad_left off) and the ratios speed_vs_opencv = opencv_s / stage_s,
 //    speed_vs_opencv_padded = opencv_padded_s / stage_s, unpadded_speed_vs_opencv =
 //    opencv_s / stage_unpadded_s.
-//  - BM_StereoChain: render + rectify + disparity, one pair.
+//  - BM_StereoRockDetector, BM_StereoTreeDetector: each detector (component defaults, rocks within
+//    15 m) on the pair's disparity (filled pixels taken as unknown), the camera 1.5 m up and 0.3
+//    rad down in base_link. Counter: landmarks.
+//  - BM_StereoChain: render + rectify + disparity + both detectors, one pair (the chain).
 // Counters s_per_pair: seconds per pair (printed with SI prefixes: 57.5m = 57.5 ms).
 // Run with --benchmark_repetitions=3 on a shared machine and read the medians.
 
@@ -22,6 +25,7 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <limits>
 #include <memory>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -30,6 +34,8 @@
 #include "vtb/perception/stereo_disparity.hpp"
 #include "vtb/perception/stereo_matcher.hpp"
 #include "vtb/perception/stereo_rectifier.hpp"
+#include "vtb/perception/stereo_rock_detector.hpp"
+#include "vtb/perception/stereo_tree_detector.hpp"
 #include "vtb/sensors/sim/camera.hpp"
 #include "vtb/world/world.hpp"
 
@@ -152,6 +158,59 @@ void BM_StereoRectify(benchmark::State& state) {
   per_pair(state, pairs);
 }
 
+/// The rectified left camera's optical frame in base_link (the mast's pitch; base_link on the
+/// terrain under it, facing the camera's way).
+Isometry3 T_base_optical() {
+  Isometry3 level = Isometry3::Identity();
+  level.linear() << 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0;
+  return Isometry3(Eigen::Translation3d(0.0, 0.0, 1.5)) * Eigen::AngleAxisd(0.3, Vec3::UnitY()) * level;
+}
+
+perception::StereoGeometry geometry() {
+  const auto& r = rectifier();
+  return {r.focal_px(), r.cx_px(), r.cy_px(), r.focal_px() * r.baseline_m()};
+}
+
+/// The disparity with the pixels the stage filled taken as unknown (as the detectors get it).
+cv::Mat measured(const perception::Disparity& d) {
+  cv::Mat m = d.disparity.clone();
+  m.setTo(std::numeric_limits<float>::quiet_NaN(), d.valid == 0);
+  return m;
+}
+
+const cv::Mat& pair_disparity() {
+  static const cv::Mat m = measured(perception::StereoMatcher(options()).match(rectified().left, rectified().right));
+  return m;
+}
+
+/// One detector on the pair's disparity; `detect` returns the number of landmarks.
+template <class Detect>
+void detector_bench(benchmark::State& state, const Detect& detect) {
+  const cv::Mat& d = pair_disparity();
+  const Threads threads(state.range(0));
+  std::uint64_t pairs = 0;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    found = detect(d);
+    ++pairs;
+  }
+  per_pair(state, pairs);
+  state.counters["landmarks"] = static_cast<double>(found);
+}
+
+void BM_StereoRockDetector(benchmark::State& state) {
+  detector_bench(state, [](const cv::Mat& d) {
+    return perception::detect_stereo_rocks(d, geometry(), T_base_optical(), perception::StereoRockDetectorOptions{}).size();
+  });
+}
+
+void BM_StereoTreeDetector(benchmark::State& state) {
+  detector_bench(state, [](const cv::Mat& d) {
+    return perception::detect_stereo_trees(d, geometry(), T_base_optical(), perception::StereoTreeDetectorOptions{})
+        .landmarks.size();
+  });
+}
+
 void BM_StereoDisparity(benchmark::State& state) {
   const auto& p = rectified();
   const perception::StereoMatcher matcher(options());
@@ -227,8 +286,12 @@ void BM_StereoChain(benchmark::State& state) {
   for (auto _ : state) {
     const RawPair raw = render_pair();
     const auto p = rectifier().rectify(raw.left, raw.right);
-    const perception::Disparity d = matcher.match(p.left, p.right);
-    benchmark::DoNotOptimize(d.disparity.data);
+    const cv::Mat d = measured(matcher.match(p.left, p.right));
+    benchmark::DoNotOptimize(
+        perception::detect_stereo_rocks(d, geometry(), T_base_optical(), perception::StereoRockDetectorOptions{}).size());
+    benchmark::DoNotOptimize(
+        perception::detect_stereo_trees(d, geometry(), T_base_optical(), perception::StereoTreeDetectorOptions{})
+            .landmarks.size());
     ++pairs;
   }
   per_pair(state, pairs);
@@ -246,6 +309,8 @@ BENCHMARK(BM_StereoRender)
 VTB_STEREO_BENCH(BM_StereoRectify);
 VTB_STEREO_BENCH(BM_StereoDisparity);
 VTB_STEREO_BENCH(BM_StereoStageVsOpenCv);
+VTB_STEREO_BENCH(BM_StereoRockDetector);
+VTB_STEREO_BENCH(BM_StereoTreeDetector);
 VTB_STEREO_BENCH(BM_StereoChain);
 
 }  // namespace

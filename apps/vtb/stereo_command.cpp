@@ -1,5 +1,7 @@
 // `vtb stereo LEFT RIGHT -o DISPARITY`: the disparity stage (perception.stereo_disparity with its
 // defaults and --set overrides) on one image pair, scored against a ground truth with --gt.
+// `vtb stereo detect LEFT RIGHT -o DETECTIONS.png`: the stereo rock and tree detectors (their
+// defaults and overrides) on the pair's disparity, drawn on the (rectified) left image.
 
 #include <fmt/format.h>
 
@@ -16,6 +18,8 @@
 #include "vtb/core/error.hpp"
 #include "vtb/core/output_path.hpp"
 #include "vtb/perception/stereo_disparity.hpp"
+#include "vtb/perception/stereo_rock_detector.hpp"
+#include "vtb/perception/stereo_tree_detector.hpp"
 
 namespace vtb::app {
 
@@ -27,58 +31,181 @@ struct StereoFlags {
   double threshold_px = 1.0;
   bool colour = false;
   std::vector<std::string> sets;
+  // stereo detect
+  std::vector<std::string> rock_sets, tree_sets;
+  std::string detectors = "rocks,trees";
+  double fx_px = 0.0;
+  double baseline_m = 0.0;
+  double height_m = 1.5;
+  double pitch_rad = 0.0;
 };
 
-/// The component as a scenario would make it: its defaults, then the --set values.
+void add_sets(Scenario& scenario, const std::string& component, const std::string& type, const std::string& flag,
+              const std::vector<std::string>& sets) {
+  for (const std::string& s : sets) {
+    if (s.find('=') == std::string::npos || s.find('=') == 0) {
+      throw InputError(fmt::format("{} {}: expected param=value (a parameter of {})", flag, s, type), std::nullopt,
+                       fmt::format("see `vtb components {}`", type));
+    }
+    add_override(scenario, component + "." + s);
+  }
+}
+
+/// The components as a scenario would make them: their defaults, then the --set values.
 std::unique_ptr<Board> stereo_board(const StereoFlags& f, const Registry& registry) {
   std::string text =
-      "seed: 1\nduration: 1\ncomponents:\n  - name: stereo\n    type: perception.stereo_disparity\n";
+      "seed: 1\nduration: 1\ncomponents:\n  - name: stereo\n    type: perception.stereo_disparity\n"
+      "  - name: rocks\n    type: perception.stereo_rock_detector\n"
+      "  - name: trees\n    type: perception.stereo_tree_detector\n";
   Scenario scenario = parse_scenario(text, "vtb stereo");
   if (!f.calibration.empty()) add_override(scenario, "stereo.calibration=" + f.calibration);
-  for (const std::string& s : f.sets) {
-    if (s.find('=') == std::string::npos || s.find('=') == 0) {
-      throw InputError(fmt::format("--set {}: expected param=value (a parameter of perception.stereo_disparity)", s),
-                       std::nullopt, "see `vtb components perception.stereo_disparity`");
-    }
-    add_override(scenario, "stereo." + s);
-  }
+  if (f.baseline_m > 0.0) add_override(scenario, fmt::format("stereo.baseline_m={}", f.baseline_m));
+  add_sets(scenario, "stereo", "perception.stereo_disparity", "--set", f.sets);
+  add_sets(scenario, "rocks", "perception.stereo_rock_detector", "--rock-set", f.rock_sets);
+  add_sets(scenario, "trees", "perception.stereo_tree_detector", "--tree-set", f.tree_sets);
   return std::make_unique<Board>(std::move(scenario), registry);
 }
 
-/// Disparity colour-mapped (turbo, 0 .. the 99th percentile of the matched disparities, at most
-/// `max_disparity`), black where there is no estimate.
-cv::Mat disparity_view(const cv::Mat& disparity, const cv::Mat& valid, double max_disparity) {
-  std::vector<float> matched;
-  for (int y = 0; y < disparity.rows; ++y) {
-    for (int x = 0; x < disparity.cols; ++x) {
-      if (valid.at<std::uint8_t>(y, x) != 0) matched.push_back(disparity.at<float>(y, x));
+/// The pair read and matched as `vtb stereo` does.
+struct Matched {
+  perception::StereoDisparity::Result result;
+  double seconds = 0.0;
+};
+
+Matched match_pair(const StereoFlags& f, const perception::StereoDisparity& stage, double fx_px = 0.0) {
+  const cv::Mat left = perception::read_stereo_image(f.left, f.colour);
+  const cv::Mat right = perception::read_stereo_image(f.right, f.colour);
+  if (left.size() != right.size()) {
+    throw InputError(fmt::format("{} is {}x{} but {} is {}x{}", f.left, left.cols, left.rows, f.right, right.cols,
+                                 right.rows));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Matched m{stage.process(left, right, fx_px), 0.0};
+  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return m;
+}
+
+void write_png(const std::string& path, const cv::Mat& image, const std::string& flag) {
+  std::vector<std::uint8_t> png;
+  cv::imencode(".png", image, png);
+  write_output_file(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), flag);
+}
+
+/// The optical frame of a camera `height_m` over the ground, pitched down by `pitch_rad`, in base_link.
+Isometry3 camera_optical(double height_m, double pitch_rad) {
+  Isometry3 level = Isometry3::Identity();
+  level.linear() << 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0;
+  Isometry3 T = Isometry3::Identity();
+  T.translation() = Vec3(0.0, 0.0, height_m);
+  T.linear() = Eigen::AngleAxisd(pitch_rad, Vec3::UnitY()).toRotationMatrix();
+  return T * level;
+}
+
+CLI::App* add_stereo_detect_command(CLI::App& stereo) {
+  auto f = std::make_shared<StereoFlags>();
+  CLI::App* cmd = stereo.add_subcommand(
+      "detect",
+      "the stereo rock and tree detectors on a pair's disparity, drawn on the (rectified) left image; the "
+      "detections as one JSON line");
+  cmd->add_option("LEFT", f->left, "left image (PNG, PGM/PPM, TIFF, JPEG)")->required();
+  cmd->add_option("RIGHT", f->right, "right image, the same size")->required();
+  cmd->add_option("--calibration", f->calibration,
+                  "stereo calibration: an OpenCV stereo .yml/.xml or EuRoC's mav0 folder; without it the pair must "
+                  "be rectified and --fx-px and --baseline-m given");
+  cmd->add_option("--fx-px", f->fx_px, "focal length of a rectified pair [px] (without --calibration)");
+  cmd->add_option("--baseline-m", f->baseline_m, "baseline of a rectified pair [m] (without --calibration)");
+  cmd->add_option("--height-m", f->height_m, "the camera's height over the ground [m]: rock heights are measured "
+                                            "upwards from it")
+      ->capture_default_str();
+  cmd->add_option("--pitch-rad", f->pitch_rad, "the camera's pitch, positive looking down [rad]")->capture_default_str();
+  cmd->add_flag("--colour,--color", f->colour, "match in colour (default: grey)");
+  cmd->add_option("--detectors", f->detectors, "which detectors: rocks, trees or rocks,trees")->capture_default_str();
+  cmd->add_option("--set", f->sets, "override a parameter of perception.stereo_disparity: param=value (repeatable)");
+  cmd->add_option("--rock-set", f->rock_sets, "override a parameter of perception.stereo_rock_detector (repeatable)");
+  cmd->add_option("--tree-set", f->tree_sets, "override a parameter of perception.stereo_tree_detector (repeatable)");
+  cmd->add_option("-o,--out", f->out, "the left image with the detections drawn (PNG)")->required();
+  cmd->add_option("--view", f->view, "also write the colour-mapped disparity (PNG)");
+  cmd->callback([f] {
+    const bool rocks_on = f->detectors.find("rock") != std::string::npos;
+    const bool trees_on = f->detectors.find("tree") != std::string::npos;
+    if (!rocks_on && !trees_on) {
+      throw InputError(fmt::format("--detectors {}: name rocks, trees or both", f->detectors));
     }
-  }
-  if (!matched.empty()) {
-    const auto q = matched.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(matched.size() - 1));
-    std::nth_element(matched.begin(), q, matched.end());
-    max_disparity = std::clamp(static_cast<double>(*q), 1.0, max_disparity);
-  }
-  cv::Mat scaled(disparity.size(), CV_8U);
-  for (int y = 0; y < disparity.rows; ++y) {
-    for (int x = 0; x < disparity.cols; ++x) {
-      const float d = disparity.at<float>(y, x);
-      scaled.at<std::uint8_t>(y, x) =
-          std::isnan(d) ? 0 : cv::saturate_cast<std::uint8_t>(255.0 * std::clamp(d / max_disparity, 0.0, 1.0));
+    if (f->calibration.empty() && (!(f->fx_px > 0.0) || !(f->baseline_m > 0.0))) {
+      throw InputError("vtb stereo detect: without --calibration the pair must be rectified and its geometry given",
+                       std::nullopt, "give --calibration FILE, or --fx-px F --baseline-m B");
     }
-  }
-  cv::Mat view;
-  cv::applyColorMap(scaled, view, cv::COLORMAP_TURBO);
-  for (int y = 0; y < view.rows; ++y) {
-    for (int x = 0; x < view.cols; ++x) {
-      if (std::isnan(disparity.at<float>(y, x))) {
-        view.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
-      } else if (valid.at<std::uint8_t>(y, x) == 0) {
-        view.at<cv::Vec3b>(y, x) /= 2;  // filled: darker
+    check_output_file(f->out, "-o");
+    if (!f->view.empty()) check_output_file(f->view, "--view");
+    const Registry registry = full_registry();
+    const std::unique_ptr<Board> board = stereo_board(*f, registry);
+    const auto& stage = dynamic_cast<const perception::StereoDisparity&>(board->get("stereo"));
+    const Matched m = match_pair(*f, stage, f->fx_px);
+    const cv::Mat& d = m.result.disparity.disparity;
+    cv::Mat measured = d.clone();
+    measured.setTo(std::numeric_limits<float>::quiet_NaN(), m.result.disparity.valid == 0);
+    perception::StereoGeometry g{f->fx_px, 0.5 * (d.cols - 1), 0.5 * (d.rows - 1), f->fx_px * f->baseline_m};
+    Isometry3 T = camera_optical(f->height_m, f->pitch_rad);
+    if (const auto& rect = stage.rectifier()) {
+      g = {rect->focal_px(), rect->cx_px(), rect->cy_px(), rect->focal_px() * rect->baseline_m()};
+      // The rectified camera is the raw left one turned by R1.
+      Mat3 R_raw_rect;
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) R_raw_rect(i, j) = rect->R1().at<double>(j, i);
       }
+      T.linear() = T.linear() * R_raw_rect;
     }
-  }
-  return view;
+    std::vector<perception::StereoRock> rocks;
+    LandmarkObservations trees;
+    if (rocks_on) {
+      const auto& detector = dynamic_cast<const perception::StereoRockDetector&>(board->get("rocks"));
+      rocks = perception::detect_stereo_rocks(measured, g, T, detector.options());
+    }
+    if (trees_on) {
+      const auto& detector = dynamic_cast<const perception::StereoTreeDetector&>(board->get("trees"));
+      trees = perception::detect_stereo_trees(measured, g, T, detector.options());
+    }
+    cv::Mat canvas;
+    if (m.result.left.channels() == 1) {
+      cv::cvtColor(m.result.left, canvas, cv::COLOR_GRAY2BGR);
+    } else {
+      canvas = m.result.left.clone();
+    }
+    nlohmann::json detections = nlohmann::json::array();
+    const int thickness = std::max(2, canvas.cols / 320);  // still visible when the image is scaled down
+    const double font = 0.4 * thickness / 2.0;
+    for (const perception::StereoRock& r : rocks) {
+      cv::ellipse(canvas, r.ellipse, cv::Scalar(0, 140, 255), thickness, cv::LINE_AA);
+      const double range = std::hypot(r.landmark.x_m, r.landmark.y_m);
+      cv::putText(canvas, fmt::format("{:.2f} m", r.landmark.diameter_m),
+                  cv::Point(static_cast<int>(r.ellipse.center.x), static_cast<int>(r.ellipse.center.y)),
+                  cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(0, 220, 255), std::max(1, thickness / 2), cv::LINE_AA);
+      detections.push_back({{"class", "rock"}, {"x_m", r.landmark.x_m}, {"y_m", r.landmark.y_m},
+                            {"range_m", range}, {"diameter_m", r.landmark.diameter_m},
+                            {"u_px", r.ellipse.center.x}, {"v_px", r.ellipse.center.y}});
+    }
+    const Isometry3 T_optical_base = T.inverse();
+    for (const LandmarkObservation& t : trees.landmarks) {
+      const Vec3 p = T_optical_base * Vec3(t.x_m, t.y_m, 0.0);
+      if (!(p.z() > 0.0)) continue;
+      const double u = g.cx_px + g.fx_px * p.x() / p.z();
+      const double half = 0.5 * g.fx_px * t.diameter_m / p.z();
+      cv::rectangle(canvas, cv::Point(static_cast<int>(u - half), 0), cv::Point(static_cast<int>(u + half), canvas.rows - 1),
+                    cv::Scalar(60, 220, 60), thickness, cv::LINE_AA);
+      detections.push_back({{"class", "tree"}, {"x_m", t.x_m}, {"y_m", t.y_m}, {"range_m", t.range_m},
+                            {"diameter_m", t.diameter_m}, {"u_px", u}});
+    }
+    write_png(f->out, canvas, "-o");
+    if (!f->view.empty()) {
+      const double max_d = stage.options().min_disparity_px + stage.options().num_disparities;
+      write_png(f->view, perception::disparity_view(d, m.result.disparity.valid, max_d), "--view");
+    }
+    std::cout << nlohmann::json{{"left", f->left}, {"rocks", rocks.size()}, {"trees", trees.landmarks.size()},
+                                {"disparity_seconds", m.seconds}, {"detections", detections}}
+                     .dump()
+              << "\n";
+  });
+  return cmd;
 }
 
 }  // namespace
@@ -89,8 +216,8 @@ void add_stereo_command(CLI::App& app) {
       "stereo",
       "dense disparity of a stereo pair with perception.stereo_disparity's defaults (rectified first with "
       "--calibration); with --gt, the Middlebury bad-pixel rates as one JSON line");
-  cmd->add_option("LEFT", f->left, "left image (PNG, PGM/PPM, TIFF, JPEG)")->required();
-  cmd->add_option("RIGHT", f->right, "right image, the same size")->required();
+  cmd->add_option("LEFT", f->left, "left image (PNG, PGM/PPM, TIFF, JPEG)");
+  cmd->add_option("RIGHT", f->right, "right image, the same size");
   cmd->add_option("--calibration", f->calibration,
                   "stereo calibration: an OpenCV stereo .yml/.xml or EuRoC's mav0 folder; without it the pair must "
                   "be rectified");
@@ -108,7 +235,13 @@ void add_stereo_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threshold", f->threshold_px, "bad-pixel threshold [px]")->capture_default_str();
   cmd->add_flag("--colour,--color", f->colour, "match in colour (default: grey)");
-  cmd->callback([f] {
+  CLI::App* detect = add_stereo_detect_command(*cmd);
+  cmd->callback([f, detect] {
+    if (detect->parsed()) return;
+    if (f->left.empty() || f->right.empty()) {
+      throw InputError("vtb stereo: give LEFT and RIGHT images", std::nullopt,
+                       "vtb stereo LEFT RIGHT -o DISPARITY.pfm, or vtb stereo detect LEFT RIGHT -o DETECTIONS.png");
+    }
     if (f->out.empty() && f->gt.empty() && f->view.empty()) {
       throw InputError("vtb stereo: nothing to do", std::nullopt, "give -o DISPARITY.pfm, --view VIEW.png or --gt GT");
     }
@@ -117,22 +250,14 @@ void add_stereo_command(CLI::App& app) {
     const Registry registry = full_registry();
     const std::unique_ptr<Board> board = stereo_board(*f, registry);
     const auto& stage = dynamic_cast<const perception::StereoDisparity&>(board->get("stereo"));
-    const cv::Mat left = perception::read_stereo_image(f->left, f->colour);
-    const cv::Mat right = perception::read_stereo_image(f->right, f->colour);
-    if (left.size() != right.size()) {
-      throw InputError(fmt::format("{} is {}x{} but {} is {}x{}", f->left, left.cols, left.rows, f->right, right.cols,
-                                   right.rows));
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    const perception::StereoDisparity::Result r = stage.process(left, right);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Matched m = match_pair(*f, stage);
+    const perception::StereoDisparity::Result& r = m.result;
+    const double seconds = m.seconds;
     const cv::Mat& d = r.disparity.disparity;
     if (!f->out.empty()) perception::write_disparity(f->out, d);
     if (!f->view.empty()) {
       const double max_d = stage.options().min_disparity_px + stage.options().num_disparities;
-      std::vector<std::uint8_t> png;
-      cv::imencode(".png", disparity_view(d, r.disparity.valid, max_d), png);
-      write_output_file(f->view, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), "--view");
+      write_png(f->view, perception::disparity_view(d, r.disparity.valid, max_d), "--view");
     }
     const double matched = static_cast<double>(cv::countNonZero(r.disparity.valid)) / static_cast<double>(d.total());
     if (!f->gt.empty()) {

@@ -17,7 +17,7 @@ vtb_module(experiment
   SOURCES metrics.cpp localization_metrics.cpp detection_score.cpp register.cpp svg_plot.cpp run_trace.cpp report.cpp
           network_svg.cpp run.cpp sweep_spec.cpp sweep_results.cpp sweep_runner.cpp sweep_html.cpp
   DEPS vtb::board vtb::core vtb::sensors vtb::world nlohmann_json::nlohmann_json yaml-cpp
-  PRIVATE_DEPS vtb::errors vtb::localization vtb::record TBB::tbb fmt::fmt ${OpenCV_LIBS} PkgConfig::GVC ${VTB_GVPLUGIN_DOT_LAYOUT} ${VTB_GVPLUGIN_CORE})
+  PRIVATE_DEPS vtb::errors vtb::localization vtb::perception vtb::record TBB::tbb fmt::fmt ${OpenCV_LIBS} PkgConfig::GVC ${VTB_GVPLUGIN_DOT_LAYOUT} ${VTB_GVPLUGIN_CORE})
 target_include_directories(vtb_experiment SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 vtb_unit_test(experiment_test

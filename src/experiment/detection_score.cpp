@@ -1,6 +1,7 @@
 #include "vtb/experiment/detection_score.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cstring>
@@ -64,6 +65,12 @@ void DetectionScoreOptions::validate() const {
   if (min_pixels < 1) throw InputError(fmt::format("min_pixels must be >= 1 (got {})", min_pixels));
   if (!(min_diameter_m >= 0.0)) throw InputError("min_diameter_m must be >= 0");
   if (!(max_range_m > 0.0)) throw InputError(fmt::format("max_range_m must be > 0 (got {})", max_range_m));
+  for (std::size_t i = 0; i < range_bands_m.size(); ++i) {
+    if (!(range_bands_m[i] > (i == 0 ? 0.0 : range_bands_m[i - 1])) || !(range_bands_m[i] < max_range_m)) {
+      throw InputError(fmt::format("range_bands_m must ascend from above 0 to below max_range_m {} (got {})",
+                                   max_range_m, fmt::join(range_bands_m, ", ")));
+    }
+  }
 }
 
 std::optional<double> ClassScore::precision() const {
@@ -92,6 +99,9 @@ DetectionScorer::DetectionScorer(const world::LandmarkCatalogue& catalogue, Dete
   for (const auto& c : config_.classes) {
     classes.push_back(world::parse_object_class(c));
     scores_[std::string(world::to_string(classes.back()))];
+    if (!config_.range_bands_m.empty()) {
+      band_scores_[std::string(world::to_string(classes.back()))].resize(config_.range_bands_m.size() + 1);
+    }
   }
   for (const auto& l : catalogue.landmarks()) {
     if (std::find(classes.begin(), classes.end(), l.cls) == classes.end()) continue;
@@ -101,6 +111,14 @@ DetectionScorer::DetectionScorer(const world::LandmarkCatalogue& catalogue, Dete
     index_of_id_[l.id] = k;
     grid_[grid_key(l.position.x(), l.position.y())].push_back(k);
   }
+}
+
+ClassScore* DetectionScorer::band(const std::string& cls, double range_m) {
+  const auto it = band_scores_.find(cls);
+  if (it == band_scores_.end()) return nullptr;
+  const auto& edges = config_.range_bands_m;
+  const auto k = static_cast<std::size_t>(std::lower_bound(edges.begin(), edges.end(), range_m) - edges.begin());
+  return &it->second[k];
 }
 
 std::vector<std::size_t> DetectionScorer::candidates_near(const Vec2& p, double radius) const {
@@ -238,22 +256,29 @@ void DetectionScorer::add_frame(const LandmarkObservations& detections, const Is
     if (det_used[p.det] != 0 || lm_used[p.lm] != 0) continue;
     det_used[p.det] = 1;
     lm_used[p.lm] = 1;
-    ClassScore& s = scores_[dets[p.det].cls];
-    if (is_visible(p.lm)) {
-      ++s.true_positives;
-      s.sum_sq_position_m2 += p.d * p.d;
-      const double dd = dets[p.det].diameter - landmarks_[p.lm].diameter_m;
-      s.sum_sq_diameter_m2 += dd * dd;
-      if (dets[p.det].truth_id == landmarks_[p.lm].id) ++s.truth_id_agree;
-    } else {
-      ++s.ignored;
+    const double range = (landmarks_[p.lm].position.head<2>() - robot).norm();
+    for (ClassScore* s : {&scores_[dets[p.det].cls], band(dets[p.det].cls, range)}) {
+      if (s == nullptr) continue;
+      if (is_visible(p.lm)) {
+        ++s->true_positives;
+        s->sum_sq_position_m2 += p.d * p.d;
+        const double dd = dets[p.det].diameter - landmarks_[p.lm].diameter_m;
+        s->sum_sq_diameter_m2 += dd * dd;
+        if (dets[p.det].truth_id == landmarks_[p.lm].id) ++s->truth_id_agree;
+      } else {
+        ++s->ignored;
+      }
     }
   }
   for (std::size_t i = 0; i < dets.size(); ++i) {
-    if (det_used[i] == 0) ++scores_[dets[i].cls].false_positives;
+    if (det_used[i] != 0) continue;
+    ++scores_[dets[i].cls].false_positives;
+    if (ClassScore* s = band(dets[i].cls, (dets[i].p - robot).norm())) ++s->false_positives;
   }
   for (std::size_t k : visible_list) {
-    if (lm_used[k] == 0) ++scores_[class_of_[k]].false_negatives;
+    if (lm_used[k] != 0) continue;
+    ++scores_[class_of_[k]].false_negatives;
+    if (ClassScore* s = band(class_of_[k], (landmarks_[k].position.head<2>() - robot).norm())) ++s->false_negatives;
   }
 }
 
@@ -273,6 +298,22 @@ nlohmann::json DetectionScorer::report(const std::string& prefix) const {
                      s.true_positives > 0 ? nlohmann::json(static_cast<double>(s.truth_id_agree) /
                                                            static_cast<double>(s.true_positives))
                                           : nlohmann::json()}};
+    if (const auto b = band_scores_.find(cls); b != band_scores_.end()) {
+      nlohmann::json bands = nlohmann::json::array();
+      for (std::size_t k = 0; k < b->second.size(); ++k) {
+        const ClassScore& bs = b->second[k];
+        bands.push_back({{"from_m", k == 0 ? 0.0 : config_.range_bands_m[k - 1]},
+                         {"to_m", k < config_.range_bands_m.size() ? config_.range_bands_m[k] : config_.max_range_m},
+                         {"true_positives", bs.true_positives},
+                         {"false_positives", bs.false_positives},
+                         {"false_negatives", bs.false_negatives},
+                         {"precision", optional_json(bs.precision())},
+                         {"recall", optional_json(bs.recall())},
+                         {"position_rmse_m", optional_json(bs.position_rmse_m())},
+                         {"diameter_rmse_m", optional_json(bs.diameter_rmse_m())}});
+      }
+      classes[cls]["range_bands"] = std::move(bands);
+    }
   }
   return {{"metrics", metrics},
           {"classes", classes},
@@ -297,6 +338,9 @@ DetectionScore::DetectionScore(const ComponentContext& ctx)
                                  "the scan sensor's mount, from the frame tree: a 2D tree detector's cut; needs `scan`)")),
       min_hit_height_(param<double>("min_hit_height_m", 0.0).unit("m").range(0.0, 100.0)
                           .doc("only ideal-scan hits this high above the landmark's base count for visibility (0: all)")),
+      range_bands_(param<std::vector<double>>("range_bands_m", {}).unit("m")
+                       .doc("upper edges of range bands (ascending; the last band reaches max_range_m): each class "
+                            "is also scored per band (report only; empty: none)")),
       prefix_(param<std::string>("prefix", "").doc("metric name prefix (default: the component name)")) {
   truth_.set_source_role(OutputRole::kGroundTruth);
 }
@@ -311,6 +355,7 @@ void DetectionScore::configure() {
   config.max_range_m = max_range_.value();
   config.detection_height = height_ = parse_detection_height(detection_height_.value());
   config.min_hit_height_m = min_hit_height_.value();
+  config.range_bands_m = range_bands_.value();
   const world::World* w = resources() != nullptr ? resources()->find<const world::World>() : nullptr;
   if (w == nullptr) {
     throw InputError(fmt::format("{} ({}) scores against the world's truth catalogue, but there is no world", name(), type()),

@@ -424,6 +424,17 @@ std::string render_report(const ReportInputs& in) {
   const std::string stats = statistics_plots(trace);
   if (!stats.empty()) html += "<h2>Filter statistics</h2><div class=\"plots\">" + stats + "</div>";
 
+  if (!in.stereo.empty()) {
+    html += "<h2>Stereo detections</h2><p class=\"note\">The left image with the detections (orange: rocks, their "
+            "ellipses; green: trees, circles of their diameter) beside the disparity (turbo; darker: filled, black: "
+            "none).</p>";
+    for (const ReportPicture& p : in.stereo) {
+      html += fmt::format("<figure><img style=\"max-width:100%\" alt=\"{0}\" src=\"data:image/jpeg;base64,{1}\">"
+                          "<figcaption>{0}</figcaption></figure>",
+                          xml_escape(p.caption), base64_encode(p.jpeg));
+    }
+  }
+
   html += "<h2>Run</h2>";
   std::vector<std::pair<std::string, std::string>> meta{
       {"scenario", scenario},       {"seed", get("seed")},

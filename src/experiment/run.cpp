@@ -143,6 +143,11 @@ void write_report_files(const fs::path& dir, const json& summary, const RunTrace
     in.map_source = "world truth";
   }
   if (world) in.terrain = render_terrain(*world);
+  for (const TraceSnapshot& snap : trace.snapshots) {
+    std::ifstream file(dir / snap.file, std::ios::binary);
+    const std::vector<std::uint8_t> jpeg((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    if (!file.bad() && !jpeg.empty()) in.stereo.push_back({fmt::format("{} at {:.1f} s", snap.component, snap.t_s), jpeg});
+  }
   write_report(dir / "report.html", in);
 }
 
@@ -265,7 +270,9 @@ json PreparedRun::execute() {
   if (options.on_progress) {
     sched.progress = [&](TimeNs sim, double wall) { options.on_progress(RunProgress{ns_to_seconds(sim), total_s, wall, false}); };
   }
-  TraceCollector trace(board, sched.start_time, options.out_dir);
+  TraceOptions trace_options;
+  trace_options.snapshot_interval_s = std::max(1.0, total_s / static_cast<double>(trace_options.max_snapshots));
+  TraceCollector trace(board, sched.start_time, options.out_dir, trace_options);
   Scheduler scheduler(board, sched);
   RunSummary run;
   try {

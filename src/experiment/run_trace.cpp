@@ -14,6 +14,9 @@
 #include <optional>
 #include <string_view>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "vtb/board/board.hpp"
 #include "vtb/board/types.hpp"
 #include "vtb/core/error.hpp"
@@ -23,6 +26,9 @@
 #include "vtb/core/output_path.hpp"
 #include "vtb/experiment/metrics.hpp"
 #include "vtb/experiment/report.hpp"
+#include "vtb/perception/stereo_detector.hpp"
+#include "vtb/perception/stereo_matcher.hpp"
+#include "vtb/sensors/image_mat.hpp"
 #include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -36,6 +42,7 @@
 //   O K t x y heading
 //   D K t x_robot y_robot diameter class
 //   S K t field value
+//   P component t file                        a stereo detector's snapshot (a JPEG beside the trace)
 
 namespace vtb::experiment {
 namespace {
@@ -59,6 +66,66 @@ std::string field_text(std::string_view name) {
   for (char& c : out)
     if (c == '\t' || c == '\n' || c == '\r') c = '_';
   return out;
+}
+
+/// The latest sample of the output feeding `input` of `c`, if it has the stamp `stamp`.
+std::optional<AnySample> input_sample(const Component& c, std::string_view input, TimeNs stamp) {
+  const InputBase* in = c.find_input(input);
+  if (in == nullptr || in->source() == nullptr) return std::nullopt;
+  auto s = in->source()->latest_any();
+  if (!s || s->stamp != stamp) return std::nullopt;
+  return s;
+}
+
+/// A stereo detector's snapshot: the left image (the one its disparity came from) with the
+/// detections drawn, beside the colour-mapped disparity; JPEG bytes, empty when the images are
+/// not there.
+std::vector<std::uint8_t> stereo_snapshot(const Board& board, const Component& detector, const AnySample& found) {
+  const auto disparity = input_sample(detector, "disparity", found.stamp);
+  if (!disparity) return {};
+  const Component* stage = nullptr;
+  for (const Component* c : board.order()) {
+    for (const auto& out : c->outputs()) {
+      if (out.get() == detector.find_input("disparity")->source()) stage = c;
+    }
+  }
+  const auto left = stage != nullptr ? input_sample(*stage, "left", found.stamp) : std::nullopt;
+  const auto valid = input_sample(detector, "valid", found.stamp);
+  if (!left) return {};
+  const Image& d = *static_cast<const Image*>(disparity->payload.get());
+  const Image& l = *static_cast<const Image*>(left->payload.get());
+  if (d.encoding != "32FC1" || (l.encoding != "mono8" && l.encoding != "rgb8") || d.width != l.width ||
+      d.height != l.height) {
+    return {};
+  }
+  const cv::Mat dm = image_view(d, "32FC1");
+  const cv::Mat vm = valid ? image_view(*static_cast<const Image*>(valid->payload.get()), "mono8")
+                           : cv::Mat(dm.size(), CV_8U, cv::Scalar(255));
+  cv::Mat canvas;
+  cv::cvtColor(image_view(l), canvas, l.encoding == "mono8" ? cv::COLOR_GRAY2BGR : cv::COLOR_RGB2BGR);
+  // Rocks: their ellipses; landmarks without an outline (trees): a circle of their diameter at
+  // their place on the base plane, a quarter diameter up.
+  const auto& landmarks = static_cast<const LandmarkObservations*>(found.payload.get())->landmarks;
+  const auto& outlines = dynamic_cast<const perception::StereoLandmarkDetector&>(detector).last_outlines();
+  const Isometry3 T_optical_base = board.frames().lookup(optical_frame(disparity->frame.name()), kBaseLinkFrame);
+  for (std::size_t i = 0; i < landmarks.size(); ++i) {
+    const LandmarkObservation& o = landmarks[i];
+    const cv::Scalar colour = o.landmark_class == "tree" ? cv::Scalar(60, 220, 60) : cv::Scalar(0, 140, 255);
+    if (outlines.size() == landmarks.size()) {
+      cv::ellipse(canvas, outlines[i], colour, 2, cv::LINE_AA);
+      continue;
+    }
+    const Vec3 p = T_optical_base * Vec3(o.x_m, o.y_m, 0.25 * o.diameter_m);
+    if (!(p.z() > 0.1) || !std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
+    const cv::Point centre(static_cast<int>(d.cx_px + d.fx_px * p.x() / p.z()), static_cast<int>(d.cy_px + d.fy_px * p.y() / p.z()));
+    const int radius = std::max(3, static_cast<int>(0.5 * d.fx_px * o.diameter_m / p.z()));
+    cv::circle(canvas, centre, radius, colour, 2, cv::LINE_AA);
+  }
+  cv::Mat both;
+  cv::hconcat(canvas, perception::disparity_view(dm, vm, 1e4), both);
+  std::vector<std::uint8_t> jpeg;
+  cv::imencode(".jpg", both, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
+  return jpeg;
 }
 
 /// A file written as the run goes, under its temporary name until commit, flushed now and then
@@ -271,6 +338,33 @@ TraceCollector::TraceCollector(Board& board, TimeNs start_time, const fs::path& 
       }
     }
   }
+  // Snapshots of the stereo detectors' work, written beside the trace as they are taken.
+  for (Component* c : board.order()) {
+    if (dynamic_cast<const perception::StereoLandmarkDetector*>(c) == nullptr) continue;
+    OutputBase* out = c->find_output("landmarks");
+    if (out == nullptr || options.max_snapshots == 0) continue;
+    auto taken = std::make_shared<std::size_t>(0);
+    auto next = std::make_shared<double>(-1e300);
+    const fs::path dir = out_dir;
+    const Board* b = &board;
+    const Component* detector = c;
+    const std::size_t max = options.max_snapshots;
+    const double every = options.snapshot_interval_s;
+    out->add_tap([weak, taken, next, dir, b, detector, max, every](const OutputBase&, const AnySample& s) {
+      const auto state = weak.lock();
+      const double t = ns_to_seconds(s.stamp);
+      if (!state || state->finished || *taken >= max || t < *next) return;
+      const std::vector<std::uint8_t> jpeg = stereo_snapshot(*b, *detector, s);
+      if (jpeg.empty()) return;
+      const std::string name = fmt::format("snapshot-{}-{}.jpg", field_text(detector->name()), *taken);
+      std::ofstream file(dir / name, std::ios::binary);
+      file.write(reinterpret_cast<const char*>(jpeg.data()), static_cast<std::streamsize>(jpeg.size()));
+      if (!file) return;  // a snapshot is for people: without it, the report only lacks the picture
+      ++*taken;
+      *next = t + every;
+      state->trace.write(fmt::format("P\t{}\t{}\t{}\n", field_text(detector->name()), t, name));
+    });
+  }
   st->estimate_series = estimate_series_index(fix_types);
   st->trace_header_lines = st->trace.lines();
 }
@@ -419,6 +513,9 @@ RunTrace read_trace(const fs::path& file, const TraceReadOptions& options) {
       p.expect_fields(f, 5);
       auto& fields = trace.statistics[p.index(f[1], trace.statistics.size())].fields;
       if (keep(line)) fields[std::string(f[3])].emplace_back(p.number(f[2]), p.number(f[4]));
+    } else if (kind == "P") {
+      p.expect_fields(f, 4);
+      trace.snapshots.push_back({std::string(f[1]), p.number(f[2]), std::string(f[3])});
     } else if (kind == "truth") {
       p.expect_fields(f, 2);
       trace.truth_topic = std::string(f[1]);

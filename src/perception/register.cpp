@@ -4,6 +4,7 @@
 #include "vtb/perception/merge_landmarks.hpp"
 #include "vtb/perception/rock_detector.hpp"
 #include "vtb/perception/stereo_disparity.hpp"
+#include "vtb/perception/stereo_rock_detector.hpp"
 #include "vtb/perception/stereo_tree_detector.hpp"
 #include "vtb/perception/tree_detector.hpp"
 
@@ -33,6 +34,12 @@ void register_perception_types(Registry& registry) {
       "Tree trunks in a disparity image: regions of nearly constant disparity, kept when tall and narrow (median "
       "row width over height); bearing from the column, range from the median disparity, diameter from the width; "
       "trunk centres with covariance from the disparity and column uncertainty in base_link.");
+  registry.add_component<perception::StereoRockDetector>(
+      "perception.stereo_rock_detector", ComponentKind::kPerception,
+      "Rocks in a disparity image: unknown disparities take the largest of their block (occlusion borders go to "
+      "the foreground), Sobel edges of the disparity, contours of similar depth taken nearest first, an ellipse "
+      "fitted to each, range from the median depth inside it, diameter and height from it; rock centres with "
+      "covariance from the disparity and column uncertainty in base_link.");
   registry.add_component<perception::MergeLandmarks>(
       "perception.merge_landmarks", ComponentKind::kPerception,
       "One local landmark map from several detectors: all detections published on inputs a-d in one instant, "

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "vtb/core/error.hpp"
+#include "vtb/perception/local_ground.hpp"
 #include "vtb/perception/tree_detector.hpp"
 
 namespace vtb::perception {
@@ -15,91 +16,6 @@ namespace {
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw InputError(what);
-}
-
-// A dense square grid of cells around the sensor (points lie within max_range_m of it).
-struct Grid {
-  Vec2 origin = Vec2::Zero();  // corner of cell (0, 0)
-  double cell = 1.0;
-  std::int64_t n = 0;          // cells per side
-  Grid(const Vec2& centre, double half_width, double cell_m)
-      : origin(centre - Vec2(half_width, half_width)),
-        cell(cell_m),
-        n(static_cast<std::int64_t>(std::ceil(2.0 * half_width / cell_m)) + 1) {}
-  [[nodiscard]] std::int64_t ix(double x) const {
-    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x - origin.x()) / cell)), 0, n - 1);
-  }
-  [[nodiscard]] std::int64_t iy(double y) const {
-    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((y - origin.y()) / cell)), 0, n - 1);
-  }
-  [[nodiscard]] std::size_t index(std::int64_t x, std::int64_t y) const { return static_cast<std::size_t>(x + n * y); }
-  [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(n * n); }
-  [[nodiscard]] Vec2 centre(std::int64_t x, std::int64_t y) const {
-    return origin + Vec2((static_cast<double>(x) + 0.5) * cell, (static_cast<double>(y) + 0.5) * cell);
-  }
-};
-
-struct GroundCell {
-  bool occupied = false;
-  double z_min = 0.0;
-  Vec2 xy_min = Vec2::Zero();  // where the lowest point lies
-  bool fitted = false;
-  Eigen::Vector3d plane = Eigen::Vector3d::Zero();  // z = a + b (x - cx) + c (y - cy), about the cell centre
-};
-
-// The local plane for one cell from the minima of the cells around it.
-Eigen::Vector3d fit_local_plane(const Grid& grid, const std::vector<GroundCell>& cells, std::int64_t ix,
-                                std::int64_t iy, const RockDetectorOptions& config) {
-  const auto reach = static_cast<std::int64_t>(std::ceil(config.ground_radius_m / config.ground_cell_m));
-  const Vec2 centre = grid.centre(ix, iy);
-  struct Sample {
-    double dx, dy, z;
-  };
-  thread_local std::vector<Sample> samples;
-  samples.clear();
-  const double r2 = config.ground_radius_m * config.ground_radius_m;
-  for (std::int64_t jy = std::max<std::int64_t>(0, iy - reach); jy <= std::min(grid.n - 1, iy + reach); ++jy) {
-    for (std::int64_t jx = std::max<std::int64_t>(0, ix - reach); jx <= std::min(grid.n - 1, ix + reach); ++jx) {
-      const GroundCell& c = cells[grid.index(jx, jy)];
-      if (!c.occupied) continue;
-      const Vec2 d = c.xy_min - centre;
-      if (d.squaredNorm() > r2) continue;
-      samples.push_back({d.x(), d.y(), c.z_min});
-    }
-  }
-  Eigen::Vector3d plane(0.0, 0.0, 0.0);
-  if (samples.empty()) return plane;
-  // Prior on the slopes: as if there were samples pulling b and c to zero at ±0.5 m.
-  constexpr double kSlopePrior_m2 = 0.25;
-  thread_local std::vector<char> use;
-  use.assign(samples.size(), 1);
-  const auto iterations = std::max<std::int64_t>(1, config.ground_iterations);
-  for (std::int64_t it = 0; it <= iterations; ++it) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    double n = 0.0;
-    for (std::size_t k = 0; k < samples.size(); ++k) {
-      if (use[k] == 0) continue;
-      const Eigen::Vector3d row(1.0, samples[k].dx, samples[k].dy);
-      A += row * row.transpose();
-      b += row * samples[k].z;
-      n += 1.0;
-    }
-    if (n == 0.0) break;
-    A(1, 1) += kSlopePrior_m2 * std::max(1.0, n * 0.1);
-    A(2, 2) += kSlopePrior_m2 * std::max(1.0, n * 0.1);
-    plane = A.ldlt().solve(b);
-    if (it == iterations) break;
-    // Lower envelope: keep the minima near or below the plane.
-    std::size_t kept = 0;
-    for (std::size_t k = 0; k < samples.size(); ++k) {
-      const double res = samples[k].z - (plane[0] + plane[1] * samples[k].dx + plane[2] * samples[k].dy);
-      use[k] = res < 0.05 ? 1 : 0;
-      kept += static_cast<std::size_t>(use[k]);
-    }
-    if (kept < 3) std::fill(use.begin(), use.end(), 1);
-  }
-  return plane;
 }
 
 // ---- the seven steps of the header ----
@@ -146,48 +62,6 @@ RobotPoints robot_frame_points(const LaserScan& scan, const Isometry3& T_robot_s
   return out;
 }
 
-/// 2. The ground: the lowest point of every ground_cell_m cell, and for each cell a local plane
-/// fitted to the minima around it (on first use: only cells under candidate points need one).
-class LocalGround {
- public:
-  LocalGround(const std::vector<Vec3>& points, const Vec2& sensor_xy, const RockDetectorOptions& config)
-      : points_(points),
-        config_(config),
-        grid_(sensor_xy, config.max_range_m + config.ground_radius_m, config.ground_cell_m),
-        cells_(grid_.size()),
-        cell_of_(points.size()) {
-    for (std::size_t k = 0; k < points.size(); ++k) {
-      cell_of_[k] = grid_.index(grid_.ix(points[k].x()), grid_.iy(points[k].y()));
-      GroundCell& c = cells_[cell_of_[k]];
-      if (!c.occupied || points[k].z() < c.z_min) {
-        c.occupied = true;
-        c.z_min = points[k].z();
-        c.xy_min = points[k].head<2>();
-      }
-    }
-  }
-
-  /// The height of the local ground plane under point k.
-  double height_under(std::size_t k) {
-    const auto ix = grid_.ix(points_[k].x());
-    const auto iy = grid_.iy(points_[k].y());
-    GroundCell& cell = cells_[cell_of_[k]];
-    if (!cell.fitted) {
-      cell.plane = fit_local_plane(grid_, cells_, ix, iy, config_);
-      cell.fitted = true;
-    }
-    const Vec2 d = points_[k].head<2>() - grid_.centre(ix, iy);
-    return cell.plane[0] + cell.plane[1] * d.x() + cell.plane[2] * d.y();
-  }
-
- private:
-  const std::vector<Vec3>& points_;
-  const RockDetectorOptions& config_;
-  Grid grid_;
-  std::vector<GroundCell> cells_;
-  std::vector<std::size_t> cell_of_;  // ground cell of each point
-};
-
 /// 3. The obstacle points: within max_range_m and higher than above_ground_m over the ground.
 struct Obstacles {
   std::vector<std::size_t> points;  // indices into the robot-frame points, in beam order
@@ -201,7 +75,7 @@ Obstacles obstacle_points(const std::vector<Vec3>& points, const Vec2& sensor_xy
   out.height_of.assign(points.size(), 0.0);
   for (std::size_t k = 0; k < points.size(); ++k) {
     if ((points[k].head<2>() - sensor_xy).squaredNorm() > detect_r2) continue;
-    out.height_of[k] = points[k].z() - ground.height_under(k);
+    out.height_of[k] = points[k].z() - ground.height_at(points[k].head<2>());
     if (out.height_of[k] > config.above_ground_m) out.points.push_back(k);
   }
   return out;
@@ -359,7 +233,8 @@ LandmarkObservations detect_rocks(const LaserScan& scan, const Isometry3& T_robo
   ++st.scans;
   const Vec2 sensor_xy = T_robot_sensor.translation().head<2>();
   const RobotPoints robot = robot_frame_points(scan, T_robot_sensor, config, st);       // 1. points
-  LocalGround ground(robot.points, sensor_xy, config);                                  // 2. ground
+  LocalGround ground(robot.points, sensor_xy, config.max_range_m + config.ground_radius_m,
+                     GroundOptions{config.ground_cell_m, config.ground_radius_m, config.ground_iterations});  // 2. ground
   const Obstacles obstacles = obstacle_points(robot.points, sensor_xy, ground, config);  // 3. obstacle points
   st.points += robot.points.size();
   st.obstacle_points += obstacles.points.size();

@@ -256,6 +256,42 @@ cv::Mat read_disparity(const std::string& path, double scale) {
   return d;
 }
 
+// Disparity colour-mapped (turbo, 0 .. the 99th percentile of the matched disparities, at most
+/// `max_disparity`), black where there is no estimate.
+cv::Mat disparity_view(const cv::Mat& disparity, const cv::Mat& valid, double max_disparity) {
+  std::vector<float> matched;
+  for (int y = 0; y < disparity.rows; ++y) {
+    for (int x = 0; x < disparity.cols; ++x) {
+      if (valid.at<std::uint8_t>(y, x) != 0) matched.push_back(disparity.at<float>(y, x));
+    }
+  }
+  if (!matched.empty()) {
+    const auto q = matched.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(matched.size() - 1));
+    std::nth_element(matched.begin(), q, matched.end());
+    max_disparity = std::clamp(static_cast<double>(*q), 1.0, max_disparity);
+  }
+  cv::Mat scaled(disparity.size(), CV_8U);
+  for (int y = 0; y < disparity.rows; ++y) {
+    for (int x = 0; x < disparity.cols; ++x) {
+      const float d = disparity.at<float>(y, x);
+      scaled.at<std::uint8_t>(y, x) =
+          std::isnan(d) ? 0 : cv::saturate_cast<std::uint8_t>(255.0 * std::clamp(d / max_disparity, 0.0, 1.0));
+    }
+  }
+  cv::Mat view;
+  cv::applyColorMap(scaled, view, cv::COLORMAP_TURBO);
+  for (int y = 0; y < view.rows; ++y) {
+    for (int x = 0; x < view.cols; ++x) {
+      if (std::isnan(disparity.at<float>(y, x))) {
+        view.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
+      } else if (valid.at<std::uint8_t>(y, x) == 0) {
+        view.at<cv::Vec3b>(y, x) /= 2;  // filled: darker
+      }
+    }
+  }
+  return view;
+}
+
 void write_disparity(const std::string& path, const cv::Mat& disparity) {
   if (disparity.type() != CV_32F) throw InputError("a disparity to write must be a float image (CV_32F)");
   const std::filesystem::path p(path);

@@ -10,7 +10,6 @@
 
 #include "vtb/core/error.hpp"
 #include "vtb/perception/tree_detector.hpp"
-#include "vtb/sensors/image_mat.hpp"
 
 namespace vtb::perception {
 
@@ -18,13 +17,6 @@ namespace {
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw InputError(what);
-}
-
-template <class T>
-T median_of(std::vector<T>& v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 struct Region {
@@ -57,9 +49,7 @@ LandmarkObservations detect_stereo_trees(const cv::Mat& disparity, const StereoG
   StereoTreeStats& st = stats != nullptr ? *stats : local;
   ++st.images;
   if (disparity.type() != CV_32F) throw InputError("a disparity image must be 32FC1");
-  if (!(g.fx_px > 0.0) || !(g.fb_px_m > 0.0) || !std::isfinite(g.fb_px_m)) {
-    throw InputError(fmt::format("stereo geometry needs f > 0 and f B > 0 (got f {}, f B {})", g.fx_px, g.fb_px_m));
-  }
+  g.validate();
   const bool with_ids = object_ids != nullptr && object_ids->size() == disparity.size() && object_ids->type() == CV_32S;
   const int rows = disparity.rows;
   const int cols = disparity.cols;
@@ -149,7 +139,7 @@ LandmarkObservations detect_stereo_trees(const cv::Mat& disparity, const StereoG
         if (r.row_max[i] >= r.row_min[i]) widths.push_back(r.row_max[i] - r.row_min[i] + 1);
       }
       std::vector<int> sorted = widths;
-      const int width = median_of(sorted);
+      const int width = median_in_place(sorted);
       if (width < o.min_width_px || static_cast<double>(width) / height > o.max_aspect) {
         ++st.rejected_shape;
         continue;
@@ -179,40 +169,26 @@ LandmarkObservations detect_stereo_trees(const cv::Mat& disparity, const StereoG
         ++st.rejected_shape;
         continue;
       }
-      const double u = median_of(centres);
-      const double d = median_of(ds);
+      const double u = median_in_place(centres);
+      const double d = median_in_place(ds);
       const double v = static_cast<double>(mid_row) / trunk_rows;
       const double z = g.fb_px_m / d;
-      // Silhouette width w px of a cylinder of radius r at axis distance z + r: w = 2 f r / (z + r);
-      // block matching widens a silhouette by about half a block on each side.
+      // Block matching widens a silhouette by about half a block on each side.
       const double w = std::max(1.0, static_cast<double>(width) - o.edge_fattening_px);
-      const double radius = w * z / std::max(2.0 * g.fx_px - w, 1.0);
-      const double diameter = 2.0 * radius;
+      const double diameter = diameter_from_silhouette(w, z, g.fx_px);
       if (!(diameter >= o.min_diameter_m && diameter <= o.max_diameter_m)) {
         ++st.rejected_size;
         continue;
       }
-      const Vec3 surface_optical((u - g.cx_px) / g.fx_px * z, (v - g.cy_px) / g.fx_px * z, z);
-      const Vec3 surface = T_base_optical * surface_optical;
-      Vec2 dir(surface.x() - camera.x(), surface.y() - camera.y());
-      if (dir.norm() < 1e-9) continue;
-      dir.normalize();
-      const Vec2 centre = Vec2(surface.x(), surface.y()) + radius * dir;
-      const double range = centre.norm();
-      const double bearing = std::atan2(centre.y(), centre.x());
-      const double sigma_range = std::hypot(z * z * o.disparity_sigma_px / g.fb_px_m, o.min_sigma_m);
-      const double sigma_bearing = std::hypot(o.column_sigma_px / g.fx_px, o.min_sigma_m / std::max(range, 1e-3));
-      LandmarkObservation obs =
-          LandmarkObservation::from_range_bearing("tree", range, bearing, sigma_range, sigma_bearing);
-      obs.diameter_m = diameter;
+      std::optional<LandmarkObservation> obs =
+          observe_behind_surface("tree", u, v, z, 0.5 * diameter, g, T_base_optical,
+                                 StereoSigmas{o.disparity_sigma_px, o.column_sigma_px, o.min_sigma_m});
+      if (!obs) continue;
       if (!ids.empty()) {
         const std::uint32_t best = most_frequent_id(ids);
-        obs.truth_id = best == 0xFFFFFFFFU ? 0 : best;  // the sky is no object
+        obs->truth_id = best == 0xFFFFFFFFU ? 0 : best;  // the sky is no object
       }
-      const bool finite = std::isfinite(obs.x_m) && std::isfinite(obs.y_m) && std::isfinite(obs.diameter_m) &&
-                          std::all_of(obs.covariance.begin(), obs.covariance.end(), [](double c) { return std::isfinite(c); });
-      if (!finite) continue;
-      candidates.push_back({std::move(obs), ds.size()});
+      candidates.push_back({std::move(*obs), ds.size()});
     }
   }
   // One trunk can fall apart into several regions (a branch or a bush in front of it, a band of
@@ -237,14 +213,7 @@ LandmarkObservations detect_stereo_trees(const cv::Mat& disparity, const StereoG
 // ---- component ----
 
 StereoTreeDetector::StereoTreeDetector(const ComponentContext& ctx)
-    : Component(ctx),
-      disparity_(input<Image>("disparity", InputKind::kTrigger, "rectified disparity, 32FC1 in px (NaN: none)")),
-      depth_(input<Image>("depth", InputKind::kPassive, "depth of the same stamp, 32FC1 in m (gives f x baseline)")),
-      valid_(input<Image>("valid", InputKind::kPassive,
-                          "optional: mono8 mask of the same stamp, 0 where the disparity was filled, not matched")),
-      object_id_(input<Image>("object_id", InputKind::kPassive, "optional truth: object ids (32SC1) of the same stamp")),
-      landmarks_(output<LandmarkObservations>("landmarks", "detected trunks in the robot frame (class tree)",
-                                              std::string(kBaseLinkFrame))) {
+    : StereoLandmarkDetector(ctx, "detected trunks in the robot frame (class tree)") {
   bind("region_tolerance", options_.region_tolerance).range(1e-4, 0.99)
       .doc("relative difference of the distance ahead (horizontal) to a region's seed pixel that still joins the "
            "region");
@@ -268,69 +237,20 @@ StereoTreeDetector::StereoTreeDetector(const ComponentContext& ctx)
   bind("min_sigma_m", options_.min_sigma_m).unit("m").range(0.0, 10.0).doc("added in quadrature to the position σ");
 }
 
-void StereoTreeDetector::configure() {
-  try {
-    options_.validate();
-  } catch (const InputError& e) {
-    throw InputError(e.message(), std::nullopt, "fix the parameter");
-  }
+void StereoTreeDetector::configure() { configure_detector(options_); }
+
+LandmarkObservations StereoTreeDetector::detect(const cv::Mat& disparity, const StereoGeometry& geometry,
+                                                const Isometry3& T_base_optical, const cv::Mat* object_ids) {
+  return detect_stereo_trees(disparity, geometry, T_base_optical, options_, object_ids, &stats_);
 }
 
-void StereoTreeDetector::react(TimeNs) {
-  disparity_.consume([&](const Sample<Image>& s) {
-    const Image& d = s.value();
-    const auto depth = depth_.peek_latest();
-    if (!depth || depth->stamp != s.stamp) {
-      ++without_depth_;
-      return;
-    }
-    cv::Mat dm = image_view(d, "32FC1");
-    if (const auto valid = valid_.peek_latest(); valid && valid->stamp == s.stamp) {
-      const cv::Mat vm = image_view(valid->value(), "mono8");
-      if (vm.size() == dm.size()) {
-        dm = dm.clone();
-        dm.setTo(std::numeric_limits<float>::quiet_NaN(), vm == 0);  // filled pixels are no measurement
-      }
-    }
-    const cv::Mat zm = image_view(depth->value(), "32FC1");
-    if (zm.size() != dm.size()) {
-      throw InputError(fmt::format("{}: the depth image is {}x{} but the disparity {}x{}", name(), zm.cols, zm.rows,
-                                   dm.cols, dm.rows));
-    }
-    // f B from any pixel with both: z d = f B everywhere (the same for every pixel).
-    double fb = 0.0;
-    for (int y = 0; y < dm.rows && fb == 0.0; y += 4) {
-      for (int x = 0; x < dm.cols; x += 4) {
-        const float dv = dm.at<float>(y, x);
-        const float zv = zm.at<float>(y, x);
-        if (dv > 0.0F && std::isfinite(zv)) {
-          fb = static_cast<double>(dv) * zv;
-          break;
-        }
-      }
-    }
-    LandmarkObservations found;
-    if (fb > 0.0) {
-      const StereoGeometry g{d.fx_px, d.cx_px, d.cy_px, fb};
-      const Isometry3 T_base_optical = frames().lookup(kBaseLinkFrame, optical_frame(s.frame.name()));
-      std::optional<cv::Mat> ids;
-      if (const auto id = object_id_.peek_latest(); id && id->stamp == s.stamp && id->value().encoding == "32SC1") {
-        ids = image_view(id->value(), "32SC1");
-      }
-      found = detect_stereo_trees(dm, g, T_base_optical, options_, ids ? &*ids : nullptr, &stats_);
-    }
-    landmarks_.publish(s.stamp, std::move(found));
-  });
-}
-
-nlohmann::json StereoTreeDetector::report() const {
+nlohmann::json StereoTreeDetector::detector_report() const {
   return {{"images", stats_.images},
           {"regions", stats_.regions},
           {"rejected_shape", stats_.rejected_shape},
           {"rejected_size", stats_.rejected_size},
           {"merged", stats_.merged},
-          {"detections", stats_.detections},
-          {"disparities_without_depth", without_depth_}};
+          {"detections", stats_.detections}};
 }
 
 }  // namespace vtb::perception

@@ -1,5 +1,6 @@
 // `vtb stereo` end to end: the Middlebury bad-pixel rates as one JSON line, the disparity file,
-// a rectified EuRoC pair, and bad input (exit status 2, the file named).
+// a rectified EuRoC pair, `vtb stereo detect` on a Devon Island pair, and bad input (exit status
+// 2, the file named).
 
 #include <gtest/gtest.h>
 
@@ -78,6 +79,53 @@ TEST(StereoCommand, BadInputExitsWithStatus2) {
   const Result nothing = vtb("stereo a.png b.png");
   EXPECT_EQ(nothing.status, 2) << nothing.output;
   EXPECT_FALSE(fs::exists(out / "d.pfm"));
+}
+
+TEST(StereoCommand, DetectFindsTheBouldersOfADevonIslandPair) {
+  // Pair 2: two boulders 4-7 m away on the left, gravel to the right. The geometry is the data
+  // set's documented one scaled to 1280 x 960 (f 969 px, 0.24 m); the camera's height and pitch
+  // are not documented (1 m and 0.3 rad here: a guess from the view).
+  const fs::path left = data("devon_island_stereo3/devon2-left.ppm");
+  if (left.empty() || !fs::exists(left)) GTEST_SKIP() << "devon_island_stereo3 not in VTB_DATA_DIR";
+  const fs::path out = scratch("stereo-detect", true);
+  const Result r = vtb("stereo detect " + left.string() + " " + data("devon_island_stereo3/devon2-right.ppm").string() +
+                       " --fx-px 969 --baseline-m 0.24 --height-m 1.0 --pitch-rad 0.3 --set num_disparities=192"
+                       " --detectors rocks --colour -o " + (out / "det.png").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "det.png"));
+  const std::size_t line = r.output.rfind("\n{");
+  const nlohmann::json j = nlohmann::json::parse(r.output.substr(line == std::string::npos ? 0 : line + 1));
+  int boulders = 0;
+  for (const auto& d : j.at("detections")) {
+    EXPECT_EQ(d.at("class").get<std::string>(), "rock");
+    const double range = d.at("range_m").get<double>();
+    const double u = d.at("u_px").get<double>();
+    // Measured: 0.84 m at 5.3 m and 1.14 m at 6.1 m (the two boulders, u < 450), and a 0.46 m
+    // shadowed face in front of the second one.
+    if (range > 4.0 && range < 7.0 && u < 450.0 && d.at("diameter_m").get<double>() > 0.6) ++boulders;
+  }
+  EXPECT_EQ(boulders, 2) << r.output;
+  EXPECT_EQ(j.at("trees").get<int>(), 0);
+}
+
+TEST(StereoCommand, DetectNeedsTheGeometry) {
+  const fs::path out = scratch("stereo-detect-bad", true);
+  const Result no_geometry = vtb("stereo detect a.png b.png -o " + (out / "det.png").string());
+  EXPECT_EQ(no_geometry.status, 2) << no_geometry.output;
+  EXPECT_NE(no_geometry.output.find("--calibration"), std::string::npos) << no_geometry.output;
+  const Result bad_detectors =
+      vtb("stereo detect a.png b.png --fx-px 500 --baseline-m 0.3 --detectors cars -o " + (out / "det.png").string());
+  EXPECT_EQ(bad_detectors.status, 2) << bad_detectors.output;
+  EXPECT_NE(bad_detectors.output.find("--detectors"), std::string::npos) << bad_detectors.output;
+  const Result bad_set = vtb("stereo detect a.png b.png --fx-px 500 --baseline-m 0.3 --rock-set fill_block_px=4 -o " +
+                             (out / "det.png").string());
+  EXPECT_EQ(bad_set.status, 2) << bad_set.output;
+  EXPECT_NE(bad_set.output.find("fill_block_px"), std::string::npos) << bad_set.output;
+  const Result missing =
+      vtb("stereo detect /nonexistent/l.png /nonexistent/r.png --fx-px 500 --baseline-m 0.3 -o " + (out / "det.png").string());
+  EXPECT_EQ(missing.status, 2) << missing.output;
+  EXPECT_NE(missing.output.find("/nonexistent/l.png"), std::string::npos) << missing.output;
+  EXPECT_FALSE(fs::exists(out / "det.png"));
 }
 
 }  // namespace

@@ -81,7 +81,8 @@ TEST_P(Determinism, SameSeedSameBytesWithOneAndTwoThreads) {
 // Every scenario of scenarios/ that runs on its own (the MRCLAM ones replay data, below).
 INSTANTIATE_TEST_SUITE_P(ShippedScenarios, Determinism,
                          ::testing::Values(Case{"board-demo", 5.0}, Case{"mars-traverse", 12.0}, Case{"forest", 8.0},
-                                           Case{"mars-camera", 2.0}, Case{"forest-stereo", 2.0}),
+                                           Case{"mars-camera", 2.0}, Case{"forest-stereo", 2.0},
+                                           Case{"mars-stereo", 2.0}),
                          [](const auto& param_info) {
                            std::string name = param_info.param.scenario;
                            for (char& ch : name)
@@ -90,8 +91,8 @@ INSTANTIATE_TEST_SUITE_P(ShippedScenarios, Determinism,
                          });
 
 TEST(Determinism, EveryShippedScenarioIsCovered) {
-  std::vector<std::string> covered{"board-demo", "mars-traverse", "forest", "mars-camera", "forest-stereo", "mrclam",
-                                   "mrclam-anonymous"};
+  std::vector<std::string> covered{"board-demo", "mars-traverse", "forest", "mars-camera", "forest-stereo",
+                                   "mars-stereo", "mrclam", "mrclam-anonymous"};
   for (const auto& entry : fs::directory_iterator(fs::path(VTB_SOURCE_DIR) / "scenarios")) {
     if (entry.path().extension() != ".yaml") continue;
     const std::string stem = entry.path().stem().string();

@@ -131,6 +131,8 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario,
                          ::testing::Values(Case{"mars-traverse", 4.0, true}, Case{"forest", 3.0, true, "harvester.truth"},
                                            // The stereo pair sees fewer trees: the filter converges after ~25 s.
                                            Case{"forest-stereo", 30.0, true, "harvester.truth"},
+                                           // The first map -> odom of the stereo rover comes with its first fix.
+                                           Case{"mars-stereo", 40.0, true},
                                            Case{"mars-camera", 2.0}, Case{"board-demo", 2.0}),
                          [](const auto& test) {
                            std::string name = test.param.scenario;
@@ -139,8 +141,8 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario,
                          });
 
 TEST(FrameTree, EveryShippedScenarioIsCovered) {
-  std::set<std::string> covered{"mars-traverse", "forest", "forest-stereo", "mars-camera", "board-demo", "mrclam",
-                                "mrclam-anonymous"};
+  std::set<std::string> covered{"mars-traverse", "forest", "forest-stereo", "mars-stereo", "mars-camera", "board-demo",
+                                "mrclam", "mrclam-anonymous"};
   for (const auto& entry : fs::directory_iterator(kSource + "/scenarios")) {
     if (entry.path().extension() != ".yaml") continue;
     EXPECT_EQ(covered.count(entry.path().stem().string()), 1u) << entry.path() << " is not checked here";

@@ -129,6 +129,33 @@ TEST(SimScenarios, MarsRockDetectorIsPreciseAndFindsHalfTheRocksInView) {
   EXPECT_LT(m["score_rocks_lidar_diameter_rmse_rock_m"].get<double>(), 0.3);
 }
 
+// The stereo rover's rock detector with the image error models on (shot and read noise, defocus,
+// JPEG), over the first 30 s (31 pairs): measured precision 1.0, recall 0.78, position RMSE 0.11 m
+// (the whole 800 s run is in docs/camera.md). The report shows the detector's first pair.
+TEST(SimScenarios, MarsStereoRockDetectorFindsTheMapRocksInView) {
+  const fs::path out = scratch("mars-stereo");
+  const Result r = vtb("run " + source("scenarios/mars-stereo.yaml") + " --quiet --duration 30 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(out / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  const auto& m = s["metrics"];
+  ASSERT_TRUE(m.contains("score_rocks_precision_rock") && m["score_rocks_precision_rock"].is_number()) << m.dump();
+  EXPECT_GE(m["score_rocks_precision_rock"].get<double>(), 0.8);
+  EXPECT_GE(m["score_rocks_recall_rock"].get<double>(), 0.6);
+  EXPECT_LT(m["score_rocks_position_rmse_rock_m"].get<double>(), 0.2);
+  const auto& bands = s["components"]["score_rocks"]["report"]["classes"]["rock"]["range_bands"];
+  ASSERT_EQ(bands.size(), 3U) << bands.dump();
+  // The snapshot of the first pair beside the trace (a JPEG), and in the report.
+  std::ifstream jpeg(out / "snapshot-rocks-0.jpg", std::ios::binary);
+  ASSERT_TRUE(jpeg.good());
+  EXPECT_EQ(jpeg.get(), 0xFF);
+  EXPECT_EQ(jpeg.get(), 0xD8);
+  std::stringstream report;
+  report << std::ifstream(out / "report.html").rdbuf();
+  EXPECT_NE(report.str().find("Stereo detections"), std::string::npos);
+  EXPECT_NE(report.str().find("data:image/jpeg;base64,/9j/"), std::string::npos);
+}
+
 // The whole forest chain: noisy scans -> tree detectors -> Visual GPS against the aerial map
 // (sigma 0.5 m), initialized over the whole stand (heading from the compass). Measured (seed 7):
 // converged after 0.9 s, ATE RMSE 0.093 m over 600 s, 0.10 m over 30 s; max 0.28 m. Target: ATE

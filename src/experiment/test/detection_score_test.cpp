@@ -198,5 +198,41 @@ TEST(DetectionScorer, BadConfigIsAnInputError) {
   EXPECT_THROW(d.configure(), InputError);
 }
 
+TEST(DetectionScorer, RangeBandsSplitTheSameCounts) {
+  // The frame of HandMadeFrame with bands to 6 m, 10 m and beyond (to 30 m). From the robot at
+  // (10, 0): tree 1 at 5 m (TP), tree 2 at 8 m (TP), tree 3 at 6.4 m (miss), the false
+  // detections at 5.0 m and 20 m.
+  DetectionScoreOptions config;
+  config.min_diameter_m = 0.1;
+  config.range_bands_m = {6.0, 10.0};
+  DetectionScorer scorer(catalogue(), config);
+  LandmarkObservations obs;
+  obs.landmarks = {det("tree", 5.1, 0.0, 0.32, 1), det("tree", 5.0, 0.3, 0.30, 1), det("tree", 8.0, -0.2, 0.36, 99),
+                   det("tree", 5.0, 2.0, 0.05, 6), det("tree", 20.0, 0.0, 0.3, 4)};
+  scorer.add_frame(obs, planar(10.0, 0.0, M_PI / 2.0), nullptr);
+  const std::vector<ClassScore>& b = scorer.band_scores().at("tree");
+  ASSERT_EQ(b.size(), 3U);
+  EXPECT_EQ(b[0].true_positives, 1U);   // tree 1
+  EXPECT_EQ(b[0].false_positives, 1U);  // (5.0, 0.3) is 5.0 m away
+  EXPECT_EQ(b[1].true_positives, 1U);   // tree 2
+  EXPECT_EQ(b[1].false_negatives, 1U);  // tree 3
+  EXPECT_EQ(b[2].false_positives, 1U);  // 20 m
+  EXPECT_NEAR(*b[1].position_rmse_m(), 0.2, 1e-9);
+  const ClassScore& all = scorer.scores().at("tree");
+  EXPECT_EQ(b[0].true_positives + b[1].true_positives + b[2].true_positives, all.true_positives);
+  EXPECT_EQ(b[0].false_positives + b[1].false_positives + b[2].false_positives, all.false_positives);
+  const auto r = scorer.report("det");
+  ASSERT_EQ(r["classes"]["tree"]["range_bands"].size(), 3U);
+  EXPECT_DOUBLE_EQ(r["classes"]["tree"]["range_bands"][2]["from_m"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(r["classes"]["tree"]["range_bands"][2]["to_m"].get<double>(), 30.0);
+  EXPECT_DOUBLE_EQ(r["classes"]["tree"]["range_bands"][1]["recall"].get<double>(), 0.5);
+  EXPECT_FALSE(DetectionScorer(catalogue(), DetectionScoreOptions{}).report("x")["classes"]["tree"].contains("range_bands"));
+  DetectionScoreOptions bad = config;
+  bad.range_bands_m = {10.0, 6.0};
+  EXPECT_THROW(bad.validate(), InputError);
+  bad.range_bands_m = {40.0};
+  EXPECT_THROW(bad.validate(), InputError);
+}
+
 }  // namespace
 }  // namespace vtb::experiment

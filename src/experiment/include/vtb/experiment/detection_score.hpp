@@ -75,6 +75,10 @@ struct DetectionScoreOptions {
   double max_range_m = 30.0;      // farther landmarks are never "visible"
   DetectionHeight detection_height = DetectionHeight::kBase;  // base_link z of the detections
   double min_hit_height_m = 0.0;  // beams count for visibility only this high on the landmark
+  /// Upper edges of range bands (ascending, m): each class is also scored per band of the range
+  /// from the robot (of the landmark for hits and misses, of the detection for false ones); the
+  /// last band reaches to max_range_m. Empty: no bands.
+  std::vector<double> range_bands_m;
   void validate() const;
 };
 
@@ -116,6 +120,8 @@ class DetectionScorer {
                  const IdealImage* image = nullptr);
 
   [[nodiscard]] const std::map<std::string, ClassScore>& scores() const { return scores_; }
+  /// Per class, the scores per range band (empty without bands).
+  [[nodiscard]] const std::map<std::string, std::vector<ClassScore>>& band_scores() const { return band_scores_; }
   [[nodiscard]] std::uint64_t frames() const { return frames_; }
   [[nodiscard]] std::uint64_t unscored_detections() const { return unscored_; }
   [[nodiscard]] std::uint64_t invalid_detections() const { return invalid_; }
@@ -134,6 +140,8 @@ class DetectionScorer {
   std::unordered_map<std::uint32_t, std::size_t> index_of_id_;
   std::unordered_map<std::int64_t, std::vector<std::size_t>> grid_;  // 5 m cells
   std::map<std::string, ClassScore> scores_;
+  std::map<std::string, std::vector<ClassScore>> band_scores_;
+  [[nodiscard]] ClassScore* band(const std::string& cls, double range_m);
   std::uint64_t frames_ = 0;
   std::uint64_t unscored_ = 0;
   std::uint64_t invalid_ = 0;
@@ -165,6 +173,7 @@ class DetectionScore final : public Component {
   Param<double>& max_range_;
   Param<std::string>& detection_height_;
   Param<double>& min_hit_height_;
+  Param<std::vector<double>>& range_bands_;
   Param<std::string>& prefix_;
   std::optional<DetectionScorer> scorer_;
   DetectionHeight height_ = DetectionHeight::kBase;

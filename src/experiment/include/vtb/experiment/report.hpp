@@ -42,6 +42,12 @@ struct TerrainImage {
 /// Renders a hill-shaded terrain picture at most `max_px` pixels wide/high.
 [[nodiscard]] TerrainImage render_terrain(const world::World& world, int max_px = 700);
 
+/// A picture for the report: a caption and the JPEG's bytes.
+struct ReportPicture {
+  std::string caption;
+  std::vector<std::uint8_t> jpeg;
+};
+
 struct ReportInputs {
   nlohmann::json summary;  ///< what summary.json holds
   const RunTrace* trace = nullptr;
@@ -49,6 +55,7 @@ struct ReportInputs {
   std::string map_source;           ///< "global map", "world truth catalogue", ...
   std::optional<TerrainImage> terrain;
   std::optional<BoardGraph> network;  ///< the run's board (vtb::board_graph); drawn when present
+  std::vector<ReportPicture> stereo;  ///< the stereo detectors' snapshots (trace.snapshots), in order
 };
 
 /// One row per estimate sample (the Visual GPS fix series, else the first fix series) that has

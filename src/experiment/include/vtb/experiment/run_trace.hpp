@@ -58,6 +58,14 @@ struct TraceDetection {
   std::string landmark_class;
 };
 
+/// A picture of a stereo detector's work at one instant: the left image with the detections drawn
+/// beside the colour-mapped disparity, a JPEG file in the run's directory.
+struct TraceSnapshot {
+  std::string component;  ///< the detector's name
+  double t_s = 0.0;
+  std::string file;       ///< its name in the run's directory
+};
+
 template <class T>
 struct TraceSeries {
   std::string topic;           ///< "component.port"
@@ -78,12 +86,17 @@ struct RunTrace {
   std::vector<TraceSeries<TracePose>> odometry;
   std::vector<TraceSeries<TraceDetection>> detections;
   std::vector<TraceScalars> statistics;
+  std::vector<TraceSnapshot> snapshots;
 };
 
 struct TraceOptions {
   double min_interval_s = 0.1;         ///< thinning of truth, fixes, odometry, statistics [s], >= 0
   double detection_interval_s = 1.0;   ///< thinning of detections (whole local maps) [s], >= 0
   std::size_t max_detections = 20000;  ///< landmarks kept per detection output (the first ones)
+  /// Snapshots of each stereo detector (perception::StereoLandmarkDetector): at most this many,
+  /// the first at its first image, then every snapshot_interval_s.
+  std::size_t max_snapshots = 4;
+  double snapshot_interval_s = 60.0;
 };
 
 /// Attaches taps to `board`'s outputs; while the board runs, the trace goes to

@@ -18,6 +18,7 @@
 #include "vtb/board/frames.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/core/geometry.hpp"
+#include "vtb/perception/detector_options.hpp"
 #include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
@@ -35,11 +36,7 @@ class LaserLandmarkDetector : public Component {
   /// name and type in the message.
   template <class Options>
   void configure_detector(const Options& options) {
-    try {
-      options.validate();
-    } catch (const InputError& e) {
-      throw InputError(fmt::format("{} ({}): {}", name(), type(), e.message()), std::nullopt, "fix the parameter");
-    }
+    check_detector_options(*this, options);
   }
 
   /// The local landmark map of one scan, in base_link; `T_base_sensor` is the laser's mount.

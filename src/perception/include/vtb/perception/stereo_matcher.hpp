@@ -99,4 +99,9 @@ struct DisparityScore {
 /// KITTI-style (round(256 d), 0 = none). Written to a temporary file and renamed into place.
 void write_disparity(const std::string& path, const cv::Mat& disparity);
 
+/// A disparity image (CV_32F px, NaN = none) colour-mapped for people (BGR): turbo from 0 to the
+/// 99th percentile of the matched disparities (at most `max_disparity`), darker where `valid`
+/// (CV_8U) is 0 (filled), black where there is no estimate.
+[[nodiscard]] cv::Mat disparity_view(const cv::Mat& disparity, const cv::Mat& valid, double max_disparity);
+
 }  // namespace vtb::perception

@@ -14,22 +14,15 @@
 // pieces (a branch in front, a band without estimates) gives candidates close together: of those
 // nearer than merge_distance_m to each other only the one with the most pixels is kept.
 //
-// perception.stereo_tree_detector: inputs `disparity` (32FC1 px, rectified, NaN = none; the
-// trigger), `depth` (32FC1 m of the same stamp: f B = z d, no baseline parameter), optional
-// `valid` (the disparity stage's mask: filled pixels are not used) and `object_id` (32SC1 truth
-// of the same stamp, for the truth ids that detection scoring uses);
-// output `landmarks` (class tree, base_link). The camera's optical frame comes from the frame
-// tree by the images' frame ("<frame>_optical"); the rectification rotation is taken as the
-// identity (exact for sim.stereo_camera's parallel rig).
+// perception.stereo_tree_detector: the inputs and output of stereo_detector.hpp (output class
+// tree).
 
 #include <opencv2/core.hpp>
 #include <optional>
 
-#include "vtb/board/component.hpp"
-#include "vtb/board/frames.hpp"
 #include "vtb/core/geometry.hpp"
+#include "vtb/perception/stereo_detector.hpp"
 #include "vtb/sensors/landmarks.hpp"
-#include "vtb/sensors/types.hpp"
 
 namespace vtb::perception {
 
@@ -51,14 +44,6 @@ struct StereoTreeDetectorOptions {
   void validate() const;
 };
 
-/// The rectified camera: focal length and principal point [px], f x baseline [px m].
-struct StereoGeometry {
-  double fx_px = 0.0;
-  double cx_px = 0.0;
-  double cy_px = 0.0;
-  double fb_px_m = 0.0;
-};
-
 struct StereoTreeStats {
   std::uint64_t images = 0;
   std::uint64_t regions = 0;      ///< regions of at least min_height_px x min_width_px pixels
@@ -77,22 +62,19 @@ struct StereoTreeStats {
                                                        const cv::Mat* object_ids = nullptr,
                                                        StereoTreeStats* stats = nullptr);
 
-class StereoTreeDetector final : public Component {
+class StereoTreeDetector final : public StereoLandmarkDetector {
  public:
   explicit StereoTreeDetector(const ComponentContext& ctx);
   void configure() override;
-  void react(TimeNs now) override;
-  [[nodiscard]] nlohmann::json report() const override;
+  [[nodiscard]] const StereoTreeDetectorOptions& options() const { return options_; }
 
  private:
+  [[nodiscard]] LandmarkObservations detect(const cv::Mat& disparity, const StereoGeometry& geometry,
+                                            const Isometry3& T_base_optical, const cv::Mat* object_ids) override;
+  [[nodiscard]] nlohmann::json detector_report() const override;
+
   StereoTreeDetectorOptions options_;
-  Input<Image>& disparity_;
-  Input<Image>& depth_;
-  Input<Image>& valid_;
-  Input<Image>& object_id_;
-  Output<LandmarkObservations>& landmarks_;
   StereoTreeStats stats_;
-  std::uint64_t without_depth_ = 0;
 };
 
 }  // namespace vtb::perception
