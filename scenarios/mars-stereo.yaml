@@ -17,6 +17,9 @@ world:
     hills: {count: 3}
     craters: {density_per_m2: 2.0e-3, min_diameter_m: 1.0, max_diameter_m: 40}
     rocks: {k: 0.06, min_diameter_m: 0.1, max_diameter_m: 3.0}
+  # One sun for the scenario: the cameras shade and cast shadows with it, the sun sensor sees it
+  # (135 deg from north, 40 deg high, as mars-traverse.yaml's sun sensor).
+  sun: {azimuth_rad: 2.356194490192345, elevation_rad: 0.6981317007977318}
 # The orbital map: rocks at least 0.5 m across (HiRISE resolves them), 0.5 m position error,
 # 10 % missed, 2 % false, 15 % size error.
 map:
@@ -51,6 +54,9 @@ components:
   - name: odometry
     type: sim.odometry
     params: {rate_hz: 20}
+  - name: sun_sensor
+    type: sim.sun_sensor
+    params: {rate_hz: 1, z_m: 1.2}
   # Image errors on each camera: shot and read noise, a slight defocus, JPEG compression as a
   # rover's downlink would have it.
   - name: left_noise

@@ -97,6 +97,7 @@ void Param<T>::set_json(const nlohmann::json& j) {
     }
     set(std::move(v));
   }
+  given_ = true;
 }
 
 template class Param<bool>;

@@ -40,6 +40,11 @@ void FlatOptions::validate() const {
 }
 
 void WorldOptions::validate() const {
+  if (sun && (!(std::abs(sun->azimuth_rad) <= 2.0 * M_PI) || !(std::abs(sun->elevation_rad) <= 0.5 * M_PI))) {
+    throw InputError(fmt::format("world.sun: azimuth_rad must lie in [-2 pi, 2 pi] and elevation_rad in [-pi/2, pi/2] "
+                                 "(got {} and {})",
+                                 sun->azimuth_rad, sun->elevation_rad));
+  }
   switch (generator) {
     case TerrainGenerator::flat: flat.validate(); break;
     case TerrainGenerator::mars: mars.validate(); break;
@@ -113,6 +118,7 @@ World World::build(const WorldOptions& config, const RandomStream& rng) {
     }
   }
   const double generate_s = watch.seconds();
+  content.sun = config.sun;
   World world(std::move(content), config.scene);
   world.summary_.generator = config.generator;
   world.summary_.generate_s = generate_s;

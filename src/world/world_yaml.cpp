@@ -321,6 +321,14 @@ WorldSection parse_world_section(const YAML::Node& section, const std::string& f
   read_forest(m.map("forest"), spec.config.forest);
   read_dem(m.map("dem"), spec.config.dem, base_dir);
   read_scene(m.map("scene"), spec.config.scene);
+  if (m.has("sun")) {
+    YamlMap sun = m.map("sun");
+    Sun value;
+    sun.get("azimuth_rad", value.azimuth_rad);
+    sun.get("elevation_rad", value.elevation_rad);
+    sun.finish();
+    spec.config.sun = value;
+  }
   if (const auto clearings = m.node("clearings")) {
     if (!clearings.IsSequence()) m.fail("clearings", "'world.clearings' must be a list of {from, to, width_m}");
     for (const auto& entry : clearings) {

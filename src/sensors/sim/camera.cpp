@@ -415,9 +415,7 @@ CameraSensor::CameraSensor(const ComponentContext& ctx, const Defaults& defaults
 
 CameraShading CameraSensor::shading() const {
   CameraShading s;
-  const double az = sun_azimuth_.value();
-  const double el = sun_elevation_.value();
-  s.sun_world = Vec3(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
+  s.sun_world = sun_direction(sun_azimuth_, sun_elevation_);
   s.shadows = shadows_.value();
   s.ambient = ambient_.value();
   s.exposure = exposure_.value();

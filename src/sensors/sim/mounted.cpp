@@ -39,6 +39,12 @@ const world::World& MountedSensor::require_world() const {
   return *w;
 }
 
+Vec3 MountedSensor::sun_direction(const Param<double>& azimuth_rad, const Param<double>& elevation_rad) const {
+  const world::World* w = world();
+  if (!azimuth_rad.given() && !elevation_rad.given() && w != nullptr && w->sun()) return w->sun()->direction();
+  return world::Sun{azimuth_rad.value(), elevation_rad.value()}.direction();
+}
+
 void MountedSensor::configure() {
   T_base_sensor_ = mount_transform(x_.value(), y_.value(), z_.value(), roll_.value(), pitch_.value(), yaw_.value());
   declare_frame(name(), kBaseLinkFrame, T_base_sensor_);

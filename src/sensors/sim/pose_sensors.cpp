@@ -39,10 +39,8 @@ SunSensor::SunSensor(const ComponentContext& ctx) : MountedSensor(ctx, 1.0, 1.0)
 
 void SunSensor::configure() {
   MountedSensor::configure();
-  const double az = azimuth_.value();
-  const double el = elevation_.value();
   // Azimuth clockwise from north (+y), so east (+x) is pi/2.
-  sun_world_ = Vec3(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
+  sun_world_ = sun_direction(azimuth_, elevation_);
   if (occlusion_.value()) (void)require_world();
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <cstring>
 #include <numbers>
 
@@ -46,8 +47,9 @@ constexpr double kAlbedo = 0.3;
 
 // Flat ground at z = 0 (albedo 0.3), 60 m x 60 m; with_wall: a rock wall in the plane y = -3,
 // x in [-5, 5], z in [0, 3] (between the ground under the camera and a sun in the south).
-std::shared_ptr<const world::World> flat_world(bool with_wall) {
+std::shared_ptr<const world::World> flat_world(bool with_wall, std::optional<world::Sun> sun = std::nullopt) {
   world::WorldContent content;
+  content.sun = sun;
   content.heightfield = world::Heightfield(-30.0, -30.0, 0.5, 0.5, 121, 121, 0.0F);
   content.materials.add(world::Material{"ground", kAlbedo, 0.3});
   if (with_wall) {
@@ -72,9 +74,9 @@ struct Rig {
 };
 
 std::unique_ptr<Rig> rig(const std::string& camera_params, bool with_wall = false,
-                         const std::string& type = "sim.camera") {
+                         const std::string& type = "sim.camera", std::optional<world::Sun> sun = std::nullopt) {
   auto r = std::make_unique<Rig>();
-  r->resources.put(flat_world(with_wall));
+  r->resources.put(flat_world(with_wall, sun));
   const std::string yaml = "seed: 1\nduration: 1\ncomponents:\n  - name: pose\n    type: test.fixed_pose\n"
                            "  - name: cam\n    type: " + type + "\n    params: {" +
                            camera_params + "}\nconnections:\n  - pose.truth -> cam.truth\n";
@@ -97,6 +99,21 @@ int expected_byte(double linear, double gamma) {
 }
 
 const std::string kDown = "width_px: 32, height_px: 24, hfov_rad: 1.0, z_m: 2.0, pitch_rad: 1.5707963267948966";
+
+TEST(Camera, TheWorldsSunLightsACameraWithoutItsOwn) {
+  // A world sun 0.7 rad high: the same bytes as the camera's own sun_elevation_rad 0.7 (and the
+  // default azimuth); the camera's own parameters win over the world's.
+  const std::string look = kDown + ", ambient: 0.1, exposure: 1.5";
+  const world::Sun low{2.356194490192345, 0.7};
+  const Image own = latest_image(*rig(look + ", sun_elevation_rad: 0.7")->board, "image");
+  const Image from_world = latest_image(*rig(look, false, "sim.camera", low)->board, "image");
+  EXPECT_EQ(own.data, from_world.data);
+  const Image default_sun = latest_image(*rig(look)->board, "image");
+  EXPECT_NE(default_sun.data, from_world.data) << "the default sun is 0.698 rad high";
+  const Image overridden = latest_image(*rig(look + ", sun_elevation_rad: 0.6981317007977318", false, "sim.camera",
+                                             low)->board, "image");
+  EXPECT_EQ(overridden.data, default_sun.data);
+}
 
 TEST(Camera, FlatGroundFollowsLambert) {
   // Sun 0.7 rad above the horizon: cos(incidence) on flat ground = sin(0.7).

@@ -302,6 +302,42 @@ connections:
   EXPECT_NEAR(sun.direction[2], c, 1e-9);
 }
 
+TEST(PoseSensors, TheWorldsSunIsTheSunSensorsWithoutItsOwn) {
+  // world.sun in the east at 45 degrees; the test pose faces 0.5 rad north of east. A second sun
+  // sensor with its own elevation sees its own sun.
+  const std::string yaml =
+      "seed: 2\nduration: 1\nworld:\n  generator: flat\n  flat: {size_x_m: 60, size_y_m: 60, resolution_m: 0.5}\n"
+      "  sun: {azimuth_rad: 1.5707963267948966, elevation_rad: 0.7853981633974483}\n"
+      "components:\n  - name: pose\n    type: test.pose\n    params: {pose: [3, 4, 0, 0.5]}\n"
+      "  - name: sun\n    type: sim.sun_sensor\n"
+      "  - name: own\n    type: sim.sun_sensor\n    params: {sun_elevation_rad: 1.2, check_occlusion: false}\n"
+      "connections:\n  - pose.truth -> sun.truth\n  - pose.truth -> own.truth\n";
+  Scenario sc = parse_scenario(yaml, "sun.yaml");
+  Resources resources;
+  apply_sections(registry(), sc, resources);
+  Board board(sc, registry(), &resources);
+  run(board);
+  const auto sun = latest<SunDirection>(board, "sun", "sun");
+  ASSERT_TRUE(sun.visible);
+  const double c = std::cos(0.25 * std::numbers::pi);
+  EXPECT_NEAR(sun.direction[0], c * std::cos(-0.5), 1e-9);
+  EXPECT_NEAR(sun.direction[1], c * std::sin(-0.5), 1e-9);
+  EXPECT_NEAR(sun.direction[2], c, 1e-9);
+  EXPECT_NEAR(latest<SunDirection>(board, "own", "sun").direction[2], std::sin(1.2), 1e-9);
+  // A sun below the nadir is an error naming world.sun.
+  Scenario bad = parse_scenario(
+      "seed: 2\nduration: 1\nworld:\n  generator: flat\n  sun: {azimuth_rad: 0, elevation_rad: 2}\n"
+      "components:\n  - name: sun\n    type: sim.sun_sensor\n",
+      "bad.yaml");
+  Resources none;
+  try {
+    apply_sections(registry(), bad, none);
+    ADD_FAILURE() << "an elevation of 2 rad was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("world.sun"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PoseSensors, SunBehindTheWallIsHidden) {
   auto r = rig(R"(    params: {pose: [12, 0, 0, 0]}
   - name: sun

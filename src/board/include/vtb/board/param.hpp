@@ -41,6 +41,8 @@ class ParamBase {
   [[nodiscard]] bool required() const { return !has_default_; }
   /// True once the scenario (or a default) gave the parameter a value.
   [[nodiscard]] bool has_value() const { return has_value_; }
+  /// True when the scenario (or --set, or a scheduled change) gave the value, not the default.
+  [[nodiscard]] bool given() const { return given_; }
   [[nodiscard]] std::optional<double> min_value() const { return min_; }
   [[nodiscard]] std::optional<double> max_value() const { return max_; }
   [[nodiscard]] const std::vector<std::string>& choices() const { return choices_; }
@@ -65,6 +67,7 @@ class ParamBase {
   bool runtime_ = false;
   bool has_default_ = false;
   bool has_value_ = false;
+  bool given_ = false;
   std::optional<double> min_;
   std::optional<double> max_;
   std::vector<std::string> choices_;

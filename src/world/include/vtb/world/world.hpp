@@ -38,6 +38,7 @@ struct WorldOptions {
   ForestOptions forest{};
   DemOptions dem{};
   SceneOptions scene{};
+  std::optional<Sun> sun;  // the scenario's one sun (world.sun); none: each sensor's own parameters
 
   /// Validates the selected generator's block and the scene config.
   void validate() const;
@@ -74,6 +75,8 @@ class World {
   [[nodiscard]] const MaterialTable& materials() const { return content_.materials; }
   [[nodiscard]] const ObjectSet& objects() const { return content_.objects; }
   [[nodiscard]] const LandmarkCatalogue& catalogue() const { return content_.catalogue; }
+  /// The scenario's sun (world.sun), when the world section gives one.
+  [[nodiscard]] const std::optional<Sun>& sun() const { return content_.sun; }
   [[nodiscard]] const Scene& scene() const { return *scene_; }
   [[nodiscard]] const WorldSummary& summary() const { return summary_; }
   /// Present for generator "dem".

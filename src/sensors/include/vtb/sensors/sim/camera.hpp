@@ -166,10 +166,11 @@ class CameraSensor : public MountedSensor {
   Param<bool>& depth_on_;
   Param<double>& sun_azimuth_ = param<double>("sun_azimuth_rad", 2.356194490192345).unit("rad")
                                     .range(-6.283185307179586, 6.283185307179586)
-                                    .doc("sun azimuth, clockwise from north (map +y), as sim.sun_sensor");
+                                    .doc("sun azimuth, clockwise from north (map +y); without it (and sun_elevation_rad) the "
+                                         "world's sun (world.sun) when there is one");
   Param<double>& sun_elevation_ = param<double>("sun_elevation_rad", 0.6981317007977318).unit("rad")
                                       .range(-1.5707963267948966, 1.5707963267948966)
-                                      .doc("sun elevation above the horizon, as sim.sun_sensor");
+                                      .doc("sun elevation above the horizon; see sun_azimuth_rad");
   Param<bool>& shadows_ = param<bool>("shadows", true).doc("cast shadows (one more ray per sunlit pixel)");
   Param<double>& ambient_ = param<double>("ambient", 0.2).range(0.0, 10.0).doc("sky light on every surface, relative to the sun");
   Param<double>& exposure_ = param<double>("exposure", 2.0).range(0.0, 1e3).doc("linear gain before the gamma");

@@ -44,6 +44,10 @@ class MountedSensor : public Component {
   [[nodiscard]] const world::World* world() const;
   /// Throws InputError unless the scenario has a world.
   [[nodiscard]] const world::World& require_world() const;
+  /// The direction towards the sun in the world frame: the world's sun (world.sun) unless the
+  /// scenario gives this sensor's own azimuth or elevation; without either, those parameters'
+  /// defaults.
+  [[nodiscard]] Vec3 sun_direction(const Param<double>& azimuth_rad, const Param<double>& elevation_rad) const;
 
   Input<Pose3DWithCovariance>& truth_ = input<Pose3DWithCovariance>(
       "truth", InputKind::kPassive, "true pose of the rover base in the world frame (connect rover.truth)", 1024);
