@@ -112,7 +112,9 @@ CLI::App* add_stereo_detect_command(CLI::App& stereo) {
   cmd->add_option("--calibration", f->calibration,
                   "stereo calibration: an OpenCV stereo .yml/.xml or EuRoC's mav0 folder; without it the pair must "
                   "be rectified and --fx-px and --baseline-m given");
-  cmd->add_option("--fx-px", f->fx_px, "focal length of a rectified pair [px] (without --calibration)");
+  cmd->add_option("--fx-px", f->fx_px,
+                  "focal length of a rectified pair [px] (without --calibration; the principal point is then the "
+                  "image centre)");
   cmd->add_option("--baseline-m", f->baseline_m, "baseline of a rectified pair [m] (without --calibration)");
   cmd->add_option("--height-m", f->height_m, "the camera's height over the ground [m]: rock heights are measured "
                                             "upwards from it")

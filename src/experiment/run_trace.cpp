@@ -77,10 +77,11 @@ std::optional<AnySample> input_sample(const Component& c, std::string_view input
   return s;
 }
 
-/// A stereo detector's snapshot: the left image (the one its disparity came from) with the
+/// A stereo detector's snapshot: the left image (the one its disparity came from, as it came in:
+/// for a distorted pair the outlines, in rectified pixels, are off by the distortion) with the
 /// detections drawn, beside the colour-mapped disparity; JPEG bytes, empty when the images are
 /// not there.
-std::vector<std::uint8_t> stereo_snapshot(const Board& board, const Component& detector, const AnySample& found) {
+std::vector<std::uint8_t> stereo_snapshot_of(const Board& board, const Component& detector, const AnySample& found) {
   const auto disparity = input_sample(detector, "disparity", found.stamp);
   if (!disparity) return {};
   const Component* stage = nullptr;
@@ -126,6 +127,16 @@ std::vector<std::uint8_t> stereo_snapshot(const Board& board, const Component& d
   std::vector<std::uint8_t> jpeg;
   cv::imencode(".jpg", both, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
   return jpeg;
+}
+
+/// The snapshot, or nothing when it cannot be made (a frame the tree does not have, an OpenCV
+/// error): a picture for people never stops a run.
+std::vector<std::uint8_t> stereo_snapshot(const Board& board, const Component& detector, const AnySample& found) {
+  try {
+    return stereo_snapshot_of(board, detector, found);
+  } catch (const std::exception&) {
+    return {};
+  }
 }
 
 /// A file written as the run goes, under its temporary name until commit, flushed now and then
@@ -515,6 +526,10 @@ RunTrace read_trace(const fs::path& file, const TraceReadOptions& options) {
       if (keep(line)) fields[std::string(f[3])].emplace_back(p.number(f[2]), p.number(f[4]));
     } else if (kind == "P") {
       p.expect_fields(f, 4);
+      // A file beside the trace, never a path elsewhere.
+      if (f[3].find('/') != std::string_view::npos || f[3].rfind("snapshot-", 0) != 0) {
+        p.fail(fmt::format("a snapshot must be a snapshot-*.jpg beside the trace, not {}", quote_excerpt(f[3])));
+      }
       trace.snapshots.push_back({std::string(f[1]), p.number(f[2]), std::string(f[3])});
     } else if (kind == "truth") {
       p.expect_fields(f, 2);

@@ -183,7 +183,8 @@ TEST(ReadTrace, ReadsEverySeriesAndThinsLongOnesEvenly) {
     text += fmt::format("S\t0\t{}\tess\t{}\n", 0.1 * i, 100 + i);
     text += fmt::format("S\t0\t{}\tspread\t{}\n", 0.1 * i, 0.5);
   }
-  text += "F\t0\t1\t1.5\t0.25\t1\t0.1\t0.09\t0\t0.09\t3\nO\t0\t1\t1\t0\tnan\nD\t0\t1\t2\t1\t0.3\ttree\nD\t0\t1\t3\t1\t0.3\trock\n";
+  text += "F\t0\t1\t1.5\t0.25\t1\t0.1\t0.09\t0\t0.09\t3\nO\t0\t1\t1\t0\tnan\nD\t0\t1\t2\t1\t0.3\ttree\nD\t0\t1\t3\t1\t0.3\trock\n"
+          "P\trocks\t1\tsnapshot-rocks-0.jpg\n";
   RunTrace full = read_trace(trace_file("full.tsv", text));
   EXPECT_DOUBLE_EQ(full.start_s, 0.5);
   EXPECT_EQ(full.truth_topic, "rover.truth");
@@ -197,6 +198,9 @@ TEST(ReadTrace, ReadsEverySeriesAndThinsLongOnesEvenly) {
   EXPECT_TRUE(std::isnan(full.odometry[0].samples[0].heading));
   EXPECT_EQ(full.detections[0].samples[1].landmark_class, "rock");
   EXPECT_EQ(full.statistics[0].fields.at("ess").size(), 25U);
+  ASSERT_EQ(full.snapshots.size(), 1U);
+  EXPECT_EQ(full.snapshots[0].component, "rocks");
+  EXPECT_EQ(full.snapshots[0].file, "snapshot-rocks-0.jpg");
 
   // 25 samples into at most 10: every third one (ceil(25 / 10)), the first included; each
   // statistics field on its own; detections cut after the first max_detections.
@@ -222,6 +226,7 @@ TEST(ReadTrace, NamesTheLineOfADamagedTrace) {
   expect_error("vtb-trace\t1\t0\nT\t1\t2\tx\t4\n", "bad.tsv:2: error: not a number: 'x'");
   expect_error("vtb-trace\t1\t0\nF\t3\t1\t1\t1\t1\t1\t1\t1\t1\t1\n", "bad.tsv:2: error: series '3' is not declared");
   expect_error("vtb-trace\t1\t0\nT\t1\t2\n", "bad.tsv:2: error: a 'T' line has 3 fields, not 5");
+  expect_error("vtb-trace\t1\t0\nP\trocks\t1\t../../etc/passwd\n", "bad.tsv:2: error: a snapshot must be");
   EXPECT_THROW((void)read_trace("/dev/zero"), InputError);
 }
 
