@@ -324,7 +324,7 @@ TEST(PoseSensors, TheWorldsSunIsTheSunSensorsWithoutItsOwn) {
   EXPECT_NEAR(sun.direction[1], c * std::sin(-0.5), 1e-9);
   EXPECT_NEAR(sun.direction[2], c, 1e-9);
   EXPECT_NEAR(latest<SunDirection>(board, "own", "sun").direction[2], std::sin(1.2), 1e-9);
-  // A sun below the nadir is an error naming world.sun.
+  // An elevation past the zenith (2 rad) is an error naming world.sun.
   Scenario bad = parse_scenario(
       "seed: 2\nduration: 1\nworld:\n  generator: flat\n  sun: {azimuth_rad: 0, elevation_rad: 2}\n"
       "components:\n  - name: sun\n    type: sim.sun_sensor\n",
