@@ -37,6 +37,7 @@
 #include "vtb/perception/stereo_rock_detector.hpp"
 #include "vtb/perception/stereo_tree_detector.hpp"
 #include "vtb/sensors/sim/camera.hpp"
+#include "vtb/sensors/sim/mounted.hpp"
 #include "vtb/world/world.hpp"
 
 namespace {
@@ -161,9 +162,7 @@ void BM_StereoRectify(benchmark::State& state) {
 /// The rectified left camera's optical frame in base_link (the mast's pitch; base_link on the
 /// terrain under it, facing the camera's way).
 Isometry3 T_base_optical() {
-  Isometry3 level = Isometry3::Identity();
-  level.linear() << 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0;
-  return Isometry3(Eigen::Translation3d(0.0, 0.0, 1.5)) * Eigen::AngleAxisd(0.3, Vec3::UnitY()) * level;
+  return sim::mount_transform(0.0, 0.0, 1.5, 0.0, 0.3, 0.0) * sim::CameraSensor::T_sensor_optical();
 }
 
 perception::StereoGeometry geometry() {

@@ -20,6 +20,8 @@
 #include "vtb/perception/stereo_disparity.hpp"
 #include "vtb/perception/stereo_rock_detector.hpp"
 #include "vtb/perception/stereo_tree_detector.hpp"
+#include "vtb/sensors/sim/camera.hpp"
+#include "vtb/sensors/sim/mounted.hpp"
 
 namespace vtb::app {
 
@@ -91,16 +93,6 @@ void write_png(const std::string& path, const cv::Mat& image, const std::string&
   write_output_file(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), flag);
 }
 
-/// The optical frame of a camera `height_m` over the ground, pitched down by `pitch_rad`, in base_link.
-Isometry3 camera_optical(double height_m, double pitch_rad) {
-  Isometry3 level = Isometry3::Identity();
-  level.linear() << 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0;
-  Isometry3 T = Isometry3::Identity();
-  T.translation() = Vec3(0.0, 0.0, height_m);
-  T.linear() = Eigen::AngleAxisd(pitch_rad, Vec3::UnitY()).toRotationMatrix();
-  return T * level;
-}
-
 CLI::App* add_stereo_detect_command(CLI::App& stereo) {
   auto f = std::make_shared<StereoFlags>();
   CLI::App* cmd = stereo.add_subcommand(
@@ -147,7 +139,8 @@ CLI::App* add_stereo_detect_command(CLI::App& stereo) {
     cv::Mat measured = d.clone();
     measured.setTo(std::numeric_limits<float>::quiet_NaN(), m.result.disparity.valid == 0);
     perception::StereoGeometry g{f->fx_px, 0.5 * (d.cols - 1), 0.5 * (d.rows - 1), f->fx_px * f->baseline_m};
-    Isometry3 T = camera_optical(f->height_m, f->pitch_rad);
+    // The camera's optical frame in base_link: a mount at that height and pitch.
+    Isometry3 T = sim::mount_transform(0.0, 0.0, f->height_m, 0.0, f->pitch_rad, 0.0) * sim::CameraSensor::T_sensor_optical();
     if (const auto& rect = stage.rectifier()) {
       g = {rect->focal_px(), rect->cx_px(), rect->cy_px(), rect->focal_px() * rect->baseline_m()};
       // The rectified camera is the raw left one turned by R1.
@@ -174,29 +167,23 @@ CLI::App* add_stereo_detect_command(CLI::App& stereo) {
       canvas = m.result.left.clone();
     }
     nlohmann::json detections = nlohmann::json::array();
-    const int thickness = std::max(2, canvas.cols / 320);  // still visible when the image is scaled down
-    const double font = 0.4 * thickness / 2.0;
+    std::vector<LandmarkObservation> drawn;
+    std::vector<cv::RotatedRect> outlines;
     for (const perception::StereoRock& r : rocks) {
-      cv::ellipse(canvas, r.ellipse, cv::Scalar(0, 140, 255), thickness, cv::LINE_AA);
-      const double range = std::hypot(r.landmark.x_m, r.landmark.y_m);
-      cv::putText(canvas, fmt::format("{:.2f} m", r.landmark.diameter_m),
-                  cv::Point(static_cast<int>(r.ellipse.center.x), static_cast<int>(r.ellipse.center.y)),
-                  cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(0, 220, 255), std::max(1, thickness / 2), cv::LINE_AA);
+      drawn.push_back(r.landmark);
+      outlines.push_back(r.ellipse);
       detections.push_back({{"class", "rock"}, {"x_m", r.landmark.x_m}, {"y_m", r.landmark.y_m},
-                            {"range_m", range}, {"diameter_m", r.landmark.diameter_m},
+                            {"range_m", std::hypot(r.landmark.x_m, r.landmark.y_m)}, {"diameter_m", r.landmark.diameter_m},
                             {"u_px", r.ellipse.center.x}, {"v_px", r.ellipse.center.y}});
     }
     const Isometry3 T_optical_base = T.inverse();
     for (const LandmarkObservation& t : trees.landmarks) {
+      drawn.push_back(t);
       const Vec3 p = T_optical_base * Vec3(t.x_m, t.y_m, 0.0);
-      if (!(p.z() > 0.0)) continue;
-      const double u = g.cx_px + g.fx_px * p.x() / p.z();
-      const double half = 0.5 * g.fx_px * t.diameter_m / p.z();
-      cv::rectangle(canvas, cv::Point(static_cast<int>(u - half), 0), cv::Point(static_cast<int>(u + half), canvas.rows - 1),
-                    cv::Scalar(60, 220, 60), thickness, cv::LINE_AA);
       detections.push_back({{"class", "tree"}, {"x_m", t.x_m}, {"y_m", t.y_m}, {"range_m", t.range_m},
-                            {"diameter_m", t.diameter_m}, {"u_px", u}});
+                            {"diameter_m", t.diameter_m}, {"u_px", g.cx_px + g.fx_px * p.x() / p.z()}});
     }
+    perception::draw_stereo_detections(canvas, drawn, outlines, g, T);
     write_png(f->out, canvas, "-o");
     if (!f->view.empty()) {
       const double max_d = stage.options().min_disparity_px + stage.options().num_disparities;

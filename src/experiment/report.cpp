@@ -426,7 +426,7 @@ std::string render_report(const ReportInputs& in) {
 
   if (!in.stereo.empty()) {
     html += "<h2>Stereo detections</h2><p class=\"note\">The left image with the detections (orange: rocks, their "
-            "ellipses; green: trees, circles of their diameter) beside the disparity (turbo; darker: filled, black: "
+            "ellipses; green: trees, bands of their width) beside the disparity (turbo; darker: filled, black: "
             "none).</p>";
     for (const ReportPicture& p : in.stereo) {
       html += fmt::format("<figure><img style=\"max-width:100%\" alt=\"{0}\" src=\"data:image/jpeg;base64,{1}\">"

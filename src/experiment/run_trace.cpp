@@ -104,24 +104,11 @@ std::vector<std::uint8_t> stereo_snapshot_of(const Board& board, const Component
                            : cv::Mat(dm.size(), CV_8U, cv::Scalar(255));
   cv::Mat canvas;
   cv::cvtColor(image_view(l), canvas, l.encoding == "mono8" ? cv::COLOR_GRAY2BGR : cv::COLOR_RGB2BGR);
-  // Rocks: their ellipses; landmarks without an outline (trees): a circle of their diameter at
-  // their place on the base plane, a quarter diameter up.
   const auto& landmarks = static_cast<const LandmarkObservations*>(found.payload.get())->landmarks;
   const auto& outlines = dynamic_cast<const perception::StereoLandmarkDetector&>(detector).last_outlines();
-  const Isometry3 T_optical_base = board.frames().lookup(optical_frame(disparity->frame.name()), kBaseLinkFrame);
-  for (std::size_t i = 0; i < landmarks.size(); ++i) {
-    const LandmarkObservation& o = landmarks[i];
-    const cv::Scalar colour = o.landmark_class == "tree" ? cv::Scalar(60, 220, 60) : cv::Scalar(0, 140, 255);
-    if (outlines.size() == landmarks.size()) {
-      cv::ellipse(canvas, outlines[i], colour, 2, cv::LINE_AA);
-      continue;
-    }
-    const Vec3 p = T_optical_base * Vec3(o.x_m, o.y_m, 0.25 * o.diameter_m);
-    if (!(p.z() > 0.1) || !std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
-    const cv::Point centre(static_cast<int>(d.cx_px + d.fx_px * p.x() / p.z()), static_cast<int>(d.cy_px + d.fy_px * p.y() / p.z()));
-    const int radius = std::max(3, static_cast<int>(0.5 * d.fx_px * o.diameter_m / p.z()));
-    cv::circle(canvas, centre, radius, colour, 2, cv::LINE_AA);
-  }
+  const Isometry3 T_base_optical = board.frames().lookup(kBaseLinkFrame, optical_frame(disparity->frame.name()));
+  perception::draw_stereo_detections(canvas, landmarks, outlines, perception::StereoGeometry{d.fx_px, d.cx_px, d.cy_px, 0.0},
+                                     T_base_optical);
   cv::Mat both;
   cv::hconcat(canvas, perception::disparity_view(dm, vm, 1e4), both);
   std::vector<std::uint8_t> jpeg;

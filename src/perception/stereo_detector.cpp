@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include "vtb/sensors/image_mat.hpp"
 
@@ -39,6 +40,32 @@ std::optional<LandmarkObservation> observe_behind_surface(const std::string& lan
 
 double diameter_from_silhouette(double width_px, double z_m, double fx_px) {
   return 2.0 * width_px * z_m / std::max(2.0 * fx_px - width_px, 1.0);
+}
+
+void draw_stereo_detections(cv::Mat& bgr, const std::vector<LandmarkObservation>& landmarks,
+                            const std::vector<cv::RotatedRect>& outlines, const StereoGeometry& g,
+                            const Isometry3& T_base_optical) {
+  const int thickness = std::max(2, bgr.cols / 320);
+  const double font = 0.2 * thickness;
+  const Isometry3 T_optical_base = T_base_optical.inverse();
+  for (std::size_t i = 0; i < landmarks.size(); ++i) {
+    const LandmarkObservation& l = landmarks[i];
+    cv::Point label;
+    if (i < outlines.size()) {
+      cv::ellipse(bgr, outlines[i], cv::Scalar(0, 140, 255), thickness, cv::LINE_AA);
+      label = cv::Point(static_cast<int>(outlines[i].center.x), static_cast<int>(outlines[i].center.y));
+    } else {
+      const Vec3 p = T_optical_base * Vec3(l.x_m, l.y_m, 0.0);
+      if (!(p.z() > 0.0) || !std::isfinite(p.x())) continue;
+      const double u = g.cx_px + g.fx_px * p.x() / p.z();
+      const double half = 0.5 * g.fx_px * l.diameter_m / p.z();
+      cv::rectangle(bgr, cv::Point(static_cast<int>(u - half), 0), cv::Point(static_cast<int>(u + half), bgr.rows - 1),
+                    cv::Scalar(60, 220, 60), thickness, cv::LINE_AA);
+      label = cv::Point(static_cast<int>(u), bgr.rows / 2);
+    }
+    cv::putText(bgr, fmt::format("{:.2f} m", l.diameter_m), label, cv::FONT_HERSHEY_SIMPLEX, font,
+                cv::Scalar(0, 220, 255), std::max(1, thickness / 2), cv::LINE_AA);
+  }
 }
 
 StereoLandmarkDetector::StereoLandmarkDetector(const ComponentContext& ctx, const std::string& landmarks_doc)

@@ -57,6 +57,14 @@ struct StereoSigmas {
                                                                         const Isometry3& T_base_optical,
                                                                         const StereoSigmas& sigmas);
 
+/// Draws landmarks of one disparity image on a BGR picture of the rectified left camera, for
+/// people: landmark i with an outline (outlines[i], rock ellipses) as that outline in orange, one
+/// without (trees) as a green band of its width at its column; each labelled with its diameter.
+/// Lines grow with the picture (2 px up to 640 px wide), so they stay visible when it is scaled.
+void draw_stereo_detections(cv::Mat& bgr, const std::vector<LandmarkObservation>& landmarks,
+                            const std::vector<cv::RotatedRect>& outlines, const StereoGeometry& geometry,
+                            const Isometry3& T_base_optical);
+
 /// The median of `v` (the upper one of an even count), reordering it. `v` must not be empty.
 template <class T>
 [[nodiscard]] T median_in_place(std::vector<T>& v) {
