@@ -6,6 +6,7 @@
 #include "vtb/errors/scan_models.hpp"
 #include "vtb/errors/sensor_models.hpp"
 #include "vtb/errors/timing.hpp"
+#include "vtb/errors/tof_models.hpp"
 
 namespace vtb::errors {
 
@@ -75,7 +76,28 @@ void register_error_models(Registry& r) {
                                 "Dead (black) and hot (white) pixels at places fixed for the run.");
   r.add_component<Jpeg>("error.jpeg", ComponentKind::kErrorModel,
                         "JPEG compression artefacts: the image encoded and decoded at a quality.");
+  r.add_component<TofMultipath>(
+      "error.tof_multipath", ComponentKind::kErrorModel,
+      "Time-of-flight multipath: light that reaches a surface by way of another surface the camera sees (one bounce, "
+      "Lambertian, albedo from the amplitude) adds its longer path's phasor; distances grow near concave corners.");
+  r.add_component<TofFlyingPixels>(
+      "error.tof_flying_pixels", ComponentKind::kErrorModel,
+      "Time-of-flight flying pixels: each pixel gathers a fraction of its neighbours' light (phasors added), so at a "
+      "depth edge it measures a distance between foreground and background.");
+  r.add_component<TofSaturation>(
+      "error.tof_saturation", ComponentKind::kErrorModel,
+      "Time-of-flight saturation: a pixel whose fullest phase sample (signal plus sunlight, less background "
+      "suppression) exceeds the full well gives no distance.");
+  r.add_component<TofNoise>(
+      "error.tof_noise", ComponentKind::kErrorModel,
+      "Time-of-flight noise: the four phase samples with shot and read noise, so the distance noise grows as the "
+      "amplitude falls and the background light rises; pixels below an amplitude threshold give no distance.");
+  r.add_component<TofWrapAround>(
+      "error.tof_wrap_around", ComponentKind::kErrorModel,
+      "Time-of-flight wrap-around: distances beyond the unambiguous range c / (2 f) of the modulation come back as "
+      "distance modulo that range.");
   add_timing<Image>(r, "image");
+  add_timing<TofFrame>(r, "tof");
   add_timing<LaserScan>(r, "laser_scan");
   add_timing<Odometry>(r, "odometry");
   add_timing<ImuSample>(r, "imu");

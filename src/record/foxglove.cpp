@@ -29,6 +29,7 @@ constexpr std::string_view kViewSuffix = "/foxglove";
 constexpr std::string_view kTransformsSuffix = "/foxglove/transforms";
 constexpr std::string_view kLocationSuffix = "/foxglove/location";
 constexpr std::string_view kCalibrationSuffix = "/foxglove/calibration";
+constexpr std::string_view kAmplitudeSuffix = "/foxglove/amplitude";
 
 json timestamp(TimeNs t) {
   const TimeNs sec = t >= 0 ? t / kNsPerSecond : -((-t + kNsPerSecond - 1) / kNsPerSecond);
@@ -280,9 +281,15 @@ FoxgloveView location_view(const FoxgloveOptions& options, const std::string& an
 
 const json kBase64 = json{{"type", "string"}, {"contentEncoding", "base64"}};
 
-/// foxglove.RawImage of a vtb.Image (the pixels as they are).
-FoxgloveView raw_image_view() {
-  return FoxgloveView{std::string(kViewSuffix), "foxglove.RawImage",
+/// The image a view shows of a sample: the sample's vtb.Image, or one of a vtb.TofFrame's.
+using ImageOf = const Image& (*)(const AnySample&);
+const Image& the_image(const AnySample& s) { return *static_cast<const Image*>(s.payload.get()); }
+const Image& tof_distance(const AnySample& s) { return static_cast<const TofFrame*>(s.payload.get())->distance; }
+const Image& tof_amplitude(const AnySample& s) { return static_cast<const TofFrame*>(s.payload.get())->amplitude; }
+
+/// foxglove.RawImage of an image (the pixels as they are).
+FoxgloveView raw_image_view(std::string suffix = std::string(kViewSuffix), ImageOf image_of = the_image) {
+  return FoxgloveView{std::move(suffix), "foxglove.RawImage",
                       titled("foxglove.RawImage", {{"timestamp", kTime},
                                                    {"frame_id", {{"type", "string"}}},
                                                    {"width", {{"type", "integer"}}},
@@ -290,8 +297,8 @@ FoxgloveView raw_image_view() {
                                                    {"encoding", {{"type", "string"}}},
                                                    {"step", {{"type", "integer"}}},
                                                    {"data", kBase64}}),
-                      [](const AnySample& s) {
-                        const auto& image = *static_cast<const Image*>(s.payload.get());
+                      [image_of](const AnySample& s) {
+                        const Image& image = image_of(s);
                         return json{{"timestamp", timestamp(s.stamp)}, {"frame_id", optical_frame(s.frame.name())},
                                     {"width", image.width},            {"height", image.height},
                                     {"encoding", image.encoding},      {"step", image.step},
@@ -329,7 +336,7 @@ FoxgloveView compressed_image_view(ImageViewFormat format, int jpeg_quality) {
 
 /// foxglove.CameraCalibration of an image's pinhole: "plumb_bob" with the image's distortion
 /// coefficients (zero for an ideal pinhole), K from its intrinsics, R = I, P = [K | 0].
-FoxgloveView calibration_view() {
+FoxgloveView calibration_view(ImageOf image_of = the_image) {
   return FoxgloveView{
       std::string(kCalibrationSuffix), "foxglove.CameraCalibration",
       titled("foxglove.CameraCalibration", {{"timestamp", kTime},
@@ -341,8 +348,8 @@ FoxgloveView calibration_view() {
                                             {"K", kNumbers},
                                             {"R", kNumbers},
                                             {"P", kNumbers}}),
-      [](const AnySample& s) {
-        const auto& image = *static_cast<const Image*>(s.payload.get());
+      [image_of](const AnySample& s) {
+        const Image& image = image_of(s);
         const double fx = image.fx_px, fy = image.fy_px, cx = image.cx_px, cy = image.cy_px;
         return json{{"timestamp", timestamp(s.stamp)},
                     {"frame_id", optical_frame(s.frame.name())},
@@ -387,6 +394,11 @@ std::vector<FoxgloveView> foxglove_views(const AnySample& first, const TopicFram
     if (options.images == ImageViewFormat::kRaw || !compressible) views.push_back(raw_image_view());
     else views.push_back(compressed_image_view(options.images, options.jpeg_quality));
     views.push_back(calibration_view());
+  }
+  if (first.type == &payload_type<TofFrame>()) {
+    views.push_back(raw_image_view(std::string(kViewSuffix), tof_distance));
+    views.push_back(raw_image_view(std::string(kAmplitudeSuffix), tof_amplitude));
+    views.push_back(calibration_view(tof_distance));
   }
   return views;
 }

@@ -1,5 +1,5 @@
 vtb_module(sensors
-  SOURCES types.cpp landmarks.cpp filter_statistics.cpp sim/mounted.cpp sim/laser.cpp sim/motion.cpp sim/pose_sensors.cpp sim/camera.cpp sim/stereo_camera.cpp
+  SOURCES types.cpp landmarks.cpp filter_statistics.cpp sim/mounted.cpp sim/laser.cpp sim/motion.cpp sim/pose_sensors.cpp sim/camera.cpp sim/stereo_camera.cpp sim/tof_camera.cpp
   DEPS vtb::board vtb::world vtb::robot
   PRIVATE_DEPS fmt::fmt TBB::tbb)
 

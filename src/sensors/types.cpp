@@ -370,8 +370,64 @@ json PayloadTraits<Image>::schema() {
       {"width", "height", "encoding", "step", "fx_px", "fy_px", "cx_px", "cy_px", "data"}, "vtb.Image");
 }
 
+void TofFrame::validate() const {
+  for (const Image* image : {&distance, &amplitude, &intensity}) {
+    image->validate();
+    if (image->encoding != "32FC1") {
+      throw InputError(fmt::format("TofFrame: its images must be 32FC1 (got '{}')", image->encoding));
+    }
+    if (image->width != distance.width || image->height != distance.height) {
+      throw InputError(fmt::format("TofFrame: its images must have one size (distance {}x{}, another {}x{})",
+                                   distance.width, distance.height, image->width, image->height));
+    }
+  }
+  if (!(modulation_hz > 0.0) || !std::isfinite(modulation_hz)) {
+    throw InputError(fmt::format("TofFrame: modulation_hz must be positive (got {})", modulation_hz));
+  }
+  if (!(emitter_electrons >= 0.0) || !std::isfinite(emitter_electrons)) {
+    throw InputError(fmt::format("TofFrame: emitter_electrons must be zero or positive (got {})", emitter_electrons));
+  }
+}
+
+double TofFrame::unambiguous_range_m() const { return 299792458.0 / (2.0 * modulation_hz); }
+
+json PayloadTraits<TofFrame>::to_json(const TofFrame& v) {
+  return json{{"distance", PayloadTraits<Image>::to_json(v.distance)},
+              {"amplitude", PayloadTraits<Image>::to_json(v.amplitude)},
+              {"intensity", PayloadTraits<Image>::to_json(v.intensity)},
+              {"modulation_hz", v.modulation_hz},
+              {"emitter_electrons", v.emitter_electrons}};
+}
+
+TofFrame PayloadTraits<TofFrame>::from_json(const json& j) {
+  if (!j.is_object()) throw InputError("TofFrame must be a JSON object");
+  TofFrame f;
+  f.distance = PayloadTraits<Image>::from_json(json_member(j, "distance"));
+  f.amplitude = PayloadTraits<Image>::from_json(json_member(j, "amplitude"));
+  f.intensity = PayloadTraits<Image>::from_json(json_member(j, "intensity"));
+  f.modulation_hz = json_number(j, "modulation_hz");
+  f.emitter_electrons = json_number(j, "emitter_electrons");
+  f.validate();
+  return f;
+}
+
+json PayloadTraits<TofFrame>::schema() {
+  json image = PayloadTraits<Image>::schema();
+  image.erase("$schema");
+  image.erase("title");
+  return json_schema::object(
+      {{"distance", image},
+       {"amplitude", image},
+       {"intensity", image},
+       {"modulation_hz", json_schema::number("modulation frequency, Hz (unambiguous range c / (2 f))")},
+       {"emitter_electrons", json_schema::number("amplitude of a white Lambertian surface at 1 m facing the camera, "
+                                                 "photo-electrons")}},
+      {"distance", "amplitude", "intensity", "modulation_hz", "emitter_electrons"}, "vtb.TofFrame");
+}
+
 void register_sensor_types(Registry& registry) {
   registry.add_payload<Image>();
+  registry.add_payload<TofFrame>();
   registry.add_payload<LaserScan>();
   registry.add_payload<Odometry>();
   registry.add_payload<ImuSample>();

@@ -130,6 +130,8 @@ inline const Registry& registry() {
     reg.add_component<Sink<Scalar>>("test.scalar_sink", ComponentKind::kUtility, "");
     reg.add_component<Source<Image>>("test.image_source", ComponentKind::kUtility, "");
     reg.add_component<Sink<Image>>("test.image_sink", ComponentKind::kUtility, "");
+    reg.add_component<Source<TofFrame>>("test.tof_source", ComponentKind::kUtility, "");
+    reg.add_component<Sink<TofFrame>>("test.tof_sink", ComponentKind::kUtility, "");
     return reg;
   }();
   return r;

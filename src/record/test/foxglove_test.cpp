@@ -293,6 +293,31 @@ TEST(FoxgloveViews, ImageGivesRawImageInTheOpticalFrame) {
   EXPECT_EQ(c["P"], json::array({6.0, 0.0, 3.5, 0.0, 0.0, 6.0, 1.5, 0.0, 0.0, 0.0, 1.0, 0.0}));
 }
 
+TEST(FoxgloveViews, TofFrameGivesItsDistanceAndAmplitudeAsRawImages) {
+  TofFrame f;
+  f.distance = test_image("32FC1");
+  f.amplitude = test_image("32FC1");
+  f.amplitude.data[0] = 7;
+  f.intensity = test_image("32FC1");
+  f.emitter_electrons = 1e4;
+  const auto first = AnySample::from(make_sample(1'000'000'000, Frame("tof"), f));
+  FoxgloveOptions png;  // a ToF frame's images are floats: raw whatever the camera views are
+  png.images = ImageViewFormat::kPng;
+  const auto views = foxglove_views(first, TopicFrames{}, png);
+  ASSERT_EQ(views.size(), 3U);
+  EXPECT_EQ(views[0].topic_suffix, "/foxglove");
+  EXPECT_EQ(views[0].schema_name, "foxglove.RawImage");
+  EXPECT_EQ(views[1].topic_suffix, "/foxglove/amplitude");
+  EXPECT_EQ(views[1].schema_name, "foxglove.RawImage");
+  EXPECT_EQ(views[2].topic_suffix, "/foxglove/calibration");
+  const nlohmann::json d = views[0].convert(first);
+  EXPECT_EQ(d["frame_id"], "tof_optical");
+  EXPECT_EQ(d["encoding"], "32FC1");
+  EXPECT_EQ(decode_base64_json(d["data"]), f.distance.data);
+  EXPECT_EQ(decode_base64_json(views[1].convert(first)["data"]), f.amplitude.data);
+  EXPECT_EQ(views[2].convert(first)["width"], f.distance.width);
+}
+
 TEST(FoxgloveViews, ImageGivesCompressedImageWhenAskedFor) {
   FoxgloveOptions png;
   png.images = ImageViewFormat::kPng;

@@ -241,22 +241,145 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
   return render(scene, T_world_sensor, shading, Parts{with_depth, false});
 }
 
+/// What every pixel's ray shares: the scene, the pose and the sun.
+struct Tracing {
+  const world::Scene& scene;
+  Mat3 R;          ///< sensor -> world
+  Vec3 origin;     ///< world
+  Vec3 sun;        ///< unit, world
+  bool shadows;
+  float tnear;
+  float tfar;
+  std::uint32_t width;
+  const std::vector<float>& dir;  ///< per pixel: unit direction in the sensor frame
+};
+
+namespace {
+
+/// Traces the rows [v0, v1) of an image and hands each pixel to `shade(i, hit, direct)`: i the
+/// pixel's index (v * width + u), hit its surface (null: nothing within [near, far]), direct the
+/// cosine of the sun on the surface (0 when the sun is behind it or, with shadows, blocked).
+/// Rays go in 8 x 8 tiles, Morton order inside a tile: consecutive rays (Embree's packets) are
+/// neighbours in both directions, which makes the coherent stream faster than row order. Scratch
+/// buffers are kept per thread (fresh megabyte buffers per task cost page faults); every entry
+/// that is read is written first, so nothing carries over between tasks. Returns the hits.
+template <class Shade>
+std::uint64_t trace_rows(const Tracing& t, std::uint32_t v0, std::uint32_t v1, Shade&& shade) {
+  thread_local Scratch scratch;
+  std::vector<std::uint32_t>& pix = scratch.pix;
+  pix.clear();
+  for (std::uint32_t u0 = 0; u0 < t.width; u0 += 8) {
+    for (std::uint32_t m = 0; m < 64; ++m) {
+      const std::uint32_t du = (m & 1U) | ((m >> 1U) & 2U) | ((m >> 2U) & 4U);
+      const std::uint32_t dv = ((m >> 1U) & 1U) | ((m >> 2U) & 2U) | ((m >> 3U) & 4U);
+      if (u0 + du < t.width && v0 + dv < v1) pix.push_back((v0 + dv) * t.width + u0 + du);
+    }
+  }
+  const std::size_t n = pix.size();
+  std::vector<RTCRayHit>& rayhits = scratch.rayhits;
+  rayhits.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = pix[k];
+    const Vec3 d = t.R * Vec3(t.dir[3 * i], t.dir[3 * i + 1], t.dir[3 * i + 2]);
+    rayhits[k].ray = make_ray(t.origin, d, t.tnear, t.tfar);
+    rayhits[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rayhits[k].hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rayhits[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCScene raw = t.scene.raw();
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect1M(raw, &context, rayhits.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
+
+  // Direct light needs the sun above the surface; shadow rays for those pixels.
+  std::vector<world::Hit>& hits = scratch.hits;
+  hits.resize(n);
+  std::vector<double>& direct = scratch.direct;
+  direct.assign(n, 0.0);
+  std::vector<RTCRay>& shadow = scratch.shadow;
+  shadow.clear();
+  std::vector<std::uint32_t>& shadow_of = scratch.shadow_of;
+  shadow_of.clear();
+  std::uint64_t hit_count = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (rayhits[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+    ++hit_count;
+    t.scene.resolve(rayhits[k], hits[k]);
+    const double cos_sun = hits[k].normal.dot(t.sun);
+    if (cos_sun <= 0.0) continue;
+    direct[k] = cos_sun;
+    if (t.shadows) {
+      // Start a little off the surface, along the normal, against self-intersection.
+      const Vec3 p = hits[k].point + 1e-3 * std::max(1.0, hits[k].range_m * 1e-3) * hits[k].normal;
+      shadow.push_back(make_ray(p, t.sun, 0.0F, std::numeric_limits<float>::infinity()));
+      shadow_of.push_back(static_cast<std::uint32_t>(k));
+    }
+  }
+  if (!shadow.empty()) {
+    RTCIntersectContext shadow_context;
+    rtcInitIntersectContext(&shadow_context);
+    shadow_context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // parallel rays from neighbouring points
+    rtcOccluded1M(raw, &shadow_context, shadow.data(), static_cast<unsigned>(shadow.size()), sizeof(RTCRay));
+    for (std::size_t s = 0; s < shadow.size(); ++s) {
+      // Embree marks an occluded ray by setting tfar to -inf.
+      if (shadow[s].tfar < 0.0F) direct[shadow_of[s]] = 0.0;
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const bool hit = rayhits[k].hit.geomID != RTC_INVALID_GEOMETRY_ID;
+    shade(static_cast<std::size_t>(pix[k]), hit ? &hits[k] : nullptr, direct[k]);
+  }
+  return hit_count;
+}
+
+/// Row blocks of `rows_per_task` rows on oneTBB workers; the hits summed in block order.
+template <class Rows>
+std::uint64_t for_row_blocks(std::uint32_t height, std::uint32_t rows_per_task, Rows&& rows) {
+  const std::uint32_t tasks = (height + rows_per_task - 1) / rows_per_task;
+  std::vector<std::uint64_t> task_hits(tasks, 0);
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, tasks, 1), [&](const tbb::blocked_range<std::uint32_t>& r) {
+    for (std::uint32_t t = r.begin(); t < r.end(); ++t) {
+      task_hits[t] = rows(t * rows_per_task, std::min(height, (t + 1) * rows_per_task));
+    }
+  });
+  std::uint64_t hits = 0;
+  for (std::uint64_t h : task_hits) hits += h;
+  return hits;
+}
+
+}  // namespace
+
+Tracing CameraRenderer::trace_setup(const world::Scene& scene, const Isometry3& T_world_sensor, const Vec3& sun,
+                                    bool shadows) const {
+  return Tracing{scene,
+                 T_world_sensor.linear(),
+                 T_world_sensor.translation(),
+                 sun.normalized(),
+                 shadows,
+                 static_cast<float>(near_m_),
+                 static_cast<float>(far_m_),
+                 width_,
+                 dir_};
+}
+
+Image CameraRenderer::blank(const char* encoding) const {
+  Image image = Image::make(width_, height_, encoding);
+  image.fx_px = intrinsics_.fx_px;
+  image.fy_px = intrinsics_.fy_px;
+  image.cx_px = intrinsics_.cx_px;
+  image.cy_px = intrinsics_.cy_px;
+  if (intrinsics_.distorted()) image.distortion.assign(intrinsics_.distortion.begin(), intrinsics_.distortion.end());
+  return image;
+}
+
 CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Isometry3& T_world_sensor,
                                              const CameraShading& shading, Parts parts) const {
   const bool with_depth = parts.depth;
-  auto make = [this](const char* encoding) {
-    Image image = Image::make(width_, height_, encoding);
-    image.fx_px = intrinsics_.fx_px;
-    image.fy_px = intrinsics_.fy_px;
-    image.cx_px = intrinsics_.cx_px;
-    image.cy_px = intrinsics_.cy_px;
-    if (intrinsics_.distorted()) image.distortion.assign(intrinsics_.distortion.begin(), intrinsics_.distortion.end());
-    return image;
-  };
   Frame frame;
-  frame.image = make(encoding_.c_str());
-  if (with_depth) frame.depth = make("32FC1");
-  if (parts.object_id) frame.object_id = make("32SC1");
+  frame.image = blank(encoding_.c_str());
+  if (with_depth) frame.depth = blank("32FC1");
+  if (parts.object_id) frame.object_id = blank("32SC1");
   std::uint8_t* ids = parts.object_id ? frame.object_id->data.data() : nullptr;
   const bool mono = encoding_ == "mono8";
   const ByteEncoder to_byte(shading.gamma);
@@ -268,128 +391,85 @@ CameraRenderer::Frame CameraRenderer::render(const world::Scene& scene, const Is
     sky_bytes[static_cast<std::size_t>(c)] = to_byte(sky_linear[static_cast<std::size_t>(c)]);
   }
   const std::uint8_t sky_mono = to_byte(luminance(sky_linear));
-  const Mat3 R = T_world_sensor.linear();
-  const Vec3 origin = T_world_sensor.translation();
-  const Vec3 sun = shading.sun_world.normalized();
-  RTCScene raw = scene.raw();
-  const float tfar = static_cast<float>(far_m_);
-  const float tnear = static_cast<float>(near_m_);
+  const Tracing tracing = trace_setup(scene, T_world_sensor, shading.sun_world, shading.shadows);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::uint8_t* pixels = frame.image.data.data();
   std::uint8_t* depth = with_depth ? frame.depth->data.data() : nullptr;
   const std::uint32_t bpp = mono ? 1U : 3U;
 
-  auto rows = [&](std::uint32_t v0, std::uint32_t v1) -> std::uint64_t {
-    // Rays in 8 x 8 tiles, Morton order inside a tile: consecutive rays (Embree's packets) are
-    // neighbours in both directions, which makes the coherent stream faster than row order.
-    // Scratch buffers are kept per thread (fresh megabyte buffers per task cost page faults);
-    // every entry that is read is written first, so nothing carries over between tasks.
-    thread_local Scratch scratch;
-    std::vector<std::uint32_t>& pix = scratch.pix;
-    pix.clear();
-    for (std::uint32_t u0 = 0; u0 < width_; u0 += 8) {
-      for (std::uint32_t m = 0; m < 64; ++m) {
-        const std::uint32_t du = (m & 1U) | ((m >> 1U) & 2U) | ((m >> 2U) & 4U);
-        const std::uint32_t dv = ((m >> 1U) & 1U) | ((m >> 2U) & 2U) | ((m >> 3U) & 4U);
-        if (u0 + du < width_ && v0 + dv < v1) pix.push_back((v0 + dv) * width_ + u0 + du);
-      }
-    }
-    const std::size_t n = pix.size();
-    std::vector<RTCRayHit>& rayhits = scratch.rayhits;
-    rayhits.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t i = pix[k];
-      const Vec3 d = R * Vec3(dir_[3 * i], dir_[3 * i + 1], dir_[3 * i + 2]);
-      rayhits[k].ray = make_ray(origin, d, tnear, tfar);
-      rayhits[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rayhits[k].hit.primID = RTC_INVALID_GEOMETRY_ID;
-      rayhits[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    }
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcIntersect1M(raw, &context, rayhits.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
-
-    // Shade: direct light needs the sun above the surface; shadow rays for those pixels.
-    std::vector<world::Hit>& hits = scratch.hits;
-    hits.resize(n);
-    std::vector<double>& direct = scratch.direct;
-    direct.assign(n, 0.0);
-    std::vector<RTCRay>& shadow = scratch.shadow;
-    shadow.clear();
-    std::vector<std::uint32_t>& shadow_of = scratch.shadow_of;
-    shadow_of.clear();
-    std::uint64_t hit_count = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (rayhits[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-      ++hit_count;
-      scene.resolve(rayhits[k], hits[k]);
-      const double cos_sun = hits[k].normal.dot(sun);
-      if (cos_sun <= 0.0) continue;
-      direct[k] = cos_sun;
-      if (shading.shadows) {
-        // Start a little off the surface, along the normal, against self-intersection.
-        const Vec3 p = hits[k].point + 1e-3 * std::max(1.0, hits[k].range_m * 1e-3) * hits[k].normal;
-        shadow.push_back(make_ray(p, sun, 0.0F, std::numeric_limits<float>::infinity()));
-        shadow_of.push_back(static_cast<std::uint32_t>(k));
-      }
-    }
-    if (!shadow.empty()) {
-      RTCIntersectContext shadow_context;
-      rtcInitIntersectContext(&shadow_context);
-      shadow_context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // parallel rays from neighbouring points
-      rtcOccluded1M(raw, &shadow_context, shadow.data(), static_cast<unsigned>(shadow.size()), sizeof(RTCRay));
-      for (std::size_t s = 0; s < shadow.size(); ++s) {
-        // Embree marks an occluded ray by setting tfar to -inf.
-        if (shadow[s].tfar < 0.0F) direct[shadow_of[s]] = 0.0;
-      }
-    }
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t i = pix[k];
-      std::uint8_t* px = pixels + (i / width_) * frame.image.step + (i % width_) * bpp;
-      if (rayhits[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-        if (mono) {
-          px[0] = sky_mono;
-        } else {
-          px[0] = sky_bytes[0];
-          px[1] = sky_bytes[1];
-          px[2] = sky_bytes[2];
-        }
-        if (depth != nullptr) std::memcpy(depth + 4 * i, &nan, 4);
-        if (ids != nullptr) std::memcpy(ids + 4 * i, &world::kNoObjectId, 4);
-        continue;
-      }
-      const world::Hit& h = hits[k];
-      if (ids != nullptr) std::memcpy(ids + 4 * i, &h.object_id, 4);
-      const auto& tint = shading.tint_rgb[static_cast<std::size_t>(hit_class_of(h.cls))];
-      const double albedo = static_cast<double>(h.albedo) * shading.texture.factor(h.point);
-      const double light = shading.exposure * albedo * (direct[k] + shading.ambient);
-      const double f = shading.haze_per_m > 0.0 ? std::exp(-shading.haze_per_m * h.range_m) : 1.0;
-      std::array<double, 3> value{};
-      for (std::size_t c = 0; c < 3; ++c) value[c] = f * light * tint[c] + (1.0 - f) * sky_linear[c];
+  auto shade = [&](std::size_t i, const world::Hit* hit, double direct) {
+    std::uint8_t* px = pixels + (i / width_) * frame.image.step + (i % width_) * bpp;
+    if (hit == nullptr) {
       if (mono) {
-        px[0] = to_byte(luminance(value));
+        px[0] = sky_mono;
       } else {
-        px[0] = to_byte(value[0]);
-        px[1] = to_byte(value[1]);
-        px[2] = to_byte(value[2]);
+        px[0] = sky_bytes[0];
+        px[1] = sky_bytes[1];
+        px[2] = sky_bytes[2];
       }
-      if (depth != nullptr) {
-        const float z = static_cast<float>(h.range_m * static_cast<double>(cos_axis_[i]));
-        std::memcpy(depth + 4 * i, &z, 4);
-      }
+      if (depth != nullptr) std::memcpy(depth + 4 * i, &nan, 4);
+      if (ids != nullptr) std::memcpy(ids + 4 * i, &world::kNoObjectId, 4);
+      return;
     }
-    return hit_count;
+    const world::Hit& h = *hit;
+    if (ids != nullptr) std::memcpy(ids + 4 * i, &h.object_id, 4);
+    const auto& tint = shading.tint_rgb[static_cast<std::size_t>(hit_class_of(h.cls))];
+    const double albedo = static_cast<double>(h.albedo) * shading.texture.factor(h.point);
+    const double light = shading.exposure * albedo * (direct + shading.ambient);
+    const double f = shading.haze_per_m > 0.0 ? std::exp(-shading.haze_per_m * h.range_m) : 1.0;
+    std::array<double, 3> value{};
+    for (std::size_t c = 0; c < 3; ++c) value[c] = f * light * tint[c] + (1.0 - f) * sky_linear[c];
+    if (mono) {
+      px[0] = to_byte(luminance(value));
+    } else {
+      px[0] = to_byte(value[0]);
+      px[1] = to_byte(value[1]);
+      px[2] = to_byte(value[2]);
+    }
+    if (depth != nullptr) {
+      const float z = static_cast<float>(h.range_m * static_cast<double>(cos_axis_[i]));
+      std::memcpy(depth + 4 * i, &z, 4);
+    }
   };
+  frame.hits = for_row_blocks(height_, rows_per_task,
+                              [&](std::uint32_t v0, std::uint32_t v1) { return trace_rows(tracing, v0, v1, shade); });
+  return frame;
+}
 
-  const std::uint32_t tasks = (height_ + rows_per_task - 1) / rows_per_task;
-  std::vector<std::uint64_t> task_hits(tasks, 0);
-  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, tasks, 1), [&](const tbb::blocked_range<std::uint32_t>& r) {
-    for (std::uint32_t t = r.begin(); t < r.end(); ++t) {
-      task_hits[t] = rows(t * rows_per_task, std::min(height_, (t + 1) * rows_per_task));
+TofFrame CameraRenderer::render_tof(const world::Scene& scene, const Isometry3& T_world_sensor,
+                                    const TofShading& shading) const {
+  TofFrame frame;
+  frame.distance = blank("32FC1");
+  frame.amplitude = blank("32FC1");
+  frame.intensity = blank("32FC1");
+  frame.modulation_hz = shading.modulation_hz;
+  frame.emitter_electrons = shading.emitter_electrons;
+  const Tracing tracing = trace_setup(scene, T_world_sensor, shading.sun_world, shading.shadows);
+  std::uint8_t* distance = frame.distance.data.data();
+  std::uint8_t* amplitude = frame.amplitude.data.data();
+  std::uint8_t* intensity = frame.intensity.data.data();
+  auto put = [](std::uint8_t* plane, std::size_t i, double value) {
+    const auto f = static_cast<float>(value);
+    std::memcpy(plane + 4 * i, &f, 4);
+  };
+  auto shade = [&](std::size_t i, const world::Hit* hit, double direct) {
+    if (hit == nullptr) {
+      put(distance, i, std::numeric_limits<double>::quiet_NaN());
+      put(amplitude, i, 0.0);
+      put(intensity, i, 0.0);
+      return;
     }
-  });
-  for (std::uint64_t h : task_hits) frame.hits += h;
+    const world::Hit& h = *hit;
+    const double albedo = static_cast<double>(h.albedo) * shading.texture.factor(h.point);
+    // The emitter sits at the camera: its light comes in along the ray, falls off with r^2.
+    const double a = shading.emitter_electrons * albedo * h.cos_incidence / (h.range_m * h.range_m);
+    const double background = shading.sun_electrons * albedo * (direct + shading.ambient);
+    put(distance, i, h.range_m);
+    put(amplitude, i, a);
+    put(intensity, i, a + background);
+  };
+  (void)for_row_blocks(height_, rows_per_task,
+                       [&](std::uint32_t v0, std::uint32_t v1) { return trace_rows(tracing, v0, v1, shade); });
   return frame;
 }
 
@@ -415,7 +495,7 @@ CameraSensor::CameraSensor(const ComponentContext& ctx, const Defaults& defaults
 
 CameraShading CameraSensor::shading() const {
   CameraShading s;
-  s.sun_world = sun_direction(sun_azimuth_, sun_elevation_);
+  s.sun_world = sun_direction(sun_);
   s.shadows = shadows_.value();
   s.ambient = ambient_.value();
   s.exposure = exposure_.value();

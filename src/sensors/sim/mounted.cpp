@@ -39,10 +39,22 @@ const world::World& MountedSensor::require_world() const {
   return *w;
 }
 
-Vec3 MountedSensor::sun_direction(const Param<double>& azimuth_rad, const Param<double>& elevation_rad) const {
+MountedSensor::SunParams MountedSensor::declare_sun() {
+  return SunParams{param<double>("sun_azimuth_rad", 2.356194490192345)
+                       .unit("rad")
+                       .range(-6.283185307179586, 6.283185307179586)
+                       .doc("sun azimuth, clockwise from north (map +y); without it (and sun_elevation_rad) the world's "
+                            "sun (world.sun) when there is one"),
+                   param<double>("sun_elevation_rad", 0.6981317007977318)
+                       .unit("rad")
+                       .range(-1.5707963267948966, 1.5707963267948966)
+                       .doc("sun elevation above the horizon; see sun_azimuth_rad")};
+}
+
+Vec3 MountedSensor::sun_direction(const SunParams& sun) const {
   const world::World* w = world();
-  if (!azimuth_rad.given() && !elevation_rad.given() && w != nullptr && w->sun()) return w->sun()->direction();
-  return world::Sun{azimuth_rad.value(), elevation_rad.value()}.direction();
+  if (!sun.azimuth_rad.given() && !sun.elevation_rad.given() && w != nullptr && w->sun()) return w->sun()->direction();
+  return world::Sun{sun.azimuth_rad.value(), sun.elevation_rad.value()}.direction();
 }
 
 void MountedSensor::configure() {

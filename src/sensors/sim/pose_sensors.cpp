@@ -5,6 +5,7 @@
 #include "vtb/board/registry.hpp"
 #include "vtb/sensors/sim/camera.hpp"
 #include "vtb/sensors/sim/stereo_camera.hpp"
+#include "vtb/sensors/sim/tof_camera.hpp"
 #include "vtb/sensors/sim/laser.hpp"
 #include "vtb/sensors/sim/motion.hpp"
 #include "vtb/world/world.hpp"
@@ -40,7 +41,7 @@ SunSensor::SunSensor(const ComponentContext& ctx) : MountedSensor(ctx, 1.0, 1.0)
 void SunSensor::configure() {
   MountedSensor::configure();
   // Azimuth clockwise from north (+y), so east (+x) is pi/2.
-  sun_world_ = sun_direction(azimuth_, elevation_);
+  sun_world_ = sun_direction(sun_params_);
   if (occlusion_.value()) (void)require_world();
 }
 
@@ -120,6 +121,12 @@ void register_sim_sensors(Registry& registry) {
       "both exposures at the same instant, shaded as sim.camera on procedurally textured surfaces; left and right "
       "images carry the intrinsics and distortion, the right camera's frame sits in the frame tree; truth depth and "
       "object ids of the left image.");
+  registry.add_component<TofCamera>(
+      "sim.tof_camera", ComponentKind::kSimulatedSensor,
+      "Ideal time-of-flight depth camera (continuous-wave, as the PMD cameras): radial distance, amplitude of the "
+      "modulated signal and intensity (with sun and sky light) per pixel, from the same rays as sim.camera; an emitter "
+      "at the camera, Lambertian surfaces, cast shadows of the sun. No noise and no wrap-around: those are the "
+      "error.tof_* models.");
   registry.add_component<Inclinometer>("sim.inclinometer", ComponentKind::kSimulatedSensor,
                                        "Ideal inclinometer: roll and pitch of the sensor frame with respect to gravity.");
 }

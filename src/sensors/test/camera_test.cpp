@@ -15,6 +15,7 @@
 #include "vtb/robot/register.hpp"
 #include "vtb/robot/rover_component.hpp"
 #include "vtb/sensors/sim/camera.hpp"
+#include "vtb/sensors/sim/tof_camera.hpp"
 #include "vtb/sensors/types.hpp"
 #include "vtb/world/world.hpp"
 
@@ -336,6 +337,75 @@ TEST(Camera, TextureIsOffByDefaultAndTheSameForEveryCamera) {
   auto textured = rig(kDownView + ", shadows: false, encoding: mono8, texture_contrast: 0.5", false, "sim.camera");
   auto stereo = rig(kStereoDown, false, "sim.stereo_camera");
   EXPECT_EQ(latest_image(*textured->board, "image").data, latest_image(*stereo->board, "left").data);
+}
+
+// ---- sim.tof_camera ----
+
+TofFrame latest_tof(const Board& board) {
+  const auto any = board.get("cam").find_output("frame")->latest_any();
+  EXPECT_TRUE(any.has_value());
+  if (!any) return {};
+  return *std::static_pointer_cast<const TofFrame>(any->payload);
+}
+
+TEST(TofCamera, DistanceAmplitudeAndIntensityFollowTheRadiometry) {
+  // Looking straight down from 2 m at flat ground (albedo 0.3), sun 0.7 rad high: a pixel whose
+  // ray is alpha off the axis sees the ground at r = 2 / cos(alpha), lit by the emitter at
+  // incidence alpha: amplitude E 0.3 cos(alpha) / r^2, intensity that + S 0.3 (sin 0.7 + ambient).
+  auto r = rig("width_px: 32, height_px: 24, hfov_rad: 1.0, z_m: 2.0, pitch_rad: 1.5707963267948966, "
+               "sun_elevation_rad: 0.7, ambient: 0.1, emitter_electrons: 20000, sun_electrons: 8000, "
+               "modulation_hz: 30e6",
+               false, "sim.tof_camera");
+  const TofFrame f = latest_tof(*r->board);
+  ASSERT_NO_THROW(f.validate());
+  EXPECT_EQ(f.distance.width, 32u);
+  EXPECT_NEAR(f.distance.fx_px, 16.0 / std::tan(0.5), 1e-9);
+  EXPECT_DOUBLE_EQ(f.modulation_hz, 30e6);
+  EXPECT_DOUBLE_EQ(f.emitter_electrons, 20000.0);
+  for (std::uint32_t v = 0; v < 24; ++v) {
+    for (std::uint32_t u = 0; u < 32; ++u) {
+      const double x = (u - f.distance.cx_px) / f.distance.fx_px, y = (v - f.distance.cy_px) / f.distance.fy_px;
+      const double cos_alpha = 1.0 / std::sqrt(1.0 + x * x + y * y);
+      const double range = 2.0 / cos_alpha;
+      const double a = 20000.0 * kAlbedo * cos_alpha / (range * range);
+      EXPECT_NEAR(f.distance.depth_at(u, v), range, 1e-4 * range) << u << "," << v;
+      EXPECT_NEAR(f.amplitude.depth_at(u, v), a, 1e-3 * a) << u << "," << v;
+      EXPECT_NEAR(f.intensity.depth_at(u, v), a + 8000.0 * kAlbedo * (std::sin(0.7) + 0.1), 1e-3 * a) << u << "," << v;
+    }
+  }
+  EXPECT_DOUBLE_EQ(r->board->get("cam").report()["return_fraction"].get<double>(), 1.0);
+}
+
+TEST(TofCamera, NothingInRangeReturnsNothingAndShadowsDarkenOnlyTheBackground) {
+  // Level, 2 m up: the upper half sees the sky.
+  auto level = rig("width_px: 16, height_px: 12, z_m: 2.0, far_m: 40", false, "sim.tof_camera");
+  const TofFrame f = latest_tof(*level->board);
+  for (std::uint32_t u = 0; u < 16; ++u) {
+    EXPECT_TRUE(std::isnan(f.distance.depth_at(u, 0))) << u;
+    EXPECT_EQ(f.amplitude.depth_at(u, 0), 0.0F);
+    EXPECT_TRUE(std::isfinite(f.distance.depth_at(u, 11))) << u;
+  }
+  // The wall's shadow (sun due south, 0.5 rad): the background falls to the sky light, the
+  // emitter's signal stays.
+  const std::string down = kDown + ", sun_azimuth_rad: 3.141592653589793, sun_elevation_rad: 0.5, ambient: 0.2";
+  const TofFrame shadowed = latest_tof(*rig(down, true, "sim.tof_camera")->board);
+  const TofFrame lit = latest_tof(*rig(down + ", shadows: false", true, "sim.tof_camera")->board);
+  EXPECT_EQ(shadowed.amplitude, lit.amplitude);
+  const float a = shadowed.amplitude.depth_at(16, 12);
+  EXPECT_NEAR(shadowed.intensity.depth_at(16, 12) - a, 1e4 * kAlbedo * 0.2, 1.0);
+  EXPECT_NEAR(lit.intensity.depth_at(16, 12) - a, 1e4 * kAlbedo * (std::sin(0.5) + 0.2), 1.0);
+}
+
+TEST(TofCamera, SameBytesWhateverTheThreadCount) {
+  const std::string params = "width_px: 64, height_px: 48, z_m: 1.5, pitch_rad: 0.3";
+  const TofFrame two = latest_tof(*rig(params, true, "sim.tof_camera")->board);
+  TofFrame one;
+  {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = latest_tof(*rig(params, true, "sim.tof_camera")->board);
+  }
+  EXPECT_EQ(two, one);
+  EXPECT_THROW(rig("near_m: 5, far_m: 1", false, "sim.tof_camera"), InputError);
 }
 
 }  // namespace

@@ -22,6 +22,10 @@
 //   "<topic>/foxglove/calibration" foxglove.CameraCalibration beside every image: the ideal
 //                                 pinhole (K, P from the image's intrinsics, R = I, "plumb_bob"
 //                                 with zero coefficients), frame_id the optical frame;
+//   "<topic>/foxglove"            for time-of-flight frames (vtb.TofFrame): the distance image as a
+//                                 foxglove.RawImage (32FC1, m); "<topic>/foxglove/amplitude" the
+//                                 amplitude image (32FC1, electrons); "<topic>/foxglove/calibration"
+//                                 as for a camera image;
 //   "frames/foxglove/transforms"  foxglove.FrameTransforms of the fixed frames (FixedTransforms):
 //                                 at the first view message and then at least every
 //                                 FoxgloveOptions::fixed_period_ns, so that a seek finds them.

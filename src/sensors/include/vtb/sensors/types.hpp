@@ -145,6 +145,32 @@ struct Image {
   friend bool operator==(const Image&, const Image&) = default;
 };
 
+/// One frame of a time-of-flight (continuous-wave, phase-measuring) depth camera, such as the
+/// PMD cameras: three 32FC1 images of one size and one pinhole (Image's intrinsics and distortion):
+///   distance   radial distance along each pixel's ray [m] (what the phase measures; not the depth
+///              along the optical axis); NaN: no valid measurement
+///   amplitude  amplitude of the modulated signal [photo-electrons]
+///   intensity  mean signal per sample: the modulated light's offset plus the background light
+///              (sun, sky) [photo-electrons]; what a PMD camera gives as its grey image
+/// and the modulation it was measured with (the unambiguous range is c / (2 modulation_hz)), and
+/// the emitter's strength: the amplitude a white Lambertian surface gives at 1 m, facing the camera
+/// (error models that reason about reflected light need it).
+struct TofFrame {
+  Image distance;
+  Image amplitude;
+  Image intensity;
+  double modulation_hz = 20e6;
+  double emitter_electrons = 0.0;
+
+  /// Throws InputError unless the three images are 32FC1 of one size and the numbers are positive
+  /// and finite.
+  void validate() const;
+  /// c / (2 modulation_hz), m.
+  [[nodiscard]] double unambiguous_range_m() const;
+
+  friend bool operator==(const TofFrame&, const TofFrame&) = default;
+};
+
 /// The frame of an image's pixel axes (x right, y down, z forward) for a camera whose samples are
 /// in `camera_frame`: "<camera_frame>_optical". The camera declares it as a child of its own frame.
 [[nodiscard]] std::string optical_frame(std::string_view camera_frame);
@@ -204,6 +230,14 @@ struct PayloadTraits<Image> {
   static constexpr std::string_view name = "vtb.Image";
   static nlohmann::json to_json(const Image& v);
   static Image from_json(const nlohmann::json& j);
+  static nlohmann::json schema();
+};
+
+template <>
+struct PayloadTraits<TofFrame> {
+  static constexpr std::string_view name = "vtb.TofFrame";
+  static nlohmann::json to_json(const TofFrame& v);
+  static TofFrame from_json(const nlohmann::json& j);
   static nlohmann::json schema();
 };
 

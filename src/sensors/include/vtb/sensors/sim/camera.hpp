@@ -30,6 +30,8 @@
 
 namespace vtb::sim {
 
+struct Tracing;
+
 /// The pinhole geometry of a rendered camera: image size, intrinsics [px] and radial-tangential
 /// ("plumb_bob") distortion k1, k2, p1, p2, k3 of OpenCV's model (all zero: an ideal pinhole).
 /// A pixel (u, v) sees the ray whose distorted normalized coordinates are ((u - cx) / fx,
@@ -84,6 +86,23 @@ struct CameraShading {
   SurfaceTexture texture;
 };
 
+/// How a time-of-flight frame is made (sim.tof_camera's parameters; plain values). The camera's
+/// emitter sits at its centre and lights the scene uniformly over the field of view; a surface of
+/// albedo rho (material albedo x texture) at range r, lit at incidence theta, returns
+///   amplitude = emitter_electrons x rho x cos(theta) / r^2
+///   intensity = amplitude + sun_electrons x rho x (direct + ambient)
+/// with direct the sun's cosine on the surface (0 in a cast shadow). Misses: distance NaN,
+/// amplitude and intensity 0.
+struct TofShading {
+  Vec3 sun_world = Vec3(0.0, 0.0, 1.0);  ///< unit vector towards the sun, world frame
+  bool shadows = true;
+  double ambient = 0.2;               ///< sky light, relative to the sun
+  double emitter_electrons = 5e4;     ///< amplitude of a white Lambertian surface at 1 m, facing the camera
+  double sun_electrons = 5e3;         ///< background of full sun on a white Lambertian surface facing it
+  double modulation_hz = 20e6;
+  SurfaceTexture texture;
+};
+
 /// The pinhole geometry and the renderer (reusable without a board).
 class CameraRenderer {
  public:
@@ -110,6 +129,9 @@ class CameraRenderer {
                              bool with_depth) const;
   [[nodiscard]] Frame render(const world::Scene& scene, const Isometry3& T_world_sensor, const CameraShading& shading,
                              Parts parts) const;
+  /// One time-of-flight frame from T_world_sensor: the same rays, radiometry of TofShading.
+  [[nodiscard]] TofFrame render_tof(const world::Scene& scene, const Isometry3& T_world_sensor,
+                                    const TofShading& shading) const;
 
   /// Unit ray direction of pixel (u, v) in the sensor frame.
   [[nodiscard]] Vec3 direction_sensor(std::uint32_t u, std::uint32_t v) const;
@@ -119,6 +141,11 @@ class CameraRenderer {
   static constexpr std::uint32_t rows_per_task = 8;
 
  private:
+  /// A zero image of this camera's size and encoding, carrying its intrinsics and distortion.
+  [[nodiscard]] Image blank(const char* encoding) const;
+  /// What the rays of one frame share (the pose, the sun, near and far).
+  [[nodiscard]] Tracing trace_setup(const world::Scene& scene, const Isometry3& T_world_sensor, const Vec3& sun,
+                                    bool shadows) const;
   CameraIntrinsics intrinsics_;
   std::uint32_t width_;
   std::uint32_t height_;
@@ -164,13 +191,7 @@ class CameraSensor : public MountedSensor {
   Param<double>& near_ = param<double>("near_m", 0.05).unit("m").range(0.0, 1e5).doc("nearer surfaces are not seen");
   Param<double>& far_ = param<double>("far_m", 500.0).unit("m").range(1e-3, 1e6).doc("farther than this is sky");
   Param<bool>& depth_on_;
-  Param<double>& sun_azimuth_ = param<double>("sun_azimuth_rad", 2.356194490192345).unit("rad")
-                                    .range(-6.283185307179586, 6.283185307179586)
-                                    .doc("sun azimuth, clockwise from north (map +y); without it (and sun_elevation_rad) the "
-                                         "world's sun (world.sun) when there is one");
-  Param<double>& sun_elevation_ = param<double>("sun_elevation_rad", 0.6981317007977318).unit("rad")
-                                      .range(-1.5707963267948966, 1.5707963267948966)
-                                      .doc("sun elevation above the horizon; see sun_azimuth_rad");
+  SunParams sun_ = declare_sun();
   Param<bool>& shadows_ = param<bool>("shadows", true).doc("cast shadows (one more ray per sunlit pixel)");
   Param<double>& ambient_ = param<double>("ambient", 0.2).range(0.0, 10.0).doc("sky light on every surface, relative to the sun");
   Param<double>& exposure_ = param<double>("exposure", 2.0).range(0.0, 1e3).doc("linear gain before the gamma");

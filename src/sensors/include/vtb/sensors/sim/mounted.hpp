@@ -44,10 +44,17 @@ class MountedSensor : public Component {
   [[nodiscard]] const world::World* world() const;
   /// Throws InputError unless the scenario has a world.
   [[nodiscard]] const world::World& require_world() const;
+  /// A sensor's own sun: sun_azimuth_rad (clockwise from north) and sun_elevation_rad.
+  struct SunParams {
+    Param<double>& azimuth_rad;
+    Param<double>& elevation_rad;
+  };
+  /// Declares the two parameters (for the sensors that see the sun: cameras, the sun sensor).
+  SunParams declare_sun();
   /// The direction towards the sun in the world frame: the world's sun (world.sun) unless the
   /// scenario gives this sensor's own azimuth or elevation; without either, those parameters'
   /// defaults.
-  [[nodiscard]] Vec3 sun_direction(const Param<double>& azimuth_rad, const Param<double>& elevation_rad) const;
+  [[nodiscard]] Vec3 sun_direction(const SunParams& sun) const;
 
   Input<Pose3DWithCovariance>& truth_ = input<Pose3DWithCovariance>(
       "truth", InputKind::kPassive, "true pose of the rover base in the world frame (connect rover.truth)", 1024);

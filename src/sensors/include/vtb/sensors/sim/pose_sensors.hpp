@@ -39,13 +39,7 @@ class SunSensor final : public MountedSensor {
 
  private:
   Output<SunDirection>& sun_ = output<SunDirection>("sun", "sun direction (unit vector) in the sensor frame");
-  Param<double>& azimuth_ = param<double>("sun_azimuth_rad", 2.356194490192345).unit("rad")
-                                .range(-6.283185307179586, 6.283185307179586)
-                                .doc("sun azimuth, clockwise from north (map +y); without it (and sun_elevation_rad) the "
-                                     "world's sun (world.sun) when there is one");
-  Param<double>& elevation_ = param<double>("sun_elevation_rad", 0.6981317007977318).unit("rad")
-                                  .range(-1.5707963267948966, 1.5707963267948966)
-                                  .doc("sun elevation above the horizon; see sun_azimuth_rad");
+  SunParams sun_params_ = declare_sun();
   Param<double>& fov_ = param<double>("fov_half_angle_rad", 1.0471975511965976).unit("rad").range(0.0, 3.141592653589793)
                             .doc("half-angle of the field of view around the sensor's z axis");
   Param<bool>& occlusion_ = param<bool>("check_occlusion", true).doc("the terrain and objects can hide the sun");
