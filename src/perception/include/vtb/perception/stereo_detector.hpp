@@ -24,20 +24,11 @@
 #include "vtb/core/error.hpp"
 #include "vtb/core/geometry.hpp"
 #include "vtb/perception/detector_options.hpp"
+#include "vtb/perception/stereo_geometry.hpp"
 #include "vtb/sensors/landmarks.hpp"
 #include "vtb/sensors/types.hpp"
 
 namespace vtb::perception {
-
-/// The rectified camera: focal length and principal point [px], f x baseline [px m].
-struct StereoGeometry {
-  double fx_px = 0.0;
-  double cx_px = 0.0;
-  double cy_px = 0.0;
-  double fb_px_m = 0.0;
-  /// Throws InputError unless f > 0 and f B > 0 (finite).
-  void validate() const;
-};
 
 /// Uncertainties of a landmark seen at one pixel: σ_range = z² σ_d / (f B) (z the depth),
 /// σ_bearing = σ_u / f, each with min_sigma_m added in quadrature.
