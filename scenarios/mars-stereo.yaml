@@ -1,8 +1,8 @@
 # The Mars traverse of scenarios/mars-traverse.yaml seen by a mast-mounted navigation stereo pair
 # (like a rover's Navcams: 640 x 480, 45 deg field of view, 0.3 m baseline, 1.8 m up, looking
 # 0.3 rad down) instead of the lidar: image error models -> disparity -> stereo rock detector ->
-# the Visual GPS against the orbital rock map, scored against the truth. The lidar stays in the
-# file, switched off.
+# the Visual GPS against the orbital rock map, scored against the truth; and stereo visual
+# odometry on the same pair, scored for drift. The lidar stays in the file, switched off.
 #   vtb run scenarios/mars-stereo.yaml --duration 120
 description: Mars stereo — the traverse with mast-mounted navigation stereo, stereo rock detector and the Visual GPS
 seed: 42
@@ -107,6 +107,13 @@ components:
              require_evidence: true, evidence_lost_after: 20}
   - name: metrics
     type: experiment.localization_metrics
+  # Stereo visual odometry on the same (noisy, blurred, JPEG) pair, tracking from where the
+  # (erroneous) wheel odometry puts the features, and its drift against the truth: the relative
+  # half of the localization unit (issue #15; not yet fed to the filter).
+  - name: vo
+    type: perception.stereo_vo
+  - name: vo_drift
+    type: experiment.odometry_drift
 connections:
   - navcam.left -> left_noise.in
   - navcam.right -> right_noise.in
@@ -127,3 +134,8 @@ connections:
   - odometry_error.out -> visual_gps.odometry
   - visual_gps.fix -> metrics.estimate
   - rover.truth -> metrics.truth
+  - left_jpeg.out -> vo.left
+  - right_jpeg.out -> vo.right
+  - odometry_error.out -> vo.prior_odometry
+  - vo.pose -> vo_drift.estimate
+  - rover.truth -> vo_drift.truth

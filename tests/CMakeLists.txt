@@ -62,6 +62,8 @@ add_dependencies(determinism_test vtb)
 # The simulation scenarios (Mars traverse, forest) and their bad-input fixtures through `vtb`.
 vtb_unit_test(stereo_pipeline_test SOURCES sim/stereo_pipeline_test.cpp
               DEPS vtb::perception vtb::errors vtb::sensors vtb::world vtb::robot LABEL integration)
+# Stereo visual odometry on real sequences (KITTI, EuRoC; skipped without VTB_DATA_DIR's data).
+vtb_unit_test(stereo_vo_test SOURCES vo/stereo_vo_test.cpp DEPS vtb::perception vtb::experiment LABEL integration)
 vtb_unit_test(sim_scenarios_test SOURCES sim/sim_scenarios_test.cpp DEPS nlohmann_json::nlohmann_json LABEL integration)
 target_compile_definitions(sim_scenarios_test PRIVATE VTB_EXECUTABLE="$<TARGET_FILE:vtb>")
 add_dependencies(sim_scenarios_test vtb)

@@ -6,6 +6,7 @@
 #include "vtb/perception/stereo_disparity.hpp"
 #include "vtb/perception/stereo_rock_detector.hpp"
 #include "vtb/perception/stereo_tree_detector.hpp"
+#include "vtb/perception/stereo_vo_component.hpp"
 #include "vtb/perception/tree_detector.hpp"
 
 namespace vtb {
@@ -29,6 +30,11 @@ void register_perception_types(Registry& registry) {
       "calibration is given, images padded so that every column is matched, left-right consistency check, "
       "speckle filter, 1/16-px disparities, holes filled from the background of their row; disparity, validity "
       "and depth images.");
+  registry.add_component<perception::StereoVoComponent>(
+      "perception.stereo_vo", ComponentKind::kPerception,
+      "Stereo visual odometry as a virtual sensor: corners of a keyframe matched along their rows and triangulated, "
+      "tracked by pyramidal Lucas-Kanade, the pose by PnP + RANSAC and Gauss-Newton with covariance; base_link's "
+      "motion per pair, its composed pose and planar odometry; a lost state when too few features are tracked.");
   registry.add_component<perception::StereoTreeDetector>(
       "perception.stereo_tree_detector", ComponentKind::kPerception,
       "Tree trunks in a disparity image: regions of nearly constant disparity, kept when tall and narrow (median "

@@ -17,28 +17,11 @@ namespace vtb::perception {
 
 namespace {
 
-using Mat6 = Eigen::Matrix<double, 6, 6>;
-
-Mat3 skew(const Vec3& v) {
-  Mat3 m;
-  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return m;
-}
-
+/// The rotation of rotation vector w.
 Mat3 exp_so3(const Vec3& w) {
   const double angle = w.norm();
   if (angle < 1e-12) return Mat3::Identity() + skew(w);
   return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
-
-/// Adjoint of T for (translation, rotation) perturbations: Exp(Ad xi) T = T Exp(xi).
-Mat6 adjoint(const Isometry3& T) {
-  Mat6 a = Mat6::Zero();
-  const Mat3 R = T.linear();
-  a.topLeftCorner<3, 3>() = R;
-  a.topRightCorner<3, 3>() = skew(T.translation()) * R;
-  a.bottomRightCorner<3, 3>() = R;
-  return a;
 }
 
 void require(bool ok, const char* field, const std::string& what) {
@@ -133,7 +116,7 @@ void StereoVo::make_keyframe(const cv::Mat& left, const cv::Mat& right) {
   cov_key_prev_.setZero();
 }
 
-StereoVoResult StereoVo::process(const cv::Mat& left, const cv::Mat& right) {
+StereoVoResult StereoVo::process(const cv::Mat& left, const cv::Mat& right, const std::optional<Isometry3>& prior) {
   if (left.type() != CV_8UC1 || right.type() != CV_8UC1 || left.size() != right.size() || left.empty()) {
     throw InputError(fmt::format("stereo VO: needs two 8-bit grey images of one size (got {}x{} type {} and {}x{} "
                                  "type {})",
@@ -161,8 +144,8 @@ StereoVoResult StereoVo::process(const cv::Mat& left, const cv::Mat& right) {
   if (!has_keyframe_ || previous_pyramid_.empty()) return restart(StereoVoResult::Status::kStarted);
   result.features = static_cast<int>(key_points_.size());
 
-  // Track from the previous frame, starting where the motion so far puts each point.
-  const Isometry3 T_key_pred = T_key_prev_ * last_motion_;
+  // Track from the previous frame, starting where the prior (or the motion so far) puts each point.
+  const Isometry3 T_key_pred = T_key_prev_ * (prior ? *prior : last_motion_);
   const Isometry3 T_pred_key = T_key_pred.inverse();
   std::vector<cv::Point2f> next(tracked_.size());
   for (std::size_t k = 0; k < tracked_.size(); ++k) {
@@ -213,9 +196,9 @@ StereoVoResult StereoVo::process(const cv::Mat& left, const cv::Mat& right) {
   tvec = (cv::Mat_<double>(3, 1) << T_pred_key.translation().x(), T_pred_key.translation().y(),
           T_pred_key.translation().z());
   std::vector<int> inliers;
-  const bool found = cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, true, options_.ransac_iterations,
+  const bool found = cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, false, options_.ransac_iterations,
                                         static_cast<float>(options_.ransac_reprojection_px), 0.999, inliers,
-                                        cv::SOLVEPNP_ITERATIVE);
+                                        cv::SOLVEPNP_AP3P);
   if (!found || static_cast<int>(inliers.size()) < options_.min_inliers) {
     restart(StereoVoResult::Status::kLost);
     result.status = StereoVoResult::Status::kLost;

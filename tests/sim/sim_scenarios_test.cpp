@@ -143,6 +143,13 @@ TEST(SimScenarios, MarsStereoRockDetectorFindsTheMapRocksInView) {
   EXPECT_GE(m["score_rocks_precision_rock"].get<double>(), 0.8);
   EXPECT_GE(m["score_rocks_recall_rock"].get<double>(), 0.6);
   EXPECT_LT(m["score_rocks_position_rmse_rock_m"].get<double>(), 0.2);
+  // The stereo VO on the same pairs: every pair after the first tracked, drift within the issue's
+  // 2 % and 0.01 deg/m (measured over these 30 s: see docs/visual-odometry.md).
+  EXPECT_EQ(s["components"]["vo"]["report"]["lost"], 0);
+  EXPECT_EQ(s["components"]["vo"]["report"]["tracked"], 30);
+  ASSERT_TRUE(m["vo_translation_drift_pct"].is_number()) << m.dump();
+  EXPECT_LT(m["vo_translation_drift_pct"].get<double>(), 2.0);
+  EXPECT_LT(m["vo_rotation_drift_deg_per_m"].get<double>(), 0.01);
   const auto& bands = s["components"]["score_rocks"]["report"]["classes"]["rock"]["range_bands"];
   ASSERT_EQ(bands.size(), 3U) << bands.dump();
   // The snapshot of the first pair beside the trace (a JPEG), and in the report.

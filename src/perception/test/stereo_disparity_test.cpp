@@ -1,5 +1,5 @@
 // perception.stereo_disparity on a board: pairs by stamp, the stage's result on its outputs,
-// depth from the baseline, and bad input.
+// depth from the baseline, and bad input; perception.stereo_vo on the same pairs.
 
 #include <gtest/gtest.h>
 
@@ -11,6 +11,7 @@
 #include "vtb/board/scheduler.hpp"
 #include "vtb/core/error.hpp"
 #include "vtb/perception/register.hpp"
+#include "vtb/board/frames.hpp"
 #include "vtb/perception/stereo_disparity.hpp"
 
 namespace vtb::perception {
@@ -40,6 +41,13 @@ std::pair<Image, Image> texture_pair(std::uint32_t width, std::uint32_t height) 
 class PairSource final : public Component {
  public:
   explicit PairSource(const ComponentContext& ctx) : Component(ctx) { periodic(2.0); }
+  void configure() override {
+    // A camera on base_link looking forward (its optical frame as sim.camera declares it).
+    declare_frame(name(), kBaseLinkFrame, Isometry3::Identity());
+    Isometry3 T = Isometry3::Identity();
+    T.linear() << 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0;
+    declare_frame(optical_frame(name()), name(), T);
+  }
   void tick(TimeNs now) override {
     auto [l, r] = texture_pair(160, 60);
     if (right_width.value() != 160) r = texture_pair(static_cast<std::uint32_t>(right_width.value()), 60).second;
@@ -145,6 +153,41 @@ TEST(StereoDisparityComponent, BadInputIsNamed) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/stereo.yml"), std::string::npos) << e.what();
   }
+}
+
+// The VO on a pair that never moves: every pair after the first tracked with no motion; without
+// a baseline it cannot triangulate and says so.
+TEST(StereoVoComponent, AStillPairGivesNoMotionAndAMissingBaselineIsAnError) {
+  Registry registry;
+  register_board_types(registry);
+  registry.add_payload<Image>();
+  registry.add_payload<Odometry>();
+  register_perception_types(registry);
+  registry.add_component<PairSource>("test.pair_source", ComponentKind::kSimulatedSensor, "texture pairs");
+  auto run = [&](const std::string& params) {
+    const Scenario s = parse_scenario("seed: 1\nduration: 2\ncomponents:\n  - name: cam\n    type: test.pair_source\n"
+                                      "  - name: vo\n    type: perception.stereo_vo\n    params: " + params + "\n"
+                                      "connections:\n  - cam.left -> vo.left\n  - cam.right -> vo.right\n",
+                                      "vo.yaml");
+    auto board = std::make_unique<Board>(s, registry);
+    SchedulerOptions options;
+    options.duration = seconds_to_ns(2.0);
+    (void)Scheduler(*board, options).run();
+    return board;
+  };
+  const auto board = run("{baseline_m: 0.2, min_inliers: 10, keyframe_min_inliers: 10}");
+  const nlohmann::json r = board->get("vo").report();
+  EXPECT_EQ(r["pairs"], 5);  // t = 0, 0.5, ..., 2 s
+  EXPECT_EQ(r["tracked"], 4) << r.dump();
+  EXPECT_EQ(r["lost"], 0);
+  EXPECT_LT(r["distance_m"].get<double>(), 1e-3);
+  const auto pose = board->get("vo").find_output("pose")->latest_any();
+  ASSERT_TRUE(pose.has_value());
+  EXPECT_EQ(pose->frame.name(), "vo_odom");
+  const auto& p = *std::static_pointer_cast<const Pose3DWithCovariance>(pose->payload);
+  EXPECT_LT(std::hypot(p.position[0], p.position[1], p.position[2]), 1e-3);
+  for (double c : p.covariance) EXPECT_TRUE(std::isfinite(c));
+  EXPECT_THROW((void)run("{}"), InputError);
 }
 
 }  // namespace

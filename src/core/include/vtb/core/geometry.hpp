@@ -23,6 +23,24 @@ using Quaternion = Eigen::Quaterniond;
   return a;
 }
 
+/// The cross-product matrix of v: skew(v) * w = v x w.
+[[nodiscard]] inline Mat3 skew(const Vec3& v) {
+  Mat3 m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+/// The adjoint of a pose for perturbations ordered (translation, rotation): Exp(Ad xi) T = T Exp(xi),
+/// so a covariance C of a perturbation on the right of T is Ad C Ad^T on its left.
+[[nodiscard]] inline Mat6 adjoint(const Isometry3& T) {
+  Mat6 a = Mat6::Zero();
+  const Mat3 R = T.linear();
+  a.topLeftCorner<3, 3>() = R;
+  a.topRightCorner<3, 3>() = skew(T.translation()) * R;
+  a.bottomRightCorner<3, 3>() = R;
+  return a;
+}
+
 /// A planar pose (SE(2)): position and heading (yaw, counter-clockwise from +x).
 struct Pose2 {
   double x = 0.0;

@@ -8,9 +8,11 @@
 //      cross-correlation of a block, parabola-refined, with a uniqueness test), and triangulated
 //      (z = f B / d).
 //   2. Every new frame: the features tracked from the previous left image into the new one
-//      (pyramidal Lucas-Kanade, from where the motion so far predicts them; a forward-backward
-//      check drops unreliable tracks), the new camera pose against the keyframe's 3D points by
-//      PnP with RANSAC (OpenCV), then refined by Gauss-Newton on the inliers' reprojection error;
+//      (pyramidal Lucas-Kanade, from where a motion prior puts them: another sensor's, such as
+//      the wheel odometry's, or else the last motion going on; a forward-backward check drops
+//      unreliable tracks), the new camera pose against the keyframe's 3D points by
+//      PnP with RANSAC (OpenCV, AP3P on minimal sets), then refined by Gauss-Newton on the
+//      inliers' reprojection error;
 //      the covariance is sigma^2 (J^T J)^-1 with sigma^2 from the residuals.
 //   3. A new keyframe when too few features are still tracked or inliers remain; the pose of the
 //      current frame is the new keyframe's.
@@ -23,6 +25,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "vtb/core/geometry.hpp"
@@ -75,9 +78,12 @@ class StereoVo {
   /// Throws InputError for invalid options or geometry.
   StereoVo(StereoVoOptions options, StereoGeometry geometry);
 
-  /// The next rectified pair (CV_8UC1, both of one size). Throws InputError for images of another
-  /// type or size than the first ones.
-  StereoVoResult process(const cv::Mat& left, const cv::Mat& right);
+  /// The next rectified pair (CV_8UC1, both of one size). `prior`: the camera's motion since the
+  /// previous pair as another sensor has it (wheel odometry, IMU; optical frame), where tracking
+  /// starts from; without one, the last motion is assumed to go on. Throws InputError for images
+  /// of another type or size than the first ones.
+  StereoVoResult process(const cv::Mat& left, const cv::Mat& right,
+                         const std::optional<Isometry3>& prior = std::nullopt);
 
   /// Drops the keyframe and the previous image: the next frame starts afresh.
   void reset();

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "vtb/core/error.hpp"
+#include "vtb/experiment/odometry_drift.hpp"
 #include "vtb/perception/stereo_calibration.hpp"
 #include "vtb/perception/stereo_rectifier.hpp"
 #include "vtb/perception/stereo_vo.hpp"
@@ -45,37 +46,6 @@ std::vector<Isometry3> kitti_poses(const fs::path& file) {
     poses.push_back(T);
   }
   return poses;
-}
-
-/// KITTI-style drift: over every start frame and segment length (distance along the truth), the
-/// relative pose error's translation over the length [%] and rotation over the length [deg/m].
-struct Drift {
-  double translation_pct = 0.0;
-  double rotation_deg_per_m = 0.0;
-  int segments = 0;
-};
-Drift drift(const std::vector<Isometry3>& estimate, const std::vector<Isometry3>& truth, const std::vector<double>& lengths) {
-  std::vector<double> along(truth.size(), 0.0);
-  for (std::size_t i = 1; i < truth.size(); ++i) {
-    along[i] = along[i - 1] + (truth[i].translation() - truth[i - 1].translation()).norm();
-  }
-  Drift d;
-  for (std::size_t i = 0; i < truth.size(); ++i) {
-    for (const double length : lengths) {
-      std::size_t j = i;
-      while (j < truth.size() && along[j] - along[i] < length) ++j;
-      if (j >= truth.size()) continue;
-      const Isometry3 error = (truth[i].inverse() * truth[j]).inverse() * (estimate[i].inverse() * estimate[j]);
-      d.translation_pct += 100.0 * error.translation().norm() / length;
-      d.rotation_deg_per_m += Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI / length;
-      ++d.segments;
-    }
-  }
-  if (d.segments > 0) {
-    d.translation_pct /= d.segments;
-    d.rotation_deg_per_m /= d.segments;
-  }
-  return d;
 }
 
 }  // namespace
@@ -120,11 +90,12 @@ TEST(StereoVo, KittiExcerptDriftsLessThanTwoPercent) {
     const double sigma = std::sqrt(r.covariance.topLeftCorner<3, 3>().trace());
     EXPECT_LT(error.norm(), 4.0 * sigma + 0.02) << "frame " << k;
   }
-  const Drift d = drift(estimate, truth, {10.0, 20.0, 30.0, 40.0, 50.0});
+  const experiment::OdometryDrift d = experiment::odometry_drift(estimate, truth, {10.0, 20.0, 30.0, 40.0, 50.0});
   const double end_error = (estimate.back().translation() - truth.back().translation()).norm();
-  std::printf("KITTI 06 0-50: translation drift %.3f %%, rotation %.5f deg/m over %d segments; end point %.3f m of %.1f m; "
-              "%d keyframes\n",
-              d.translation_pct, d.rotation_deg_per_m, d.segments, end_error, truth.back().translation().norm(), keyframes);
+  std::printf("KITTI 06 0-50: translation drift %.3f %%, rotation %.5f deg/m over %zu segments; end point %.3f m of %.1f m; "
+              "per-frame RPE %.3f m / %.4f deg; %d keyframes\n",
+              d.translation_pct, d.rotation_deg_per_m, d.segments, end_error, truth.back().translation().norm(),
+              d.rpe_translation_rmse_m, d.rpe_rotation_rmse_deg, keyframes);
   EXPECT_LT(d.translation_pct, 2.0);
   EXPECT_LT(d.rotation_deg_per_m, 0.02);
   EXPECT_GT(keyframes, 2) << "60 m of driving needs new keyframes";
