@@ -108,4 +108,10 @@ await main();
 // the likely cause): on a loaded machine (CI, 2026-12-13) the reader printed its complete output
 // and then did not exit within the test's 60 s.
 // Output to files and pipes is synchronous on Linux, so nothing printed is lost.
+// The explicit exit has a failure of its own: now and then (about once in 50 runs on a loaded
+// machine, 2026-12-22) Node 20 deadlocks in it. The main thread joins V8's worker threads while a
+// background TurboFan job waits for a garbage collection that only the exiting main thread could
+// run (gdb: NodePlatform::Shutdown joining, CollectionBarrier::AwaitCollectionBackground waiting).
+// The test drivers therefore run this script with --single-threaded (no V8 background threads):
+// 0 hangs in 200 runs under the same load, against 3 in 152 without it.
 process.exit(0);

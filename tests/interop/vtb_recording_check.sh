@@ -23,7 +23,8 @@ sed "s/@COMPRESSION@/$compression/; s/@IMAGES@/$images/" "$source_dir/tests/fixt
 timeout 120 "$vtb" run "$scenario" --quiet --out "$work_dir/run_$name" >/dev/null
 file="$work_dir/run_$name/recording.mcap"
 timeout 60 "$vtb" log info "$file" --json >"$work_dir/vtb_info_$name.json"
-timeout 60 node "$source_dir/tests/interop/read_mcap.mjs" "$file" >"$work_dir/node_$name.json"
+# --single-threaded: see src/mcap/test/interop_check.sh (a rare deadlock of Node at exit).
+timeout 60 node --single-threaded "$source_dir/tests/interop/read_mcap.mjs" "$file" >"$work_dir/node_$name.json"
 
 node - "$work_dir/vtb_info_$name.json" "$work_dir/node_$name.json" "$compression" "$images" <<'JS'
 const fs = require("fs");

@@ -33,7 +33,10 @@ mkdir -p "$work_dir"
 file="$work_dir/sample_$compression.mcap"
 step "mcap_sample_writer" sh -c '"$1" "$2" --messages 2999 --compression "$3" --chunk-size 8192 >"$4"' sh \
   "$writer" "$file" "$compression" "$work_dir/expected_$compression.json"
-step "read_mcap.mjs" sh -c 'node "$1" "$2" >"$3"' sh \
+# --single-threaded: no V8 background threads. With them, Node 20 sometimes deadlocked in
+# process.exit() (the main thread joining a background compile job that waited for a GC), about
+# once in 50 runs on a loaded machine; read_mcap.mjs's comment has the details.
+step "read_mcap.mjs" sh -c 'node --single-threaded "$1" "$2" >"$3"' sh \
   "$source_dir/tests/interop/read_mcap.mjs" "$file" "$work_dir/actual_$compression.json"
 
 node - "$work_dir/expected_$compression.json" "$work_dir/actual_$compression.json" <<'JS'
