@@ -16,7 +16,8 @@ StereoPairComponent::StereoPairComponent(const ComponentContext& ctx)
                        .doc("stereo calibration to rectify with: an OpenCV stereo .yml/.xml, or EuRoC's mav0 "
                             "folder (cam0 = left); empty: the images are rectified already")),
       baseline_(param<double>("baseline_m", 0.0).unit("m").range(0.0, 1e3)
-                    .doc("baseline for depth when there is no calibration (0: no depth output)")),
+                    .doc("baseline of pairs that come rectified (no calibration, both images in one frame); 0: "
+                         "unknown (the disparity stage then has no depth output, the VO refuses the pair)")),
       alpha_(param<double>("rectify_alpha", 0.0).range(0.0, 1.0)
                  .doc("rectification: 0 keeps only valid pixels, 1 keeps every source pixel")) {}
 
