@@ -21,12 +21,6 @@ namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-/// An angle in (-pi, pi].
-double wrap_pi(double a) {
-  a = std::remainder(a, kTwoPi);
-  return a <= -std::numbers::pi ? a + kTwoPi : a;
-}
-
 void read_plane(const Image& image, std::vector<float>& plane) {
   plane.resize(static_cast<std::size_t>(image.width) * image.height);
   for (std::uint32_t v = 0; v < image.height; ++v) {
@@ -44,7 +38,7 @@ void write_plane(const std::vector<float>& plane, Image& image) {
 
 /// The distance measured from phasor z of a pixel whose distance was r (unwrapped about r).
 double distance_from(std::complex<double> z, double r, double L) {
-  return r + L * wrap_pi(std::arg(z) - kTwoPi * r / L) / kTwoPi;
+  return r + L * wrap_angle(std::arg(z) - kTwoPi * r / L) / kTwoPi;
 }
 
 }  // namespace

@@ -7,20 +7,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "vtb/board/pose3d.hpp"
 #include "vtb/core/error.hpp"
 
 namespace vtb::experiment {
 
 namespace {
-
-Isometry3 to_isometry(const Pose3DWithCovariance& p) {
-  Isometry3 T = Isometry3::Identity();
-  T.linear() = Eigen::Quaterniond(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3])
-                   .normalized()
-                   .toRotationMatrix();
-  T.translation() = Vec3(p.position[0], p.position[1], p.position[2]);
-  return T;
-}
 
 double angle_deg(const Mat3& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / std::numbers::pi; }
 

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vtb/board/frames.hpp"
+#include "vtb/board/pose3d.hpp"
 #include "vtb/core/error.hpp"
 
 namespace vtb::perception {
@@ -15,10 +16,7 @@ namespace vtb::perception {
 namespace {
 
 Pose3DWithCovariance to_pose(const Isometry3& T, const Mat6& covariance) {
-  Pose3DWithCovariance p;
-  const Eigen::Quaterniond q(T.linear());
-  p.position = {T.translation().x(), T.translation().y(), T.translation().z()};
-  p.orientation = {q.w(), q.x(), q.y(), q.z()};
+  Pose3DWithCovariance p = to_pose3d(T);
   for (int r = 0; r < 6; ++r) {
     for (int c = 0; c < 6; ++c) p.covariance[static_cast<std::size_t>(6 * r + c)] = covariance(r, c);
   }
@@ -164,7 +162,7 @@ void StereoVoComponent::on_pair(const Sample<Image>& left, const StereoRectifier
   if (last_stamp_ && left.stamp > *last_stamp_) {
     const double dt = ns_to_seconds(left.stamp - *last_stamp_);
     o.linear_velocity_mps = (motion.translation().x() >= 0.0 ? step : -step) / dt;
-    o.angular_velocity_radps = std::remainder(o.pose.theta - yaw_before, 2.0 * M_PI) / dt;
+    o.angular_velocity_radps = wrap_angle(o.pose.theta - yaw_before) / dt;
   }
   odometry_.publish(make_sample(left.stamp, odom, o));
   last_stamp_ = left.stamp;

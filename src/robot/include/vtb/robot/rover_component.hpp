@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "vtb/board/component.hpp"
+#include "vtb/board/pose3d.hpp"
 #include "vtb/board/types.hpp"
 #include "vtb/robot/rover.hpp"
 #include "vtb/robot/types.hpp"
@@ -25,9 +26,9 @@ struct RoverStart {
   Isometry3 T_world_base = Isometry3::Identity();  // pose at the start, resting on the terrain
 };
 
-/// Pose3DWithCovariance <-> Isometry3 (position + orientation; the covariance is not used).
-[[nodiscard]] Isometry3 to_isometry(const Pose3DWithCovariance& pose);
-[[nodiscard]] Pose3DWithCovariance to_pose3d(const Isometry3& T);
+/// Pose3DWithCovariance <-> Isometry3: the board's (vtb/board/pose3d.hpp), under their old names here.
+using vtb::to_isometry;
+using vtb::to_pose3d;
 
 class RoverComponent final : public Component {
  public:
